@@ -1,0 +1,30 @@
+"""gearmbs: nonlinear dynamics of spur gear pairs, standalone and in exudyn.
+
+The dimensionless oscillator of Eq. 13 (:func:`simulate`, :func:`simulate_batch`),
+its physical parameters (:class:`GearPairParams`), the exudyn two-rotor model
+(:mod:`gearmbs.mbs`, imported on first use) and nonlinear-dynamics analysis.
+"""
+
+__version__ = "0.1.0"
+
+from . import presets
+from .backlash import dead_zone
+from .errors import DivergenceError, GearParameterError
+from .excitation import fourier_series
+from .params import DimensionlessParams, Gear, GearPairParams
+from .sdof import BatchResult, SDOFResult, simulate, simulate_batch, static_deflection
+
+__all__ = [
+    "BatchResult", "DimensionlessParams", "DivergenceError", "Gear", "GearPairParams",
+    "GearParameterError", "SDOFResult", "dead_zone", "fourier_series", "presets",
+    "simulate", "simulate_batch", "static_deflection",
+]
+
+
+def __getattr__(name):
+    # exudyn is imported only when the multibody model is asked for
+    if name == "mbs":
+        import importlib
+
+        return importlib.import_module(".mbs", __name__)
+    raise AttributeError(f"module 'gearmbs' has no attribute {name!r}")

@@ -1,0 +1,77 @@
+"""Backlash nonlinearity of the mesh: the symmetric dead zone of Eq. 10 / Eq. 14.
+
+The formula is written once, in :func:`make_dead_zone`, with the ``minimum`` and
+``maximum`` primitives passed in. That single definition serves NumPy arrays
+(:func:`dead_zone`), the compiled SDOF kernel (builtin ``min``/``max`` under
+numba), the Python exudyn connector (``math``-free builtins) and the exudyn
+symbolic connector (``exudyn.symbolic.min``/``max``).
+"""
+
+import numpy as np
+
+
+def make_dead_zone(minimum, maximum):
+    """Return the dead-zone function ``f(x, b)`` built from the given primitives.
+
+    ``f(x) = x - clip(x, -b, b)``, which is Eq. 10: ``x - b`` for ``x >= b``,
+    ``0`` for ``|x| <= b`` and ``x + b`` for ``x <= -b``.
+
+    Parameters
+    ----------
+    minimum, maximum : callable
+        Two-argument minimum and maximum valid for the argument type used
+        (``np.minimum``/``np.maximum``, builtins, or ``exudyn.symbolic.min``/``max``).
+    """
+
+    def f(x, b):
+        return x - minimum(maximum(x, -b), b)
+
+    return f
+
+
+def dead_zone_slope(x, b):
+    """Derivative of Eq. 10: 1 in contact (``|x| > b``), 0 inside the gap.
+
+    Works unchanged on floats, NumPy arrays and inside numba kernels; the tangent
+    (variational) equation of the Lyapunov exponent uses it. ``f`` is continuous,
+    so the tangent flow needs no saltation at the kinks.
+    """
+    return (abs(x) > b) * 1.0
+
+
+dead_zone = make_dead_zone(np.minimum, np.maximum)
+dead_zone.__doc__ = """Symmetric backlash dead zone, Eq. 10 (and Eq. 14 with b/l).
+
+Parameters
+----------
+x : float or array_like
+    Mesh deflection (m, or dimensionless u).
+b : float
+    Half backlash, in the units of `x` (the paper's total backlash is 2b).
+
+Returns
+-------
+ndarray or float
+    ``x - b`` where ``x >= b``, ``0`` where ``|x| <= b``, ``x + b`` where ``x <= -b``.
+
+Examples
+--------
+>>> dead_zone(np.array([-2.0, 0.5, 3.0]), 1.0)
+array([-1.,  0.,  2.])
+"""
+
+
+def contact_region(x, b):
+    """Which branch of Eq. 10 `x` lies on: +1 drive-side contact, 0 gap, -1 back side."""
+    return np.sign(dead_zone(x, b)).astype(int)
+
+
+def dead_zone_branch(x, b, region):
+    """The smooth extension of one branch of Eq. 10 beyond its interval.
+
+    An event-locating integrator integrates each contact region with the
+    branch's own smooth formula (``f = x - region*b`` in contact, ``0`` in the
+    gap) so that no step straddles a kink; inside its interval the branch
+    equals :func:`dead_zone`, which the tests check.
+    """
+    return abs(region) * (x - region * b)

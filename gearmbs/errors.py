@@ -1,0 +1,45 @@
+"""Exceptions raised by gearmbs.
+
+Input errors subclass :class:`ValueError` so that callers who already catch
+``ValueError`` keep working; numerical failures subclass :class:`RuntimeError`
+and carry the likely reasons and the fix to try.
+"""
+
+
+class GearParameterError(ValueError):
+    """A parameter is outside its allowed range.
+
+    The message names the argument, the value received and what is allowed.
+    """
+
+    def __init__(self, name, value, allowed):
+        self.name = name
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"`{name}` = {value!r} is not allowed: {allowed}.")
+
+
+class DivergenceError(RuntimeError):
+    """The integrated state became non-finite (NaN or infinity).
+
+    Attributes
+    ----------
+    params : object
+        The parameter set whose trajectory diverged.
+    tau : float
+        Dimensionless time of the first non-finite state.
+    """
+
+    def __init__(self, params, tau, *, hint=None):
+        self.params = params
+        self.tau = tau
+        reasons = (
+            "possible reasons: the time step is too large for the stiffness "
+            "(raise `steps_per_period`), the trivial solution is parametrically "
+            "unstable with too little damping, or a parameter is far outside "
+            "its physical range"
+        )
+        msg = f"the state became non-finite at tau = {tau:.6g} for {params!r}; {reasons}"
+        if hint:
+            msg += f"; {hint}"
+        super().__init__(msg)

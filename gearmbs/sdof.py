@@ -1,0 +1,487 @@
+"""Standalone solver of the dimensionless gear-pair oscillator, Eq. 13/14.
+
+Two methods:
+
+``"rk4"``
+    Classical fixed-step fourth-order Runge-Kutta with an integer number of steps
+    per mesh period (the paper's method), compiled and vectorised over batches of
+    parameter sets (:func:`simulate_batch`).
+``"adaptive"``
+    A high-accuracy reference: SciPy's DOP853 at tight tolerance, restarted at
+    every crossing ``u = +-b`` located by event detection, each contact region
+    integrated with its own smooth branch of Eq. 14, so no step straddles a kink.
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import _kernel
+from .backlash import contact_region, dead_zone, dead_zone_branch
+from .errors import DivergenceError, GearParameterError
+from .excitation import error_forcing_harmonics, fourier_series
+from .params import DimensionlessParams, GearPairParams
+
+METHODS = ("rk4", "adaptive")
+
+
+def _as_dimensionless(params, name="params"):
+    if isinstance(params, DimensionlessParams):
+        return params, None
+    if isinstance(params, GearPairParams):
+        return params.dimensionless(), params
+    raise GearParameterError(
+        name, params, "a gearmbs.DimensionlessParams or gearmbs.GearPairParams"
+    )
+
+
+def _count(name, value, minimum):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise GearParameterError(name, value, f"an integer >= {minimum}")
+    return int(value)
+
+
+def stiffness(p, tau):
+    """Dimensionless mesh stiffness ``1 + sum k_n cos(n Omega tau + phi_n)`` (Eq. 13, 17)."""
+    return fourier_series(p.Omega * np.asarray(tau), p.stiffness, 1.0)
+
+
+def forcing(p, tau):
+    """Right-hand side of Eq. 13, ``F0 + Omega^2 sum j^2 e_j cos(j Omega tau + theta_j)``."""
+    return fourier_series(
+        p.Omega * np.asarray(tau), error_forcing_harmonics(p.error, p.Omega), p.F0
+    )
+
+
+def static_deflection(p):
+    """Static deflection u solving ``f(u) = F0`` at mean stiffness: ``F0 + sign(F0) b``.
+
+    The paper starts its integration from this state (section "Numerical calculation").
+    """
+    return p.F0 + math.copysign(p.b, p.F0) if p.F0 != 0 else 0.0
+
+
+def excitation_tables(p, steps_per_period):
+    """k(tau) and the right-hand side of Eq. 13 at the 2N RK4 stage phases of a period.
+
+    Entry m is at phase ``Omega tau = pi m / N`` (step starts and midpoints).
+    """
+    phase = np.pi * np.arange(2 * steps_per_period) / steps_per_period
+    k = fourier_series(phase, p.stiffness, 1.0)
+    g = fourier_series(phase, error_forcing_harmonics(p.error, p.Omega), p.F0)
+    return np.broadcast_to(k, phase.shape), np.broadcast_to(g, phase.shape)
+
+
+@dataclass
+class BatchResult:
+    """Per-set summaries of a batched RK4 run (no step-by-step history).
+
+    Attributes
+    ----------
+    params : list of DimensionlessParams
+    poincare_u, poincare_du : ndarray, shape (B, periods + 1)
+        Stroboscopic samples at ``tau = (transient + k) 2 pi / Omega``, k = 0..periods.
+    final_u, final_du : ndarray, shape (B,)
+        State at the end of the run (to continue from).
+    u_min, u_max, u_mean, u_rms : ndarray
+        Over the recorded window (every step).
+    force_max, force_min : ndarray
+        Extremes of the dimensionless mesh force ``k(tau) f(u) + 2 zeta u'``; the dynamic
+        factor is ``force_max / F0``.
+    separations, backside_impacts : ndarray of int
+        Entries into the gap ``|u| < b`` and onto the back flank ``u < -b``.
+    gap_fraction, backside_fraction : ndarray
+        Fraction of recorded steps spent in the gap and on the back flank.
+    lyapunov : ndarray or None
+        Largest Lyapunov exponent per unit tau (``tangent=True`` only).
+    """
+
+    params: list
+    periods: int
+    transient: int
+    steps_per_period: int
+    poincare_u: np.ndarray
+    poincare_du: np.ndarray
+    final_u: np.ndarray
+    final_du: np.ndarray
+    u_min: np.ndarray
+    u_max: np.ndarray
+    u_mean: np.ndarray
+    u_rms: np.ndarray
+    force_max: np.ndarray
+    force_min: np.ndarray
+    separations: np.ndarray
+    backside_impacts: np.ndarray
+    gap_fraction: np.ndarray
+    backside_fraction: np.ndarray
+    lyapunov: np.ndarray = None
+    trajectory_u: np.ndarray = field(default=None, repr=False)
+    trajectory_du: np.ndarray = field(default=None, repr=False)
+
+    def __len__(self):
+        return len(self.params)
+
+    @property
+    def peak_to_peak(self):
+        """Peak-to-peak of u over the recorded window."""
+        return self.u_max - self.u_min
+
+    @property
+    def dynamic_factor(self):
+        """Peak mesh force over the static force ``F0``."""
+        F0 = np.array([p.F0 for p in self.params])
+        return self.force_max / F0
+
+
+def simulate_batch(params, periods=100, transient=300, steps_per_period=256,
+                   initial_state=None, tangent=False, record=False, progress=False):
+    """Integrate many parameter sets of Eq. 13 with fixed-step RK4, in parallel.
+
+    Parameters
+    ----------
+    params : sequence of DimensionlessParams or GearPairParams
+        One trajectory per entry.
+    periods : int
+        Mesh periods recorded after the transient.
+    transient : int
+        Mesh periods integrated and discarded first (the paper discards "hundreds").
+    steps_per_period : int
+        RK4 steps per mesh period ``2 pi / Omega``.
+    initial_state : None, (u0, du0), or array of shape (B, 2)
+        Default: the static deflection with zero velocity (:func:`static_deflection`).
+    tangent : bool
+        Also integrate the variational equation and return the largest Lyapunov
+        exponent (per unit tau), averaged over the recorded periods.
+    record : bool
+        Keep the full recorded trajectories (memory ``B * periods * steps_per_period``).
+    progress : bool
+        Show a tqdm progress bar over chunks of the batch.
+
+    Returns
+    -------
+    BatchResult
+
+    Raises
+    ------
+    DivergenceError
+        If any trajectory becomes non-finite (names the set and tau).
+    """
+    if isinstance(params, (DimensionlessParams, GearPairParams)):
+        raise GearParameterError("params", params, "a sequence of parameter sets (use simulate for one)")
+    plist = [_as_dimensionless(p, f"params[{i}]")[0] for i, p in enumerate(params)]
+    if not plist:
+        raise GearParameterError("params", params, "at least one parameter set")
+    periods = _count("periods", periods, 1)
+    transient = _count("transient", transient, 0)
+    N = _count("steps_per_period", steps_per_period, 4)
+    B = len(plist)
+
+    state = np.empty((B, 2))
+    if initial_state is None:
+        state[:, 0] = [static_deflection(p) for p in plist]
+        state[:, 1] = 0.0
+    else:
+        arr = np.asarray(initial_state, dtype=float)
+        if arr.shape not in ((2,), (B, 2)) or not np.all(np.isfinite(arr)):
+            raise GearParameterError(
+                "initial_state", initial_state, f"finite (u0, du0) or an array of shape ({B}, 2)"
+            )
+        state[:] = arr
+
+    zeta = np.array([p.zeta for p in plist])
+    b = np.array([p.b for p in plist])
+    h = np.array([p.period / N for p in plist])
+    ktab = np.empty((B, 2 * N))
+    gtab = np.empty((B, 2 * N))
+    for i, p in enumerate(plist):
+        ktab[i], gtab[i] = excitation_tables(p, N)
+
+    n_skip = transient * N
+    n_rec = periods * N
+    u0 = state[:, 0].copy()
+    du0 = state[:, 1].copy()
+    traj_shape = (B, n_rec + 1) if record else (B, 0)
+    traj_u = np.empty(traj_shape)
+    traj_du = np.empty(traj_shape)
+    poinc_u = np.empty((B, periods + 1))
+    poinc_du = np.empty((B, periods + 1))
+    stats = np.empty((B, _kernel.N_STATS))
+    fail = np.full(B, -1, dtype=np.int64)
+
+    if progress and B > 1:
+        from tqdm.auto import tqdm
+
+        chunks = np.array_split(np.arange(B), min(B, 20))
+        bar = tqdm(total=B, desc="gearmbs rk4", unit="set")
+    else:
+        chunks = [np.arange(B)]
+        bar = None
+    for idx in chunks:
+        def sub(a):
+            return np.ascontiguousarray(a[idx])
+        cu, cdu = u0[idx].copy(), du0[idx].copy()
+        ctu, ctdu = traj_u[idx], traj_du[idx]
+        cpu, cpdu = poinc_u[idx], poinc_du[idx]
+        cst, cfail = stats[idx], fail[idx]
+        _kernel.rk4_batch(cu, cdu, sub(zeta), sub(b), sub(h), sub(ktab), sub(gtab),
+                          n_skip, n_rec, N, tangent, ctu, ctdu, cpu, cpdu, cst, cfail)
+        u0[idx], du0[idx] = cu, cdu
+        traj_u[idx], traj_du[idx] = ctu, ctdu
+        poinc_u[idx], poinc_du[idx] = cpu, cpdu
+        stats[idx], fail[idx] = cst, cfail
+        if bar is not None:
+            bar.update(len(cu))
+    if bar is not None:
+        bar.close()
+
+    bad = np.flatnonzero(fail >= 0)
+    if bad.size:
+        i = int(bad[0])
+        raise DivergenceError(plist[i], float(fail[i] * h[i]),
+                              hint=f"{bad.size} of {B} sets diverged; the first is set {i}")
+
+    n = n_rec + 1
+    K = _kernel
+    return BatchResult(
+        params=plist, periods=periods, transient=transient, steps_per_period=N,
+        poincare_u=poinc_u, poincare_du=poinc_du, final_u=u0, final_du=du0,
+        u_min=stats[:, K.STAT_UMIN], u_max=stats[:, K.STAT_UMAX],
+        u_mean=stats[:, K.STAT_USUM] / n,
+        u_rms=np.sqrt(stats[:, K.STAT_USQ] / n),
+        force_max=stats[:, K.STAT_FMAX], force_min=stats[:, K.STAT_FMIN],
+        separations=stats[:, K.STAT_SEPARATIONS].astype(int),
+        backside_impacts=stats[:, K.STAT_BACKSIDE].astype(int),
+        gap_fraction=stats[:, K.STAT_GAPSTEPS] / n,
+        backside_fraction=stats[:, K.STAT_BACKSTEPS] / n,
+        lyapunov=stats[:, K.STAT_LOGSUM] / (periods * N * h) if tangent else None,
+        trajectory_u=traj_u if record else None,
+        trajectory_du=traj_du if record else None,
+    )
+
+
+@dataclass
+class SDOFResult:
+    """Time history of one run of Eq. 13, after the transient.
+
+    Attributes
+    ----------
+    params : DimensionlessParams
+    tau, u, du : ndarray
+        Dimensionless time, deflection ``u = q / l`` and velocity ``du/dtau``.
+    physical : GearPairParams or None
+        Set when the run came from physical parameters; enables ``t``, ``q``, ``x``,
+        ``mesh_force``.
+    method, transient, periods, steps_per_period
+        How the run was made.
+    summary : BatchResult or None
+        The kernel's per-run statistics (rk4 only).
+    """
+
+    params: DimensionlessParams
+    tau: np.ndarray
+    u: np.ndarray
+    du: np.ndarray
+    method: str
+    transient: int
+    periods: int
+    steps_per_period: int
+    physical: GearPairParams = None
+    summary: BatchResult = field(default=None, repr=False)
+
+    def poincare(self):
+        """Stroboscopic samples ``(u, du)`` at ``tau = (transient + k) 2 pi / Omega``."""
+        N = self.steps_per_period
+        return self.u[::N].copy(), self.du[::N].copy()
+
+    @property
+    def k(self):
+        """Dimensionless mesh stiffness along the run."""
+        return stiffness(self.params, self.tau)
+
+    @property
+    def force(self):
+        """Dimensionless mesh force ``k(tau) f(u) + 2 zeta u'`` (units of ``k_m l``)."""
+        return self.k * dead_zone(self.u, self.params.b) + 2 * self.params.zeta * self.du
+
+    @property
+    def region(self):
+        """Contact region per sample: +1 drive flank, 0 gap, -1 back flank."""
+        return contact_region(self.u, self.params.b)
+
+    def _phys(self):
+        if self.physical is None:
+            raise AttributeError(
+                "physical quantities need a run started from gearmbs.GearPairParams"
+            )
+        return self.physical
+
+    @property
+    def t(self):
+        """Time (s), ``tau / omega_0``."""
+        return self.tau / self._phys().omega0
+
+    @property
+    def q(self):
+        """Relative transmission error ``q = x - e`` (m)."""
+        return self.u * self._phys().l
+
+    @property
+    def e(self):
+        """Static transmission error e(t) (m), Eq. 8."""
+        ph = self._phys()
+        return fourier_series(ph.omega_e * self.t, ph.error, ph.error_mean)
+
+    @property
+    def x(self):
+        """Dynamic transmission error ``x = q + e`` (m), Eq. 2."""
+        return self.q + self.e
+
+    @property
+    def mesh_force(self):
+        """Mesh force ``k(t) f(q) + c q'`` (N)."""
+        ph = self._phys()
+        return self.force * ph.km * ph.l
+
+    def to_npz(self, path):
+        """Save the history and parameters to a NumPy ``.npz`` file."""
+        from .io import save_npz
+
+        data = {"tau": self.tau, "u": self.u, "du": self.du}
+        if self.physical is not None:
+            data.update(t=self.t, q=self.q, x=self.x, mesh_force=self.mesh_force)
+        return save_npz(path, data, params=self.params, physical=self.physical,
+                        method=self.method, transient=self.transient,
+                        steps_per_period=self.steps_per_period)
+
+    def plot(self, kind="overview", **kwargs):
+        """Plot the run (see :func:`gearmbs.plotting.plot_result`); returns the figure."""
+        from .plotting import plot_result
+
+        return plot_result(self, kind=kind, **kwargs)
+
+
+def simulate(params, periods=100, transient=300, steps_per_period=256, method="rk4",
+             initial_state=None, rtol=1e-11, atol=1e-12):
+    """Integrate Eq. 13 for one parameter set and return the recorded history.
+
+    Parameters
+    ----------
+    params : DimensionlessParams or GearPairParams
+        Physical parameters are converted with :meth:`GearPairParams.dimensionless`
+        and the result offers ``t``, ``q``, ``x`` and ``mesh_force`` too.
+    periods : int
+        Mesh periods recorded after the transient.
+    transient : int
+        Mesh periods integrated and discarded first.
+    steps_per_period : int
+        RK4 steps per mesh period; for ``"adaptive"`` the output sampling.
+    method : {"rk4", "adaptive"}
+        See the module docstring.
+    initial_state : (u0, du0), optional
+        Default: static deflection, zero velocity.
+    rtol, atol : float
+        Tolerances of the adaptive method (absolute in units of l).
+
+    Returns
+    -------
+    SDOFResult
+
+    Examples
+    --------
+    >>> import gearmbs as gm
+    >>> p = gm.DimensionlessParams(zeta=0.05, Omega=0.85, F0=0.1, b=1.0,
+    ...                            stiffness=[(0.2, 0.0)], error=[(0.2, 0.0)])
+    >>> r = gm.simulate(p, periods=10, transient=50, steps_per_period=64)
+    >>> r.u.shape
+    (641,)
+    """
+    p, phys = _as_dimensionless(params)
+    if method not in METHODS:
+        raise GearParameterError("method", method, f"one of {METHODS}")
+    if method == "rk4":
+        s = simulate_batch([p], periods, transient, steps_per_period,
+                           initial_state=None if initial_state is None else [initial_state],
+                           record=True)
+        N = s.steps_per_period
+        tau = (transient * N + np.arange(periods * N + 1)) * (p.period / N)
+        return SDOFResult(p, tau, s.trajectory_u[0], s.trajectory_du[0], method, transient,
+                          periods, N, physical=phys, summary=s)
+    periods = _count("periods", periods, 1)
+    transient = _count("transient", transient, 0)
+    N = _count("steps_per_period", steps_per_period, 4)
+    tau, u, du = _adaptive(p, periods, transient, N, initial_state, rtol, atol)
+    return SDOFResult(p, tau, u, du, method, transient, periods, N, physical=phys)
+
+
+def _adaptive(p, periods, transient, N, initial_state, rtol, atol):
+    if initial_state is None:
+        y = np.array([static_deflection(p), 0.0])
+    else:
+        y = np.asarray(initial_state, dtype=float)
+        if y.shape != (2,) or not np.all(np.isfinite(y)):
+            raise GearParameterError("initial_state", initial_state, "finite (u0, du0)")
+    h = p.period / N
+    tau_out = (transient * N + np.arange(periods * N + 1)) * h
+    tau_end = tau_out[-1]
+    forcing_h = error_forcing_harmonics(p.error, p.Omega)
+    two_zeta, b, Om = 2.0 * p.zeta, p.b, p.Omega
+
+    def rhs(tau, y, region):
+        ph = Om * tau
+        k = fourier_series(ph, p.stiffness, 1.0, math.cos)
+        g = fourier_series(ph, forcing_h, p.F0, math.cos)
+        return [y[1], g - two_zeta * y[1] - k * dead_zone_branch(y[0], b, region)]
+
+    def boundary(level, direction):
+        def ev(tau, y, region):
+            return y[0] - level
+        ev.terminal = True
+        ev.direction = direction
+        return ev
+
+    # (event, region entered) for each region; with b = 0 the gap is empty
+    up_b, down_b = boundary(b, 1.0), boundary(b, -1.0)
+    up_mb, down_mb = boundary(-b, 1.0), boundary(-b, -1.0)
+    below = 0 if b > 0 else -1
+    above = 0 if b > 0 else 1
+    transitions = {
+        1: [(down_b, below, b)],
+        0: [(up_b, 1, b), (down_mb, -1, -b)],
+        -1: [(up_mb, above, -b)],
+    }
+    region = int(contact_region(y[0], b))
+    if region == 0 and b == 0:
+        region = 1 if y[1] >= 0 else -1
+    tau = 0.0
+    out_u = np.empty_like(tau_out)
+    out_du = np.empty_like(tau_out)
+    filled = 0
+    max_step = h * N / 8
+    while tau < tau_end:
+        events = transitions[region]
+        lo = np.searchsorted(tau_out, tau, side="left")
+        sol = solve_ivp(rhs, (tau, tau_end), y, method="DOP853", rtol=rtol, atol=atol,
+                        events=[e for e, _, _ in events], args=(region,), dense_output=True,
+                        max_step=max_step)
+        if sol.status == -1:
+            raise DivergenceError(p, tau, hint=f"solve_ivp: {sol.message}")
+        t_stop = sol.t[-1]
+        hi = np.searchsorted(tau_out, t_stop, side="right")
+        if hi > lo:
+            vals = sol.sol(tau_out[lo:hi])
+            out_u[lo:hi], out_du[lo:hi] = vals
+            filled = hi
+        y = sol.y[:, -1].copy()
+        if not np.all(np.isfinite(y)):
+            raise DivergenceError(p, t_stop)
+        if sol.status == 1:
+            fired = next(i for i, te in enumerate(sol.t_events) if te.size)
+            _, region, level = events[fired]
+            y[0] = level  # restart exactly on the kink so the event cannot fire again
+        tau = t_stop
+    if filled < tau_out.size:
+        raise DivergenceError(p, tau, hint="the adaptive integration stopped early")
+    return tau_out, out_u, out_du
