@@ -1,0 +1,11 @@
+"""The exudyn multibody model of the gear pair (the only package that imports exudyn).
+
+Entry points: :class:`GearPairModel` (the whole pair), :func:`add_mesh` (the mesh
+connector between rotors of your own model), :func:`add_rotor`.
+"""
+
+from .connector import USER_FUNCTIONS, MeshConnector, add_mesh, mesh_force_expression
+from .model import ROTORS, SOLVERS, GearPairModel, MBSResult, Rotor, add_rotor
+
+__all__ = ["GearPairModel", "MBSResult", "MeshConnector", "ROTORS", "Rotor", "SOLVERS",
+           "USER_FUNCTIONS", "add_mesh", "add_rotor", "mesh_force_expression"]

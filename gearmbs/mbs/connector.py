@@ -1,0 +1,168 @@
+"""The gear-mesh connector: Eq. 1's mesh force through exudyn's user-function interface.
+
+``F = k(t) f(x - e(t)) + c (x' - e'(t))`` with ``x = rb1 theta1 - rb2 theta2``, realised
+as an ``ObjectConnectorCoordinateSpringDamperExt`` between the two rotation
+coordinates with ``factor0 = rb2`` (marker of gear 2) and ``factor1 = rb1`` (gear 1):
+its displacement is x and it applies ``-rb1 F`` to gear 1 and ``+rb2 F`` to gear 2.
+
+The force is written once, in :func:`mesh_force_expression`, from the package's
+single definitions of k(t), e(t) (:func:`gearmbs.excitation.fourier_series`) and the
+dead zone (:func:`gearmbs.backlash.make_dead_zone`), with the arithmetic primitives
+passed in: ``math`` for the Python user function, ``exudyn.symbolic`` for the
+symbolic one (recorded once into an expression tree evaluated in C++).
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import exudyn as exu
+from exudyn.advancedUtilities import CreateSymbolicUserFunction
+from exudyn.itemInterface import ObjectConnectorCoordinateSpringDamperExt
+
+from ..backlash import make_dead_zone
+from ..errors import GearParameterError
+from ..excitation import derivative_harmonics, fourier_series
+
+esym = exu.symbolic
+
+USER_FUNCTIONS = ("symbolic", "python")
+
+_dead_zone_math = make_dead_zone(min, max)
+_dead_zone_symbolic = make_dead_zone(esym.min, esym.max)
+
+
+def mesh_force_expression(t, x, x_t, km, c, b, omega_e, stiffness, error_mean, error,
+                          cos, dead_zone):
+    """Mesh force of Eq. 1, ``k(t) f(x - e(t)) + c (x' - e'(t))``, for any number type.
+
+    Parameters
+    ----------
+    t, x, x_t : number
+        Time (s), dynamic transmission error x (m) and its rate (m/s).
+    km, c, b, omega_e : number
+        Mean stiffness (N/m), damping (N s/m), half backlash (m), mesh frequency (rad/s).
+    stiffness, error : sequence of (amplitude, phase)
+        Harmonics of k(t) (N/m) and e(t) (m).
+    error_mean : number
+        Mean of e(t) (m).
+    cos, dead_zone : callable
+        Cosine and dead zone for the number type.
+    """
+    phase = omega_e * t
+    k = fourier_series(phase, stiffness, km, cos)
+    e = fourier_series(phase, error, error_mean, cos)
+    e_t = fourier_series(phase, derivative_harmonics(error, omega_e), 0.0, cos)
+    return k * dead_zone(x - e, b) + c * (x_t - e_t)
+
+
+@dataclass
+class MeshConnector:
+    """Handle of a gear mesh added to an exudyn ``MainSystem`` by :func:`add_mesh`.
+
+    Attributes
+    ----------
+    object_index : exudyn ObjectIndex
+        The ``ObjectConnectorCoordinateSpringDamperExt``.
+    user_function : str
+        ``"symbolic"`` or ``"python"``.
+    params : GearPairParams
+        The values currently in effect; change with :meth:`update`.
+    """
+
+    mbs: object
+    object_index: object
+    user_function: str
+    params: object
+    _symbolic: object = field(default=None, repr=False)
+    _variables: dict = field(default_factory=dict, repr=False)
+
+    def update(self, params):
+        """Put new parameter values into the existing connector, without rebuilding.
+
+        The number of stiffness and error harmonics and the base radii must be those
+        the connector was built with (they fix the recorded expression and the
+        factors); otherwise build a new model (cheap: milliseconds).
+        """
+        old = self.params
+        if (len(params.stiffness) != len(old.stiffness) or len(params.error) != len(old.error)
+                or params.rb1 != old.rb1 or params.rb2 != old.rb2):
+            raise GearParameterError(
+                "params", "different harmonic counts or base radii",
+                "the harmonic counts and gear geometry the connector was built with "
+                "(build a new GearPairModel instead)",
+            )
+        self.mbs.SetObjectParameter(self.object_index, "stiffness", params.km)
+        self.mbs.SetObjectParameter(self.object_index, "damping", params.c)
+        for name, value in _symbolic_values(params).items():
+            if name in self._variables:
+                self._variables[name].SetValue(value)
+        self.params = params
+
+
+def _symbolic_values(p):
+    values = {"b": p.b, "omega_e": p.omega_e, "error_mean": p.error_mean}
+    for j, (a, ph) in enumerate(p.stiffness, start=1):
+        values[f"k{j}"], values[f"phi{j}"] = a, ph
+    for j, (a, ph) in enumerate(p.error, start=1):
+        values[f"e{j}"], values[f"theta{j}"] = a, ph
+    return values
+
+
+def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic"):
+    """Add the nonlinear gear mesh of Eq. 1 between two rotation coordinates.
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+        A system the caller owns; gear rotors may be any nodes whose marked
+        coordinate is the unwrapped rotation angle about the gear axis.
+    marker_gear1, marker_gear2 : exudyn MarkerIndex
+        ``MarkerNodeCoordinate`` of gear 1's and gear 2's rotation (rad).
+    params : GearPairParams
+        Mesh stiffness, damping, backlash, excitation and base radii.
+    user_function : {"symbolic", "python"}
+        Symbolic (C++-evaluated, fast) or plain Python user function.
+
+    Returns
+    -------
+    MeshConnector
+        Keep it referenced while the system lives (it owns the symbolic expression).
+    """
+    if user_function not in USER_FUNCTIONS:
+        raise GearParameterError("user_function", user_function, f"one of {USER_FUNCTIONS}")
+    obj = mbs.AddObject(ObjectConnectorCoordinateSpringDamperExt(
+        markerNumbers=[marker_gear2, marker_gear1], factor0=params.rb2, factor1=params.rb1,
+        stiffness=params.km, damping=params.c,
+    ))
+    handle = MeshConnector(mbs, obj, user_function, params)
+    if user_function == "python":
+        def python_mesh_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping,
+                              offset, velocityOffset, dynamicFrictionForce,
+                              staticFrictionOffsetForce, exponentialDecayStatic,
+                              viscousFrictionFactor, frictionProportionalZone):
+            p = handle.params
+            return mesh_force_expression(t, displacement, velocity, stiffness, damping, p.b,
+                                         p.omega_e, p.stiffness, p.error_mean, p.error,
+                                         math.cos, _dead_zone_math)
+
+        mbs.SetObjectParameter(obj, "springForceUserFunction", python_mesh_force)
+        return handle
+
+    tag = f"gearmbs{int(obj)}_"
+    var = {name: esym.Real(tag + name, value) for name, value in _symbolic_values(params).items()}
+    stiff = [(var[f"k{j}"], var[f"phi{j}"]) for j in range(1, len(params.stiffness) + 1)]
+    err = [(var[f"e{j}"], var[f"theta{j}"]) for j in range(1, len(params.error) + 1)]
+
+    def symbolic_mesh_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping,
+                            offset, velocityOffset, dynamicFrictionForce,
+                            staticFrictionOffsetForce, exponentialDecayStatic,
+                            viscousFrictionFactor, frictionProportionalZone):
+        return mesh_force_expression(t, displacement, velocity, stiffness, damping, var["b"],
+                                     var["omega_e"], stiff, var["error_mean"], err,
+                                     esym.cos, _dead_zone_symbolic)
+
+    sym = CreateSymbolicUserFunction(mbs, symbolic_mesh_force, "springForceUserFunction", obj)
+    mbs.SetObjectParameter(obj, "springForceUserFunction", sym)
+    handle._symbolic = sym
+    handle._variables = var
+    return handle
