@@ -1,0 +1,188 @@
+"""The standalone SDOF solver of Eq. 13 against closed-form and independent answers."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import gearmbs as gm
+from gearmbs import DimensionlessParams as DP
+
+from helpers import PAPER_ERROR, linear_amplitude
+
+
+def test_static_equilibrium_is_kept():
+    # no alternating excitation: the static deflection u = F0 + b is a fixed point
+    p = DP(zeta=0.05, Omega=0.85, F0=0.4, b=1.3)
+    r = gm.simulate(p, periods=5, transient=5, steps_per_period=32)
+    np.testing.assert_allclose(r.u, 1.7, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(r.du, 0.0, atol=1e-12)
+    assert gm.static_deflection(p) == pytest.approx(1.7)
+    assert gm.static_deflection(DP(zeta=0.05, Omega=1, F0=-0.4, b=1.3)) == pytest.approx(-1.7)
+
+
+@pytest.mark.parametrize("Omega", [0.5, 0.85, 1.0, 1.6, 3.0])
+def test_linear_steady_state_amplitude(Omega):
+    zeta, e1 = 0.05, 0.2
+    A = linear_amplitude(Omega, zeta, e1)
+    p = DP(zeta=zeta, Omega=Omega, F0=A + 1.0, b=1.0, error=[(e1, 0.3)])
+    # transient decays as exp(-zeta tau): 300 periods leave < exp(-zeta*2*pi*300/3.0) = 2e-14
+    r = gm.simulate(p, periods=20, transient=300, steps_per_period=256)
+    assert r.summary.separations[0] == 0
+    amp = 0.5 * (r.u.max() - r.u.min())
+    # the sampled maximum misses the peak by at most A (1 - cos(pi/256)) = 7.5e-5 A
+    assert amp == pytest.approx(A, rel=1e-4)
+    assert r.u.mean() == pytest.approx(p.F0 + p.b, abs=1e-3 * A)
+
+
+def test_onset_of_contact_loss_where_amplitude_reaches_F0():
+    zeta, Omega, e1 = 0.05, 0.85, 0.2
+    A = linear_amplitude(Omega, zeta, e1)
+    psi = math.atan2(2 * zeta * Omega, 1 - Omega**2)
+    for factor, loses_contact in ((1.01, False), (0.99, True)):
+        p = DP(zeta=zeta, Omega=Omega, F0=factor * A, b=0.5, error=[(e1, 0.0)])
+        # start on the linear steady orbit u = F0 + b + A cos(Omega tau - psi): from rest
+        # the transient overshoots, separates and may settle on a coexisting impacting orbit
+        start = (p.F0 + p.b + A * math.cos(psi), A * Omega * math.sin(psi))
+        s = gm.simulate_batch([p], periods=20, transient=50, steps_per_period=256,
+                              initial_state=start)
+        assert (s.separations[0] > 0) == loses_contact
+        if not loses_contact:
+            # minimum deflection of the linear response: F0 + b - A
+            assert s.u_min[0] == pytest.approx(p.F0 + p.b - A, abs=1e-4 * A)
+
+
+def test_rk4_observed_order_is_four():
+    # contact-keeping, time-varying stiffness and three error harmonics: smooth dynamics
+    p = DP(zeta=0.05, Omega=1.3, F0=30.0, b=1.0, stiffness=[(0.2, 0.0)], error=PAPER_ERROR)
+    ref = gm.simulate(p, periods=2, transient=8, steps_per_period=64, method="adaptive",
+                      rtol=1e-13, atol=1e-13)
+    errs = []
+    for N in (32, 64, 128):
+        r = gm.simulate(p, periods=2, transient=8, steps_per_period=N)
+        assert r.summary.separations[0] == 0
+        errs.append(np.abs(r.u[:: N // 32] - ref.u[:: 64 // 32]).max())
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all((orders > 3.7) & (orders < 4.3)), orders
+
+
+def test_rk4_and_adaptive_agree_on_impacting_case():
+    # the paper's error harmonics with sigma = 0.2 at Omega = 1.3: periodic with a
+    # separation every period (checked), double-sided kinks resolved by the reference
+    p = DP(zeta=0.05, Omega=1.3, F0=1.6, b=5.0, stiffness=[(0.2, 0.0)], error=PAPER_ERROR)
+    r = gm.simulate(p, periods=10, transient=40, steps_per_period=512)
+    a = gm.simulate(p, periods=10, transient=40, steps_per_period=512, method="adaptive")
+    assert r.summary.separations[0] >= 10
+    amp = np.ptp(a.u)
+    assert np.abs(r.u - a.u).max() / amp < 1e-4
+    np.testing.assert_allclose(r.tau, a.tau, rtol=1e-14)
+
+
+def _floquet_multipliers(zeta, sigma, Omega):
+    """Monodromy matrix of u'' + 2 zeta u' + (1 + sigma cos Omega tau) u = 0 (DOP853)."""
+    T = 2 * math.pi / Omega
+
+    def rhs(t, y):
+        k = 1 + sigma * math.cos(Omega * t)
+        return [y[1], -2 * zeta * y[1] - k * y[0], y[3], -2 * zeta * y[3] - k * y[2]]
+
+    y = solve_ivp(rhs, (0, T), [1, 0, 0, 1], method="DOP853", rtol=1e-12, atol=1e-14).y[:, -1]
+    return np.linalg.eigvals(np.array([[y[0], y[2]], [y[1], y[3]]]))
+
+
+@pytest.mark.parametrize("sigma, unstable", [(0.14, False), (0.26, True)])
+def test_principal_parametric_resonance(sigma, unstable):
+    # first-order theory: at Omega = 2 the trivial solution is unstable for sigma > 4 zeta
+    zeta, Omega = 0.05, 2.0
+    mult = _floquet_multipliers(zeta, sigma, Omega)
+    rho = np.abs(mult).max()
+    assert (rho > 1) == unstable
+    p = DP(zeta=zeta, Omega=Omega, F0=0.0, b=0.0, stiffness=[(sigma, 0.0)])
+    r = gm.simulate(p, periods=60, transient=0, steps_per_period=128, initial_state=(1e-3, 0.0))
+    pu, pdu = r.poincare()
+    norm = np.hypot(pu, pdu)
+    rate = np.log(norm[-1] / norm[20]) / 40  # per period, after the other mode has decayed
+    assert rate == pytest.approx(math.log(rho), abs=0.02 * abs(math.log(rho)) + 1e-4)
+
+
+def test_stability_boundary_brackets_four_zeta():
+    zeta = 0.05
+    rho = [np.abs(_floquet_multipliers(zeta, s, 2.0)).max() for s in (0.9 * 4 * zeta, 1.1 * 4 * zeta)]
+    assert rho[0] < 1 < rho[1]
+
+
+def test_batch_matches_single_runs():
+    base = DP(zeta=0.05, Omega=1.0, F0=0.5, b=1.0, stiffness=[(0.3, 0.0)], error=PAPER_ERROR)
+    ps = [base.with_value("Omega", w) for w in (0.7, 1.15, 2.35)]
+    s = gm.simulate_batch(ps, periods=10, transient=20, steps_per_period=128)
+    for i, p in enumerate(ps):
+        r = gm.simulate(p, periods=10, transient=20, steps_per_period=128)
+        np.testing.assert_array_equal(s.poincare_u[i], r.poincare()[0])
+        assert s.u_max[i] == r.u.max() and s.u_min[i] == r.u.min()
+        assert s.u_rms[i] == pytest.approx(np.sqrt(np.mean(r.u**2)), rel=1e-12)
+        force = r.force
+        assert s.force_max[i] == pytest.approx(force.max(), rel=1e-12)
+        seps = np.count_nonzero((r.region[1:] == 0) & (r.region[:-1] != 0))
+        assert s.separations[i] == seps
+
+
+def test_continuation_from_final_state():
+    p = DP(zeta=0.05, Omega=1.3, F0=0.5, b=1.0, stiffness=[(0.2, 0.0)], error=PAPER_ERROR)
+    full = gm.simulate_batch([p], periods=10, transient=10, steps_per_period=64)
+    first = gm.simulate_batch([p], periods=10, transient=0, steps_per_period=64)
+    second = gm.simulate_batch([p], periods=10, transient=0, steps_per_period=64,
+                               initial_state=[(first.final_u[0], first.final_du[0])])
+    np.testing.assert_allclose(second.poincare_u, full.poincare_u, rtol=0, atol=1e-12)
+
+
+def test_lyapunov_of_linear_damped_oscillator_is_minus_zeta():
+    # a linear flow's tangent-vector log norm is -zeta tau plus a bounded oscillating term
+    # (the phase-plane norm is not the modal one), so the finite-time estimate is off by
+    # O(1/tau_total); measured 0.37 / tau_total here, asserted below 1 / tau_total
+    p = DP(zeta=0.04, Omega=0.7, F0=0.5, b=0.0, error=[(0.3, 0.0)])
+    for periods in (200, 800):
+        s = gm.simulate_batch([p], periods=periods, transient=20, steps_per_period=128,
+                              tangent=True)
+        assert abs(s.lyapunov[0] + 0.04) < 1.0 / (periods * p.period)
+
+
+def test_physical_units(contact_params):
+    ph = gm.presets.seed_paper(sigma=0.0, T1=2000.0, error=((0.3e-6, 0.0),))
+    r = gm.simulate(ph, periods=3, transient=50, steps_per_period=64)
+    assert r.physical is ph
+    np.testing.assert_allclose(r.t, r.tau / ph.omega0)
+    np.testing.assert_allclose(r.q, r.u * 1e-6)
+    e = ph.error_mean + 0.3e-6 * np.cos(ph.omega_e * r.t)
+    np.testing.assert_allclose(r.x, r.q + e, rtol=1e-14)
+    # the mean mesh force balances the input torque (Eq. 5) over whole periods
+    assert np.mean(r.mesh_force[:-1]) == pytest.approx(ph.Fm, rel=1e-4)
+    with pytest.raises(AttributeError, match="GearPairParams"):
+        gm.simulate(contact_params, periods=1, transient=0, steps_per_period=16).q
+
+
+@pytest.mark.parametrize("kw, fragment", [
+    (dict(periods=0), "`periods`"), (dict(transient=-1), "`transient`"),
+    (dict(steps_per_period=2), "`steps_per_period`"), (dict(method="euler"), "`method`"),
+    (dict(initial_state=(float("nan"), 0.0)), "`initial_state`"),
+    (dict(periods=2.5), "`periods`"),
+])
+def test_argument_errors(contact_params, kw, fragment):
+    with pytest.raises(gm.GearParameterError, match=fragment):
+        gm.simulate(contact_params, **kw)
+
+
+def test_bad_params_type():
+    with pytest.raises(gm.GearParameterError, match="`params`"):
+        gm.simulate({"zeta": 0.1})
+    with pytest.raises(gm.GearParameterError, match="sequence"):
+        gm.simulate_batch(DP(zeta=0.1, Omega=1.0, F0=0.1))
+
+
+def test_divergence_raises_with_set_and_time():
+    # 4 steps per period at Omega = 0.1 is far beyond RK4's stability limit
+    p = DP(zeta=0.05, Omega=0.1, F0=0.1, error=[(0.1, 0.0)])
+    with pytest.raises(gm.DivergenceError, match="tau =") as exc:
+        gm.simulate(p, periods=200, transient=0, steps_per_period=4)
+    assert exc.value.params == p and exc.value.tau > 0
+    assert "steps_per_period" in str(exc.value)
