@@ -1,0 +1,16 @@
+"""Nonlinear-dynamics analysis of gear-pair responses: plain functions returning data.
+
+Nothing here imports matplotlib; see :mod:`gearmbs.plotting` for figures.
+"""
+
+from .bifurcation import Bifurcation, bifurcation, frequency_response
+from .classify import Classification, classify, classify_many, detect_period, is_closed_curve
+from .energy import EnergyBalance, energy_balance
+from .lyapunov import largest_lyapunov
+from .spectrum import Spectrum, amplitude_spectrum
+
+__all__ = [
+    "Bifurcation", "Classification", "EnergyBalance", "Spectrum", "amplitude_spectrum",
+    "bifurcation", "classify", "classify_many", "detect_period", "energy_balance", "frequency_response",
+    "is_closed_curve", "largest_lyapunov",
+]

@@ -1,0 +1,182 @@
+"""Parameter sweeps of Eq. 13: bifurcation diagrams and frequency-response curves."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import GearParameterError
+from ..sdof import _as_dimensionless, _count, simulate_batch
+
+DIRECTIONS = ("up", "down", "independent")
+
+
+@dataclass
+class Bifurcation:
+    """Result of a sweep of one dimensionless parameter.
+
+    Attributes
+    ----------
+    name : str
+        Swept parameter (``Omega``, ``sigma``, ``b``, ``e_1``, ``zeta``, ``F0``, ...).
+    values : ndarray
+        Parameter values, in the order integrated (descending for ``direction="down"``).
+    points, points_du : list of ndarray
+        Poincare u (and u') per value.
+    rms, peak_to_peak, mean : ndarray
+        Of u over the recorded window.
+    dynamic_factor : ndarray
+        Peak mesh force over the static force F0.
+    separations, backside_impacts : ndarray
+    lyapunov : ndarray or None
+    """
+
+    name: str
+    values: np.ndarray
+    direction: str
+    base: object
+    points: list
+    points_du: list
+    rms: np.ndarray
+    peak_to_peak: np.ndarray
+    mean: np.ndarray
+    dynamic_factor: np.ndarray
+    separations: np.ndarray
+    backside_impacts: np.ndarray
+    lyapunov: np.ndarray = None
+    settings: dict = field(default_factory=dict)
+
+    def to_npz(self, path):
+        """Save to ``.npz`` (points as a 2-D array, one row per value)."""
+        from ..io import save_npz
+
+        arrays = dict(values=self.values, points=np.array(self.points),
+                      points_du=np.array(self.points_du), rms=self.rms,
+                      peak_to_peak=self.peak_to_peak, mean=self.mean,
+                      dynamic_factor=self.dynamic_factor, separations=self.separations,
+                      backside_impacts=self.backside_impacts)
+        if self.lyapunov is not None:
+            arrays["lyapunov"] = self.lyapunov
+        return save_npz(path, arrays, name=self.name, direction=self.direction,
+                        base=self.base.to_dict(), **self.settings)
+
+    def to_csv(self, path):
+        """Save the per-value summaries (not the section points) as CSV."""
+        from ..io import save_csv
+
+        cols = {self.name: self.values, "rms": self.rms, "peak_to_peak": self.peak_to_peak,
+                "mean": self.mean, "dynamic_factor": self.dynamic_factor,
+                "separations": self.separations, "backside_impacts": self.backside_impacts}
+        if self.lyapunov is not None:
+            cols["lyapunov"] = self.lyapunov
+        return save_csv(path, cols, header_comment=f"gearmbs sweep of {self.name}, "
+                        f"direction {self.direction}, base {self.base}")
+
+    def plot(self, **kwargs):
+        """Bifurcation diagram (see :func:`gearmbs.plotting.plot_bifurcation`)."""
+        from ..plotting import plot_bifurcation
+
+        return plot_bifurcation(self, **kwargs)
+
+
+def _run_chunk(plist, periods, transient, steps_per_period, tangent):
+    return simulate_batch(plist, periods, transient, steps_per_period, tangent=tangent)
+
+
+def bifurcation(params, name, values, direction="up", periods=100, transient=300,
+                steps_per_period=256, tangent=False, progress=False, executor=None,
+                chunks=None):
+    """Sweep parameter `name` over `values`, recording Poincare points per value.
+
+    Parameters
+    ----------
+    params : DimensionlessParams or GearPairParams
+        Base parameter set.
+    name : str
+        Any name accepted by :meth:`DimensionlessParams.with_value`.
+    values : array_like
+        Parameter values.
+    direction : {"up", "down", "independent"}
+        ``"up"``/``"down"``: values sorted ascending/descending, each run continuing
+        from the previous final state (so jumps and coexisting branches show);
+        ``transient`` periods are discarded at each value. ``"independent"``: every
+        value from the static deflection, batched in parallel (and across processes or
+        a cluster with `executor`).
+    periods, transient, steps_per_period : int
+        Per value.
+    tangent : bool
+        Also compute the largest Lyapunov exponent per value.
+    progress : bool
+        tqdm progress bar.
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Only with ``direction="independent"``: chunks are submitted with
+        ``executor.submit`` (process pools, Dask clusters).
+    chunks : int, optional
+        Number of chunks for the executor (default: 4 per worker or 8).
+
+    Returns
+    -------
+    Bifurcation
+    """
+    p, _ = _as_dimensionless(params)
+    if direction not in DIRECTIONS:
+        raise GearParameterError("direction", direction, f"one of {DIRECTIONS}")
+    values = np.asarray(values, dtype=float)
+    if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
+        raise GearParameterError("values", values, "a non-empty 1-D array of finite numbers")
+    p.with_value(name, values[0])  # validates the name early
+    periods = _count("periods", periods, 1)
+    transient = _count("transient", transient, 0)
+    N = _count("steps_per_period", steps_per_period, 4)
+    if executor is not None and direction != "independent":
+        raise GearParameterError("executor", executor,
+                                 "None unless direction='independent' (continuation is sequential)")
+    if direction == "independent":
+        values_sorted = values
+        plist = [p.with_value(name, v) for v in values]
+        if executor is None:
+            results = [simulate_batch(plist, periods, transient, N, tangent=tangent,
+                                      progress=progress)]
+        else:
+            n = chunks or 8
+            parts = [list(c) for c in np.array_split(np.arange(len(plist)), min(n, len(plist)))]
+            futures = [executor.submit(_run_chunk, [plist[i] for i in c], periods, transient,
+                                       N, tangent) for c in parts]
+            results = [f.result() for f in futures]
+    else:
+        values_sorted = np.sort(values) if direction == "up" else np.sort(values)[::-1]
+        results = []
+        state = None
+        it = values_sorted
+        if progress:
+            from tqdm.auto import tqdm
+
+            it = tqdm(values_sorted, desc=f"gearmbs sweep {name} {direction}")
+        for v in it:
+            r = simulate_batch([p.with_value(name, v)], periods, transient, N,
+                               initial_state=state, tangent=tangent)
+            state = [(r.final_u[0], r.final_du[0])]
+            results.append(r)
+
+    def cat(attr):
+        return np.concatenate([getattr(r, attr) for r in results])
+
+    pu = cat("poincare_u")
+    pdu = cat("poincare_du")
+    F0 = np.array([q.F0 for r in results for q in r.params])
+    return Bifurcation(
+        name=name, values=values_sorted, direction=direction, base=p,
+        points=list(pu), points_du=list(pdu), rms=cat("u_rms"),
+        peak_to_peak=cat("u_max") - cat("u_min"), mean=cat("u_mean"),
+        dynamic_factor=cat("force_max") / F0, separations=cat("separations"),
+        backside_impacts=cat("backside_impacts"),
+        lyapunov=cat("lyapunov") if tangent else None,
+        settings=dict(periods=periods, transient=transient, steps_per_period=N),
+    )
+
+
+def frequency_response(params, values, name="Omega", direction="up", **kwargs):
+    """Frequency-response curve: :func:`bifurcation` over `name` (default Omega).
+
+    Use the returned ``rms``, ``peak_to_peak`` and ``dynamic_factor`` arrays.
+    """
+    return bifurcation(params, name, values, direction=direction, **kwargs)

@@ -1,0 +1,156 @@
+"""Classification of a steady response: periodic (period n), quasi-periodic or chaotic."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import GearParameterError
+from ..sdof import _as_dimensionless, simulate_batch
+
+KINDS = ("periodic", "quasi-periodic", "chaotic", "undetermined")
+
+
+def detect_period(pu, pdu, max_period=16, rtol=1e-4):
+    """Smallest n <= `max_period` with ``P_{k+n} = P_k`` for all Poincare points, else None.
+
+    Points are compared in the (u, u') plane, relative to the spread of the response
+    (``rtol`` times the larger of the two peak-to-peak ranges, at least ``rtol``).
+    """
+    pts = np.column_stack([pu, pdu])
+    scale = max(np.ptp(pu), np.ptp(pdu), 1.0) * rtol
+    for n in range(1, min(max_period, len(pts) - 1) + 1):
+        if np.max(np.abs(pts[n:] - pts[:-n])) < scale:
+            return n
+    return None
+
+
+def is_closed_curve(pu, pdu, roughness=0.05):
+    """Whether Poincare points lie on one smooth closed curve (an invariant circle).
+
+    The points are ordered by their angle about the centroid; on a smooth curve that
+    is star-shaped about the centroid, neighbours in angle have nearly equal radii, so
+    the median radius jump relative to the radial spread is small (about 1/M for M
+    points); a chaotic cloud gives jumps of the order of the spread itself.
+    """
+    if len(pu) < 20:
+        return False
+    su = max(np.ptp(pu), 1e-300)
+    sd = max(np.ptp(pdu), 1e-300)
+    x = (pu - pu.mean()) / su
+    y = (pdu - pdu.mean()) / sd
+    ang = np.arctan2(y, x)
+    r = np.hypot(x, y)[np.argsort(ang)]
+    spread = np.ptp(r)
+    if r.min() < 0.05 * r.max():  # the centroid lies on the curve: not star-shaped
+        return False
+    if spread < 1e-9 * r.max():
+        return True
+    jumps = np.abs(np.diff(np.append(r, r[0])))
+    return float(np.median(jumps) / spread) < roughness
+
+
+@dataclass
+class Classification:
+    """What kind of steady response a parameter set shows, with the evidence.
+
+    Attributes
+    ----------
+    kind : str
+        ``"periodic"``, ``"quasi-periodic"``, ``"chaotic"`` or ``"undetermined"`` (the
+        evidence fits none: e.g. a slowly converging orbit near a bifurcation).
+    period : int or None
+        n for period-n motion (in mesh periods), else None.
+    lyapunov : float
+        Largest Lyapunov exponent per unit tau.
+    impact : str
+        ``"none"``, ``"single-sided"`` (separations, no back-flank contact) or
+        ``"double-sided"``.
+    separations, backside_impacts : int
+        Counts over the analysed window.
+    poincare_u, poincare_du : ndarray
+        The section the decision used.
+    evidence : str
+        One sentence on why.
+    """
+
+    kind: str
+    period: int
+    lyapunov: float
+    impact: str
+    separations: int
+    backside_impacts: int
+    poincare_u: np.ndarray
+    poincare_du: np.ndarray
+    evidence: str
+    params: object = None
+
+
+def classify(params, transient=300, periods=200, steps_per_period=256, initial_state=None,
+             max_period=16, rtol=1e-4, lyapunov_tol=None):
+    """Classify the steady response of Eq. 13 (evidence: section, exponent, contacts).
+
+    Rules, in order: a Poincare section repeating with period n <= `max_period` is
+    period-n; otherwise an exponent above `lyapunov_tol` is chaotic; an exponent within
+    ``+-lyapunov_tol`` of zero *and* a section on one smooth closed curve is
+    quasi-periodic; anything else is undetermined.
+
+    Parameters
+    ----------
+    params : DimensionlessParams or GearPairParams
+    transient, periods, steps_per_period : int
+        As for :func:`gearmbs.simulate`; the exponent is averaged over `periods`.
+    initial_state : (u0, du0), optional
+    max_period : int
+        Longest period looked for.
+    rtol : float
+        Relative tolerance of the period test.
+    lyapunov_tol : float, optional
+        Default ``max(0.05 zeta, 5 / tau_total)``: the finite-time exponent of a
+        neutral direction is O(1/tau_total).
+
+    Returns
+    -------
+    Classification
+
+    Examples
+    --------
+    >>> import gearmbs as gm
+    >>> p = gm.DimensionlessParams(zeta=0.05, Omega=0.85, F0=3.0, b=1.0, error=[(0.2, 0.0)])
+    >>> c = gm.classify(p, transient=100, periods=50, steps_per_period=64)
+    >>> c.kind, c.period, c.impact
+    ('periodic', 1, 'none')
+    """
+    p, _ = _as_dimensionless(params)
+    return classify_many([p], transient, periods, steps_per_period,
+                         None if initial_state is None else [initial_state],
+                         max_period, rtol, lyapunov_tol)[0]
+
+
+def classify_many(params, transient=300, periods=200, steps_per_period=256,
+                  initial_state=None, max_period=16, rtol=1e-4, lyapunov_tol=None):
+    """:func:`classify` for a sequence of parameter sets, integrated as one batch."""
+    plist = [_as_dimensionless(q, f"params[{i}]")[0] for i, q in enumerate(params)]
+    if lyapunov_tol is not None and not lyapunov_tol > 0:
+        raise GearParameterError("lyapunov_tol", lyapunov_tol, "> 0")
+    s = simulate_batch(plist, periods, transient, steps_per_period,
+                       initial_state=initial_state, tangent=True)
+    out = []
+    for i, p in enumerate(plist):
+        pu, pdu = s.poincare_u[i], s.poincare_du[i]
+        lam = float(s.lyapunov[i])
+        tol = lyapunov_tol or max(0.05 * p.zeta, 5.0 / (periods * p.period))
+        n = detect_period(pu, pdu, max_period, rtol)
+        if n is not None:
+            kind, why = "periodic", f"Poincare section repeats every {n} mesh period(s)"
+        elif lam > tol:
+            kind, why = "chaotic", f"no period <= {max_period} and exponent {lam:.3g} > {tol:.2g}"
+        elif abs(lam) <= tol and is_closed_curve(pu, pdu):
+            kind, why = "quasi-periodic", (f"exponent {lam:.3g} within +-{tol:.2g} "
+                                           "and the section lies on a closed curve")
+        else:
+            kind, why = "undetermined", (f"no period <= {max_period}, exponent {lam:.3g}, "
+                                         "section not a closed curve")
+        seps, backs = int(s.separations[i]), int(s.backside_impacts[i])
+        impact = "none" if seps == 0 else ("double-sided" if backs > 0 else "single-sided")
+        out.append(Classification(kind, n, lam, impact, seps, backs, pu, pdu, why, p))
+    return out

@@ -1,0 +1,143 @@
+"""Figures from results: functions take results, return matplotlib figures, compute no physics."""
+
+import numpy as np
+
+
+def _plt():
+    import matplotlib
+
+    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg") and not _has_display():
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _has_display():
+    import os
+
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def plot_result(result, kind="overview", periods_shown=20, title=None, spectrum=None):
+    """Time history, spectrum and phase portrait (with Poincare points) of one run.
+
+    Parameters
+    ----------
+    result : SDOFResult or MBSResult
+    kind : {"overview", "time", "spectrum", "phase"}
+        All three panels, or one of them.
+    periods_shown : int
+        Mesh periods of the time history shown (the last ones).
+    spectrum : Spectrum, optional
+        Precomputed spectrum (default: :func:`gearmbs.analysis.amplitude_spectrum`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from .analysis.spectrum import amplitude_spectrum
+
+    plt = _plt()
+    panels = ("time", "spectrum", "phase") if kind == "overview" else (kind,)
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.4),
+                             squeeze=False, layout="constrained")
+    N = result.steps_per_period
+    for ax, panel in zip(axes[0], panels):
+        if panel == "time":
+            n = min(result.u.size, periods_shown * N + 1)
+            ax.plot(result.tau[-n:], result.u[-n:], lw=0.8)
+            ax.set_xlabel(r"$\tau$")
+            ax.set_ylabel(r"$u$")
+            ax.set_title("time history")
+        elif panel == "spectrum":
+            s = spectrum if spectrum is not None else amplitude_spectrum(result)
+            ax.semilogy(s.order, np.maximum(s.amplitude, 1e-12), lw=0.8)
+            ax.set_xlim(0, min(6, s.order[-1]))
+            ax.set_ylim(bottom=max(1e-6, s.amplitude[1:].max() * 1e-6))
+            ax.set_xlabel(r"frequency / mesh frequency")
+            ax.set_ylabel("amplitude of $u$")
+            ax.set_title("spectrum")
+        elif panel == "phase":
+            ax.plot(result.u, result.du, lw=0.3, alpha=0.6)
+            pu, pdu = result.poincare()
+            ax.plot(pu, pdu, ".", ms=3, color="C3", label="Poincaré")
+            ax.set_xlabel(r"$u$")
+            ax.set_ylabel(r"$\dot u$")
+            ax.set_title("phase portrait")
+            ax.legend(loc="upper right", fontsize=7)
+        else:
+            raise ValueError(f"`kind` = {kind!r} is not allowed: overview, time, spectrum, phase.")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def plot_bifurcation(bif, ax=None, title=None):
+    """Poincare u against the swept parameter; returns the figure."""
+    plt = _plt()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    else:
+        fig = ax.figure
+    for v, pts in zip(bif.values, bif.points):
+        ax.plot(np.full(len(pts), v), pts, ",k", alpha=0.5)
+    ax.set_xlabel(bif.name)
+    ax.set_ylabel(r"Poincaré $u$")
+    ax.set_title(title or f"bifurcation diagram ({bif.direction} sweep)")
+    return fig
+
+
+def plot_frequency_response(curves, labels, measure="rms", ax=None, title=None):
+    """One line per sweep of `measure` (``rms``, ``peak_to_peak``, ``dynamic_factor``)."""
+    plt = _plt()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    else:
+        fig = ax.figure
+    for c, lab in zip(curves, labels):
+        ax.plot(c.values, getattr(c, measure), ".-", ms=2, lw=0.8, label=lab)
+    ax.set_xlabel(curves[0].name)
+    ax.set_ylabel(measure.replace("_", " ") + " of $u$" if measure != "dynamic_factor"
+                  else "dynamic factor")
+    ax.legend()
+    if title:
+        ax.set_title(title)
+    return fig
+
+
+def plot_overlay(tau, reference, other, labels=("SDOF", "exudyn"), title=None):
+    """Two u(tau) histories and their difference (validation plots)."""
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 4.5), sharex=True, layout="constrained")
+    a1.plot(tau, reference, lw=1.5, label=labels[0])
+    a1.plot(tau, other, "--", lw=1.0, label=labels[1])
+    a1.set_ylabel("$u$")
+    a1.legend(fontsize=8)
+    a2.plot(tau, other - reference, lw=0.8, color="C3")
+    a2.set_ylabel("difference")
+    a2.set_xlabel(r"$\tau$")
+    if title:
+        a1.set_title(title)
+    return fig
+
+
+def plot_phase_portraits(results, labels, ncols=3, title=None):
+    """Grid of phase portraits with Poincare points (Figs. 5 and 7)."""
+    plt = _plt()
+    n = len(results)
+    nrows = -(-n // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 3.1 * nrows),
+                             squeeze=False, layout="constrained")
+    for ax, r, lab in zip(axes.flat, results, labels):
+        ax.plot(r.u, r.du, lw=0.3, alpha=0.6)
+        pu, pdu = r.poincare()
+        ax.plot(pu, pdu, ".", ms=2.5, color="C3")
+        ax.set_title(lab, fontsize=9)
+        ax.set_xlabel("$u$")
+        ax.set_ylabel(r"$\dot u$")
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title)
+    return fig
