@@ -65,7 +65,8 @@ def fourier_series(phase, harmonics, mean=0.0, cos=np.cos):
     >>> float(fourier_series(0.0, [(0.4, 0.0)], mean=1.0))
     1.4
     """
-    total = mean
+    # arrays in, arrays out, even without harmonics
+    total = np.full(np.shape(phase), mean, dtype=float) if isinstance(phase, np.ndarray) else mean
     for j, (amp, ph) in enumerate(harmonics, start=1):
         total = total + amp * cos(j * phase + ph)
     return total

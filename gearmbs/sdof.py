@@ -72,7 +72,7 @@ def excitation_tables(p, steps_per_period):
     phase = np.pi * np.arange(2 * steps_per_period) / steps_per_period
     k = fourier_series(phase, p.stiffness, 1.0)
     g = fourier_series(phase, error_forcing_harmonics(p.error, p.Omega), p.F0)
-    return np.broadcast_to(k, phase.shape), np.broadcast_to(g, phase.shape)
+    return k, g
 
 
 @dataclass

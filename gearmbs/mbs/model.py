@@ -52,8 +52,8 @@ def add_rotor(mbs, inertia, kind="1d", angle=0.0, speed=0.0, ground_marker=None)
             initialVelocities=[0, 0, 0, 0, 0, speed]))
         # transverse inertia of a thin disc; only the polar one enters the pure-torsion model
         body = mbs.AddObject(ObjectRigidBody(
-            nodeNumber=node, physicsMass=1.0,
-            physicsInertia=[inertia / 2, inertia / 2, inertia, 0, 0, 0]))
+            nodeNumber=node, mass=1.0,
+            inertia=[inertia / 2, inertia / 2, inertia, 0, 0, 0]))
         coordinate = 5
         for i in range(5):
             mk = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=i))
