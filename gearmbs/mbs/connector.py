@@ -25,7 +25,7 @@ from ..excitation import derivative_harmonics, fourier_series
 
 esym = exu.symbolic
 
-USER_FUNCTIONS = ("symbolic", "python")
+USER_FUNCTIONS = ("symbolic", "python", "none")
 
 _dead_zone_math = make_dead_zone(min, max)
 _dead_zone_symbolic = make_dead_zone(esym.min, esym.max)
@@ -120,8 +120,10 @@ def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic"):
         ``MarkerNodeCoordinate`` of gear 1's and gear 2's rotation (rad).
     params : GearPairParams
         Mesh stiffness, damping, backlash, excitation and base radii.
-    user_function : {"symbolic", "python"}
-        Symbolic (C++-evaluated, fast) or plain Python user function.
+    user_function : {"symbolic", "python", "none"}
+        Symbolic (C++-evaluated, fast) or plain Python user function; ``"none"`` leaves
+        exudyn's built-in *linear* spring-damper (constant k_m and c, no backlash, no
+        error excitation): a linear reference and the benchmarks' speed baseline.
 
     Returns
     -------
@@ -135,6 +137,8 @@ def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic"):
         stiffness=params.km, damping=params.c,
     ))
     handle = MeshConnector(mbs, obj, user_function, params)
+    if user_function == "none":
+        return handle
     if user_function == "python":
         def python_mesh_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping,
                               offset, velocityOffset, dynamicFrictionForce,

@@ -153,8 +153,9 @@ class GearPairModel:
     rotors : {"1d", "3d"}
         1-DOF rotational masses (fast) or 3D rigid bodies turning about z (to attach
         shafts and bearings later); both give the same q(t).
-    user_function : {"symbolic", "python"}
-        Mesh connector implementation (see :mod:`gearmbs.mbs.connector`).
+    user_function : {"symbolic", "python", "none"}
+        Mesh connector implementation (see :func:`gearmbs.mbs.add_mesh`); ``"none"`` is
+        exudyn's built-in linear spring-damper (no backlash, no k(t), no e(t)).
     rotating : bool
         Start the rotors at their nominal speeds (input speed ``omega_e / z1``); the
         relative motion, and so q(t), does not depend on it.
@@ -275,6 +276,8 @@ class GearPairModel:
         ti.automaticStepSize = False
         if solver == "generalized-alpha":
             ti.newton.useModifiedNewton = True
+            # exudyn 1.13's analytic Jacobian of SpringDamperExt ignores factor0/factor1
+            ti.newton.numericalDifferentiation.forODE2 = True
         ss.solution.file.write = False
         ss.solution.sensors.writePeriod = 0.5 * T / N
         ss.show.computationTime = False

@@ -1,0 +1,57 @@
+"""Speed of the exudyn mesh connectors and the SDOF solver on the same run.
+
+1000 mesh periods x 100 RK4 steps of the seed_paper preset (Omega = 0.85, sigma = 0.2,
+Table 1 error): the Python user function, the symbolic user function, exudyn's built-in
+linear SpringDamperExt (no user function, same factors; a different, linear model, so
+only its speed is compared) and the SDOF solver (one trajectory, and a batch of 8).
+Repeats are interleaved and medians reported.
+
+    python benchmarks/bench_connector.py [--repeats 5]
+"""
+
+import argparse
+import statistics
+import time
+
+import gearmbs as gm
+from gearmbs.mbs import GearPairModel
+
+PERIODS, N = 1000, 100
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    args = ap.parse_args()
+    ph = gm.presets.seed_paper()
+    d = ph.dimensionless()
+    steps = PERIODS * N
+    models = {uf: GearPairModel(ph, user_function=uf) for uf in ("python", "symbolic", "none")}
+    gm.simulate_batch([d], PERIODS, 0, N)  # compile outside the timing
+    times = {k: [] for k in ("python", "symbolic", "none", "sdof", "sdof x8")}
+    for _ in range(args.repeats):
+        for uf, m in models.items():
+            times[uf].append(m.simulate(PERIODS, 0, N).wall_time)
+        t0 = time.perf_counter()
+        gm.simulate_batch([d], PERIODS, 0, N)
+        times["sdof"].append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        gm.simulate_batch([d] * 8, PERIODS, 0, N)
+        times["sdof x8"].append((time.perf_counter() - t0) / 8)
+    med = {k: statistics.median(v) for k, v in times.items()}
+    sps = {k: steps / v for k, v in med.items()}
+    labels = {"python": "exudyn + Python user function", "symbolic": "exudyn + symbolic user function",
+              "none": "exudyn built-in linear connector", "sdof": "SDOF rk4, 1 trajectory",
+              "sdof x8": "SDOF rk4, batch of 8 (per trajectory)"}
+    print(f"{PERIODS} mesh periods x {N} steps = {steps} steps; median of {args.repeats}")
+    for k, lab in labels.items():
+        print(f"  {lab:40s} {med[k]*1e3:9.1f} ms  {sps[k]:12.3g} steps/s")
+    r1 = sps["symbolic"] / sps["python"]
+    r2 = sps["symbolic"] / sps["none"]
+    print(f"symbolic / python speed:          {r1:6.2f}  (target >= 3)   {'OK' if r1 >= 3 else 'MISSED'}")
+    print(f"symbolic / built-in linear speed: {r2:6.2f}  (target >= 0.55) {'OK' if r2 >= 0.55 else 'MISSED'}")
+    print(f"SDOF / symbolic speed:            {sps['sdof'] / sps['symbolic']:6.1f}")
+
+
+if __name__ == "__main__":
+    main()
