@@ -24,29 +24,41 @@ def detect_period(pu, pdu, max_period=16, rtol=1e-4):
     return None
 
 
-def is_closed_curve(pu, pdu, roughness=0.05):
-    """Whether Poincare points lie on one smooth closed curve (an invariant circle).
+def is_closed_curve(pu, pdu, flatness=0.25, neighbours=6):
+    """Whether Poincare points lie on smooth curves (the section of a torus).
 
-    The points are ordered by their angle about the centroid; on a smooth curve that
-    is star-shaped about the centroid, neighbours in angle have nearly equal radii, so
-    the median radius jump relative to the radial spread is small (about 1/M for M
-    points); a chaotic cloud gives jumps of the order of the spread itself.
+    Each point's `neighbours` nearest neighbours (in coordinates scaled by their
+    ranges) are fitted by a line: on a curve the spread across the fit is small
+    against the spread along it. True when the median of that ratio is below
+    `flatness` and the points do not repeat (a finite set of points is periodic,
+    not a curve). Works for sections made of several closed loops too.
     """
-    if len(pu) < 20:
+    from scipy.spatial import cKDTree
+
+    M = len(pu)
+    if M < 4 * neighbours:
         return False
-    su = max(np.ptp(pu), 1e-300)
-    sd = max(np.ptp(pdu), 1e-300)
-    x = (pu - pu.mean()) / su
-    y = (pdu - pdu.mean()) / sd
-    ang = np.arctan2(y, x)
-    r = np.hypot(x, y)[np.argsort(ang)]
-    spread = np.ptp(r)
-    if r.min() < 0.05 * r.max():  # the centroid lies on the curve: not star-shaped
+    x = np.column_stack([(pu - pu.mean()) / max(np.ptp(pu), 1e-300),
+                         (pdu - pdu.mean()) / max(np.ptp(pdu), 1e-300)])
+    if detect_period(pu, pdu, max_period=M // 4) is not None:
         return False
-    if spread < 1e-9 * r.max():
-        return True
-    jumps = np.abs(np.diff(np.append(r, r[0])))
-    return float(np.median(jumps) / spread) < roughness
+    _, idx = cKDTree(x).query(x, k=neighbours + 1)
+    ratios = []
+    for nb in idx:
+        pts = x[nb] - x[nb].mean(axis=0)
+        sv = np.linalg.svd(pts, compute_uv=False)
+        ratios.append(sv[1] / max(sv[0], 1e-300))
+    return float(np.median(ratios)) < flatness
+
+
+def _stationary(pu, pdu, rtol=0.1):
+    """Both halves of the section have the same extent (a spiral into a point does not)."""
+    h = len(pu) // 2
+    for x in (pu, pdu):
+        a, b = np.ptp(x[:h]), np.ptp(x[h:])
+        if abs(a - b) > rtol * max(a, b, 1e-300):
+            return False
+    return True
 
 
 @dataclass
@@ -105,8 +117,10 @@ def classify(params, transient=300, periods=200, steps_per_period=256, initial_s
     rtol : float
         Relative tolerance of the period test.
     lyapunov_tol : float, optional
-        Default ``max(0.05 zeta, 5 / tau_total)``: the finite-time exponent of a
-        neutral direction is O(1/tau_total).
+        Default ``zeta / 4``: well inside the ``-zeta`` of an orbit attracting at the
+        damping rate. The finite-time estimate of a neutral direction is biased by
+        O(1/tau_total); when ``2 / tau_total`` exceeds the tolerance the run cannot tell
+        quasi-periodic from slowly attracting and says "undetermined".
 
     Returns
     -------
@@ -138,18 +152,27 @@ def classify_many(params, transient=300, periods=200, steps_per_period=256,
     for i, p in enumerate(plist):
         pu, pdu = s.poincare_u[i], s.poincare_du[i]
         lam = float(s.lyapunov[i])
-        tol = lyapunov_tol or max(0.05 * p.zeta, 5.0 / (periods * p.period))
+        resolution = 2.0 / (periods * p.period)
+        tol = lyapunov_tol or (0.25 * p.zeta if p.zeta > 0 else resolution)
         n = detect_period(pu, pdu, max_period, rtol)
         if n is not None:
             kind, why = "periodic", f"Poincare section repeats every {n} mesh period(s)"
-        elif lam > tol:
+        elif lam > max(tol, resolution):
             kind, why = "chaotic", f"no period <= {max_period} and exponent {lam:.3g} > {tol:.2g}"
-        elif abs(lam) <= tol and is_closed_curve(pu, pdu):
+        elif abs(lam) <= tol and resolution > tol:
+            kind, why = "undetermined", (f"exponent {lam:.3g}: the run resolves exponents to "
+                                         f"{resolution:.2g} only, above the tolerance {tol:.2g} "
+                                         "(record more `periods`)")
+        elif abs(lam) <= tol and is_closed_curve(pu, pdu) and _stationary(pu, pdu):
             kind, why = "quasi-periodic", (f"exponent {lam:.3g} within +-{tol:.2g} "
-                                           "and the section lies on a closed curve")
+                                           "and the section fills a stationary closed curve")
+        elif lam < -tol:
+            kind, why = "undetermined", (f"attracting (exponent {lam:.3g}) but no period <= "
+                                         f"{max_period}: a longer period, or an orbit still "
+                                         "converging (raise `transient`)")
         else:
             kind, why = "undetermined", (f"no period <= {max_period}, exponent {lam:.3g}, "
-                                         "section not a closed curve")
+                                         "section not a stationary closed curve")
         seps, backs = int(s.separations[i]), int(s.backside_impacts[i])
         impact = "none" if seps == 0 else ("double-sided" if backs > 0 else "single-sided")
         out.append(Classification(kind, n, lam, impact, seps, backs, pu, pdu, why, p))
