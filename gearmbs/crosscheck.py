@@ -48,7 +48,9 @@ class Case:
 
 def cases(quick=False):
     """The validation cases (``quick``: shorter runs for the test suite)."""
-    S = presets.seed_paper
+    def S(**kw):  # the preset at the heavier load of 200 N m (F0 = 1.62)
+        return presets.seed_paper(**{"T1": 200.0, **kw})
+
     out = [
         Case("contact", "teeth always in contact (small error, constant stiffness)",
              S(sigma=0.0, error=((0.3e-6, 0.0),))),

@@ -39,7 +39,10 @@ def seed_paper(Omega=0.85, sigma=0.2, **overrides):
       c_gamma_alpha = 20 N/(mm um) times the 85 mm face width.
     - ``zeta = 0.05``: within the 0.02-0.1 range usual for spur-gear mesh damping.
     - ``b = 5e-6`` m half backlash (10 um total along the line of action).
-    - ``T1 = 200`` N m input torque, giving Fm = 2.75 kN and F0 = 1.62.
+    - ``T1 = 62`` N m input torque (Fm = 851 N), giving F0 = 0.50: with zeta = 0.05 and
+      b = 5 um this is the set under which the most claims of the paper hold, found by
+      the grid search of ``validation/search_parameters.py`` (see
+      ``validation/REPRODUCTION.md``).
     - mesh frequency from the frequency ratio `Omega` (default 0.85, the paper's value
       for Figs. 5 and 6), i.e. about 2240 rpm at the input.
     - one stiffness harmonic of fluctuation coefficient `sigma` (Eq. 17, default 0.2).
@@ -61,7 +64,7 @@ def seed_paper(Omega=0.85, sigma=0.2, **overrides):
     gear2 = Gear(z=42, module=2.5e-3, face_width=85e-3, inertia=82103e-6)
     km = overrides.pop("km", 1.7e9)
     base = GearPairParams(
-        gear1=gear1, gear2=gear2, km=km, zeta=0.05, b=5e-6, T1=200.0,
+        gear1=gear1, gear2=gear2, km=km, zeta=0.05, b=5e-6, T1=62.0,
         omega_e=1.0, stiffness=((sigma * km, 0.0),) if sigma else (),
         error_mean=SEED_PAPER_ERROR_MEAN, error=SEED_PAPER_ERROR, l=1e-6,
     )

@@ -12,7 +12,11 @@ from exudyn.itemInterface import (LoadCoordinate, MarkerNodeCoordinate, Node1D,
 import gearmbs as gm
 from gearmbs.mbs import GearPairModel, add_mesh, mesh_force_expression
 
-S = gm.presets.seed_paper
+
+
+def S(**kw):
+    """The seed_paper preset at 200 N m input torque (F0 = 1.62)."""
+    return gm.presets.seed_paper(**{"T1": 200.0, **kw})
 
 
 def compare(ph, rotors, uf, periods=6, transient=20, N=256):

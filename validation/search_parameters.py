@@ -27,9 +27,9 @@ FIG7 = {0.8: ("periodic", 1), 1.15: ("chaotic", None), 1.85: ("periodic", 2),
 FIG4 = {0.0: ("periodic", 1), 0.4: ("quasi-periodic", None), 0.6: ("chaotic", None)}
 FIG5_B = (0.25, 0.5, 1.0, 2.0, 5.0, 10.0)
 
-ZETAS = (0.02, 0.05, 0.1)
-F0S = (0.1, 0.3, 0.5, 1.0, 1.6, 3.0)
-BS = (0.5, 1.0, 2.0, 5.0)
+ZETAS = (0.01, 0.02, 0.05, 0.1)
+F0S = (0.1, 0.3, 0.5, 1.0, 1.6, 3.0, 5.0)
+BS = (0.5, 1.0, 2.0, 5.0, 10.0, 20.0)
 SIGMAS = (0.0, 0.2, 0.4, 0.6)
 FIG4_OMEGAS = tuple(np.round(np.arange(0.5, 3.51, 0.1), 2))
 
@@ -80,7 +80,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="validation/search.json")
     args = ap.parse_args()
-    settings = dict(transient=300, periods=200, steps_per_period=256)
+    settings = dict(transient=300, periods=400, steps_per_period=256)
     fig4, fig5, fig7, wall = run(settings)
     rows = []
     for (z, F, b, s), ok7 in fig7.items():

@@ -117,10 +117,11 @@ def classify(params, transient=300, periods=200, steps_per_period=256, initial_s
     rtol : float
         Relative tolerance of the period test.
     lyapunov_tol : float, optional
-        Default ``zeta / 4``: well inside the ``-zeta`` of an orbit attracting at the
-        damping rate. The finite-time estimate of a neutral direction is biased by
-        O(1/tau_total); when ``2 / tau_total`` exceeds the tolerance the run cannot tell
-        quasi-periodic from slowly attracting and says "undetermined".
+        Default ``5 / tau_total`` (tau_total = periods * 2 pi / Omega): the finite-time
+        exponent of a neutral direction is biased by O(1/tau_total) (0.4 / tau_total
+        measured on a linear oscillator), so a larger value is evidence of chaos. A
+        slowly attracting orbit can fall within the band too; the stationarity and
+        curve tests of the section then keep it from being called quasi-periodic.
 
     Returns
     -------
@@ -152,17 +153,12 @@ def classify_many(params, transient=300, periods=200, steps_per_period=256,
     for i, p in enumerate(plist):
         pu, pdu = s.poincare_u[i], s.poincare_du[i]
         lam = float(s.lyapunov[i])
-        resolution = 2.0 / (periods * p.period)
-        tol = lyapunov_tol or (0.25 * p.zeta if p.zeta > 0 else resolution)
+        tol = lyapunov_tol or 5.0 / (periods * p.period)
         n = detect_period(pu, pdu, max_period, rtol)
         if n is not None:
             kind, why = "periodic", f"Poincare section repeats every {n} mesh period(s)"
-        elif lam > max(tol, resolution):
+        elif lam > tol:
             kind, why = "chaotic", f"no period <= {max_period} and exponent {lam:.3g} > {tol:.2g}"
-        elif abs(lam) <= tol and resolution > tol:
-            kind, why = "undetermined", (f"exponent {lam:.3g}: the run resolves exponents to "
-                                         f"{resolution:.2g} only, above the tolerance {tol:.2g} "
-                                         "(record more `periods`)")
         elif abs(lam) <= tol and is_closed_curve(pu, pdu) and _stationary(pu, pdu):
             kind, why = "quasi-periodic", (f"exponent {lam:.3g} within +-{tol:.2g} "
                                            "and the section fills a stationary closed curve")
