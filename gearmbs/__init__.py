@@ -7,7 +7,7 @@ its physical parameters (:class:`GearPairParams`), the exudyn two-rotor model
 
 __version__ = "0.1.0"
 
-from . import presets
+from . import io, presets
 from .backlash import dead_zone
 from .errors import DivergenceError, GearParameterError
 from .excitation import fourier_series
