@@ -1,0 +1,103 @@
+"""The command line and the example scripts."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gearmbs as gm
+from gearmbs.cli import build_params, main, make_parser
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_simulate_writes_figure_and_data(tmp_path, capsys):
+    rc = main(["simulate", "--Omega", "1.3", "--F0", "1.6", "--periods", "10", "--transient",
+               "20", "--steps", "64", "--out", str(tmp_path)])
+    assert rc == 0
+    for name in ("simulation.png", "simulation.npz", "history.csv", "spectrum.csv"):
+        assert (tmp_path / name).stat().st_size > 0
+    arrays, meta = gm.io.load_npz(tmp_path / "simulation.npz")
+    assert arrays["u"].shape == (10 * 64 + 1,)
+    assert meta["params"]["Omega"] == 1.3
+    assert "Lyapunov" in capsys.readouterr().out
+
+
+def test_preset_gives_physical_outputs(tmp_path):
+    assert main(["simulate", "--preset", "seed_paper", "--periods", "5", "--transient", "5",
+                 "--steps", "32", "--out", str(tmp_path)]) == 0
+    arrays, _ = gm.io.load_npz(tmp_path / "simulation.npz")
+    assert {"t", "q", "x", "mesh_force"} <= set(arrays)
+
+
+def test_config_file_and_flag_precedence(tmp_path):
+    cfg = tmp_path / "run.toml"
+    cfg.write_text('zeta = 0.08\nOmega = 2.0\nerror = [[1.0, 0.0], [0.5, 3.14]]\n')
+    args = make_parser().parse_args(["simulate", "--config", str(cfg), "--Omega", "1.5",
+                                     "--sigma", "0.3"])
+    p, phys = build_params(args)
+    assert (p.zeta, p.Omega, p.sigma) == (0.08, 1.5, 0.3)
+    assert p.error == ((1.0, 0.0), (0.5, 3.14))
+    assert phys is None
+    args = make_parser().parse_args(["simulate", "--error", "3.45:0,0.26:pi"])
+    assert build_params(args)[0].error[1][1] == pytest.approx(np.pi)
+
+
+def test_sweep_writes_files(tmp_path):
+    assert main(["sweep", "--num", "5", "--start", "0.8", "--stop", "1.2", "--periods", "5",
+                 "--transient", "10", "--steps", "64", "--out", str(tmp_path)]) == 0
+    arrays, meta = gm.io.load_npz(tmp_path / "sweep_Omega_up.npz")
+    assert arrays["points"].shape == (5, 6)
+    assert (tmp_path / "sweep_Omega_up_bifurcation.png").exists()
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["simulate", "--zeta", "-1"], "`zeta`"), (["simulate", "--error", "1:x"], "`--error`"),
+    (["sweep", "--param", "omega", "--num", "3"], "`name`"),
+])
+def test_bad_input_exits_2_with_message(tmp_path, capsys, argv, fragment):
+    assert main(argv + ["--out", str(tmp_path)]) == 2
+    assert fragment in capsys.readouterr().err
+
+
+def test_help_names_every_parameter_symbol(capsys):
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    text = capsys.readouterr().out
+    for symbol in ("zeta", "Omega", "F0", "b/l", "sigma", "e_bj", "Eq. 13", "Eq. 14"):
+        assert symbol in text
+
+
+def test_reproduce_writes_claims(tmp_path):
+    assert main(["reproduce", "fig7", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "fig7.png").exists()
+    text = (tmp_path / "claims.md").read_text()
+    assert text.count("| 7 |") == 6
+
+
+@pytest.mark.parametrize("script", sorted(p.name for p in (ROOT / "examples").glob("*.py")))
+def test_example_runs(tmp_path, script):
+    proc = subprocess.run([sys.executable, str(ROOT / "examples" / script), str(tmp_path)],
+                          capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "MPLBACKEND": "Agg"})
+    assert proc.returncode == 0, proc.stderr
+    assert list(tmp_path.glob("*.png"))
+
+
+def test_no_public_function_swallows_unknown_keywords():
+    from gearmbs.analysis import bifurcation, classify, frequency_response
+    from gearmbs.reproduce import reproduction_params
+
+    p = gm.DimensionlessParams(zeta=0.05, Omega=1.0, F0=0.5)
+    for call in (lambda: gm.simulate(p, period=3), lambda: gm.simulate_batch([p], steps=3),
+                 lambda: classify(p, transients=3), lambda: bifurcation(p, "Omega", [1.0], step=1),
+                 lambda: frequency_response(p, [1.0], foo=1)):
+        with pytest.raises(TypeError):
+            call()
+    with pytest.raises(gm.GearParameterError):
+        gm.presets.seed_paper(torque=3.0)
+    with pytest.raises(gm.GearParameterError):
+        reproduction_params(omega=3.0)
