@@ -60,9 +60,10 @@ def cases(quick=False):
              S(sigma=0.0, b=1e-6)),
         Case("stiffness", "time-varying stiffness sigma = 0.3 near Omega = 2: period-2 "
              "parametric response with impacts", S(Omega=1.9, sigma=0.3, error=((0.1e-6, 0.0),))),
-        Case("paper-preset", "the seed_paper preset at Omega = 1.3 (Table 1 error harmonics, "
-             "sigma = 0.2): period-2, double-sided", S(Omega=1.3)),
-        Case("chaotic", "the seed_paper preset at Omega = 0.85: chaotic", S(), chaotic=True,
+        Case("paper-preset", "the seed_paper preset (Table 1 error harmonics, sigma = 0.2) at "
+             "T1 = 200 N m, Omega = 1.3: period-2, double-sided", S(Omega=1.3)),
+        Case("chaotic", "the seed_paper preset at T1 = 200 N m, Omega = 0.85: chaotic", S(),
+             chaotic=True,
              periods=200, transient=300),
     ]
     if quick:

@@ -7,7 +7,7 @@ of claims of Figs. 4, 5 and 7 it reproduces. Fig. 4's Omega is searched too.
 
     python -m validation.search_parameters --out validation/search.json
 
-Takes a few minutes on 2 cores.
+Takes about 80 s on 2 cores.
 """
 
 import argparse
@@ -76,11 +76,29 @@ def run(settings):
     return fig4, fig5, fig7, time.perf_counter() - t0
 
 
+def search_fig4_quasi_periodic(settings):
+    """Second stage: every (zeta, F0, b) with Omega in steps of 0.05, sigma = 0.4 first.
+
+    The quasi-periodic response at sigma = 0.4 is the rare one; only the sets that show
+    it are checked at sigma = 0 and 0.6.
+    """
+    keys = list(itertools.product(ZETAS, F0S, BS, np.round(np.arange(0.5, 3.51, 0.05), 2)))
+    cs = classify_many([params(z, F, b, 0.4, O) for z, F, b, O in keys], **settings)
+    qp = [k for k, c in zip(keys, cs) if c.kind == "quasi-periodic"]
+    c0 = classify_many([params(z, F, b, 0.0, O) for z, F, b, O in qp], **settings) if qp else []
+    c6 = classify_many([params(z, F, b, 0.6, O) for z, F, b, O in qp], **settings) if qp else []
+    return dict(sets_tried=len(keys), quasi_periodic_at_sigma_0_4=[
+        dict(zeta=z, F0=F, b=b, Omega=O, sigma0=f"{a.kind} {a.period}", sigma06=f"{c.kind} {c.period}",
+             all_three=bool(matches(a, FIG4[0.0]) and matches(c, FIG4[0.6])))
+        for (z, F, b, O), a, c in zip(qp, c0, c6)])
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="validation/search.json")
     args = ap.parse_args()
     settings = dict(transient=300, periods=400, steps_per_period=256)
+    t_start = time.perf_counter()
     fig4, fig5, fig7, wall = run(settings)
     rows = []
     for (z, F, b, s), ok7 in fig7.items():
@@ -92,16 +110,19 @@ def main():
                          fig4_claims=best4[0], fig4_Omega=best4[1],
                          fig5=kinds5, fig5_claim=bool(periodic_small and chaotic_large)))
     rows.sort(key=lambda r: -(r["fig7_claims"] + r["fig4_claims"] + r["fig5_claim"]))
+    fig4_qp = search_fig4_quasi_periodic(settings)
     summary = dict(settings=settings, wall_time_s=wall, grid=dict(zeta=ZETAS, F0=F0S, b=BS,
                    sigma=SIGMAS, fig4_Omega=FIG4_OMEGAS, fig5_b=FIG5_B), best=rows[:40],
                    fig7_max=max(r["fig7_claims"] for r in rows),
                    fig4_max=max(r["fig4_claims"] for r in rows),
-                   fig7_per_claim=[sum(r["fig7"][i] for r in rows) for i in range(6)])
+                   fig7_per_claim=[sum(r["fig7"][i] for r in rows) for i in range(6)],
+                   fig4_quasi_periodic_search=fig4_qp, wall_time_total_s=time.perf_counter() - t_start)
     with open(args.out, "w") as fh:
         json.dump(summary, fh, indent=1, default=float)
     for r in rows[:15]:
         print(r)
     print("sets reproducing each Fig. 7 claim:", summary["fig7_per_claim"], "of", len(rows))
+    print("Fig. 4 quasi-periodic search:", fig4_qp)
     print(f"{wall:.0f} s")
 
 
