@@ -2,8 +2,8 @@
 
 One trajectory per batch member, members in parallel (numba ``prange``). The
 excitation is periodic and the step is an exact fraction of the mesh period,
-so k(tau) and the right-hand side of Eq. 13 are tabulated once per member at
-the 2N stage phases of a period (:func:`gearmbs.sdof.excitation_tables`) and
+so k(tau), the right-hand side of Eq. 13 and e(tau) are tabulated once per member
+at the 2N stage phases of a period (:func:`gearmbs.sdof.excitation_tables`) and
 looked up in the loop.
 """
 
@@ -18,7 +18,9 @@ _fslope = numba.njit(cache=True)(dead_zone_slope)
 # indices into the per-member statistics array
 STAT_UMIN, STAT_UMAX, STAT_USUM, STAT_USQ, STAT_FMAX, STAT_FMIN = 0, 1, 2, 3, 4, 5
 STAT_SEPARATIONS, STAT_BACKSIDE, STAT_GAPSTEPS, STAT_BACKSTEPS, STAT_LOGSUM = 6, 7, 8, 9, 10
-N_STATS = 11
+# the dynamic transmission error x = u + e (its mean e_m left out)
+STAT_XMIN, STAT_XMAX, STAT_XSUM, STAT_XSQ = 11, 12, 13, 14
+N_STATS = 15
 
 
 def _region(u, b):
@@ -33,7 +35,7 @@ _region = numba.njit(cache=True)(_region)
 
 
 @numba.njit(cache=True, parallel=True, fastmath=False)
-def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, n_skip, n_rec, steps_per_period,
+def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, steps_per_period,
               tangent, traj_u, traj_du, poinc_u, poinc_du, stats, fail_step):
     """Integrate ``B`` oscillators; see :func:`gearmbs.sdof.simulate_batch`.
 
@@ -63,6 +65,10 @@ def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, n_skip, n_rec, steps_per_period,
         usq = 0.0
         fmax = -np.inf
         fmin = np.inf
+        xmin = np.inf
+        xmax = -np.inf
+        xsum = 0.0
+        xsq = 0.0
         seps = 0
         backs = 0
         gapsteps = 0
@@ -81,6 +87,13 @@ def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, n_skip, n_rec, steps_per_period,
                     umax = u
                 usum += u
                 usq += u * u
+                x = u + etab[i, m0]
+                if x < xmin:
+                    xmin = x
+                if x > xmax:
+                    xmax = x
+                xsum += x
+                xsq += x * x
                 force = ktab[i, m0] * _f(u, bb) + z2 * v
                 if force > fmax:
                     fmax = force
@@ -165,3 +178,7 @@ def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, n_skip, n_rec, steps_per_period,
         stats[i, STAT_GAPSTEPS] = gapsteps
         stats[i, STAT_BACKSTEPS] = backsteps
         stats[i, STAT_LOGSUM] = logsum
+        stats[i, STAT_XMIN] = xmin
+        stats[i, STAT_XMAX] = xmax
+        stats[i, STAT_XSUM] = xsum
+        stats[i, STAT_XSQ] = xsq

@@ -89,7 +89,8 @@ def plot_bifurcation(bif, ax=None, title=None):
 
 
 def plot_frequency_response(curves, labels, measure="rms", ax=None, title=None):
-    """One line per sweep of `measure` (``rms``, ``peak_to_peak``, ``dynamic_factor``)."""
+    """One line per sweep of `measure` (``rms``, ``peak_to_peak``, ``dte_rms``,
+    ``dte_peak_to_peak``, ``dynamic_factor``); returns the figure."""
     plt = _plt()
     if ax is None:
         fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
@@ -98,8 +99,11 @@ def plot_frequency_response(curves, labels, measure="rms", ax=None, title=None):
     for c, lab in zip(curves, labels):
         ax.plot(c.values, getattr(c, measure), ".-", ms=2, lw=0.8, label=lab)
     ax.set_xlabel(curves[0].name)
-    ax.set_ylabel(measure.replace("_", " ") + " of $u$" if measure != "dynamic_factor"
-                  else "dynamic factor")
+    ylabels = {"rms": "RMS of $u$", "peak_to_peak": "peak-to-peak of $u$",
+               "dte_rms": "RMS of dynamic transmission error",
+               "dte_peak_to_peak": "peak-to-peak of dynamic transmission error",
+               "dynamic_factor": "dynamic factor"}
+    ax.set_ylabel(ylabels.get(measure, measure))
     ax.legend()
     if title:
         ax.set_title(title)

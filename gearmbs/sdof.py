@@ -65,14 +65,16 @@ def static_deflection(p):
 
 
 def excitation_tables(p, steps_per_period):
-    """k(tau) and the right-hand side of Eq. 13 at the 2N RK4 stage phases of a period.
+    """k(tau), the right-hand side of Eq. 13 and e(tau) at the 2N RK4 stage phases.
 
-    Entry m is at phase ``Omega tau = pi m / N`` (step starts and midpoints).
+    Entry m is at phase ``Omega tau = pi m / N`` (step starts and midpoints); e is the
+    dimensionless error without its mean (which shifts x but not the dynamics).
     """
     phase = np.pi * np.arange(2 * steps_per_period) / steps_per_period
     k = fourier_series(phase, p.stiffness, 1.0)
     g = fourier_series(phase, error_forcing_harmonics(p.error, p.Omega), p.F0)
-    return k, g
+    e = fourier_series(phase, p.error, 0.0)
+    return k, g, e
 
 
 @dataclass
@@ -88,6 +90,9 @@ class BatchResult:
         State at the end of the run (to continue from).
     u_min, u_max, u_mean, u_rms : ndarray
         Over the recorded window (every step).
+    x_min, x_max, x_mean : ndarray
+        The dynamic transmission error ``x = u + e`` (dimensionless, Eq. 2; without the
+        mean error e_m), over the recorded window. See also :attr:`x_std`.
     force_max, force_min : ndarray
         Extremes of the dimensionless mesh force ``k(tau) f(u) + 2 zeta u'``; the dynamic
         factor is ``force_max / F0``.
@@ -111,6 +116,10 @@ class BatchResult:
     u_max: np.ndarray
     u_mean: np.ndarray
     u_rms: np.ndarray
+    x_min: np.ndarray
+    x_max: np.ndarray
+    x_mean: np.ndarray
+    x_msq: np.ndarray
     force_max: np.ndarray
     force_min: np.ndarray
     separations: np.ndarray
@@ -128,6 +137,21 @@ class BatchResult:
     def peak_to_peak(self):
         """Peak-to-peak of u over the recorded window."""
         return self.u_max - self.u_min
+
+    @property
+    def u_std(self):
+        """RMS of u about its mean."""
+        return np.sqrt(np.maximum(self.u_rms**2 - self.u_mean**2, 0.0))
+
+    @property
+    def x_std(self):
+        """RMS of the dynamic transmission error about its mean."""
+        return np.sqrt(np.maximum(self.x_msq - self.x_mean**2, 0.0))
+
+    @property
+    def x_peak_to_peak(self):
+        """Peak-to-peak of the dynamic transmission error."""
+        return self.x_max - self.x_min
 
     @property
     def dynamic_factor(self):
@@ -196,8 +220,9 @@ def simulate_batch(params, periods=100, transient=300, steps_per_period=256,
     h = np.array([p.period / N for p in plist])
     ktab = np.empty((B, 2 * N))
     gtab = np.empty((B, 2 * N))
+    etab = np.empty((B, 2 * N))
     for i, p in enumerate(plist):
-        ktab[i], gtab[i] = excitation_tables(p, N)
+        ktab[i], gtab[i], etab[i] = excitation_tables(p, N)
 
     n_skip = transient * N
     n_rec = periods * N
@@ -226,7 +251,7 @@ def simulate_batch(params, periods=100, transient=300, steps_per_period=256,
         ctu, ctdu = traj_u[idx], traj_du[idx]
         cpu, cpdu = poinc_u[idx], poinc_du[idx]
         cst, cfail = stats[idx], fail[idx]
-        _kernel.rk4_batch(cu, cdu, sub(zeta), sub(b), sub(h), sub(ktab), sub(gtab),
+        _kernel.rk4_batch(cu, cdu, sub(zeta), sub(b), sub(h), sub(ktab), sub(gtab), sub(etab),
                           n_skip, n_rec, N, tangent, ctu, ctdu, cpu, cpdu, cst, cfail)
         u0[idx], du0[idx] = cu, cdu
         traj_u[idx], traj_du[idx] = ctu, ctdu
@@ -251,6 +276,8 @@ def simulate_batch(params, periods=100, transient=300, steps_per_period=256,
         u_min=stats[:, K.STAT_UMIN], u_max=stats[:, K.STAT_UMAX],
         u_mean=stats[:, K.STAT_USUM] / n,
         u_rms=np.sqrt(stats[:, K.STAT_USQ] / n),
+        x_min=stats[:, K.STAT_XMIN], x_max=stats[:, K.STAT_XMAX],
+        x_mean=stats[:, K.STAT_XSUM] / n, x_msq=stats[:, K.STAT_XSQ] / n,
         force_max=stats[:, K.STAT_FMAX], force_min=stats[:, K.STAT_FMIN],
         separations=stats[:, K.STAT_SEPARATIONS].astype(int),
         backside_impacts=stats[:, K.STAT_BACKSIDE].astype(int),

@@ -125,6 +125,10 @@ def test_batch_matches_single_runs():
         assert s.force_max[i] == pytest.approx(force.max(), rel=1e-12)
         seps = np.count_nonzero((r.region[1:] == 0) & (r.region[:-1] != 0))
         assert s.separations[i] == seps
+        x = r.u + gm.fourier_series(p.Omega * r.tau, p.error)  # Eq. 2 without e_m
+        assert s.x_max[i] == pytest.approx(x.max(), rel=1e-12)
+        assert s.x_std[i] == pytest.approx(x.std(), rel=1e-8)
+        assert s.u_std[i] == pytest.approx(r.u.std(), rel=1e-8)
 
 
 def test_continuation_from_final_state():

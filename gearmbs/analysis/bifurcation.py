@@ -23,7 +23,10 @@ class Bifurcation:
     points, points_du : list of ndarray
         Poincare u (and u') per value.
     rms, peak_to_peak, mean : ndarray
-        Of u over the recorded window.
+        Of u over the recorded window (``rms`` about the mean).
+    dte_rms, dte_peak_to_peak : ndarray
+        RMS (about the mean) and peak-to-peak of the dynamic transmission error
+        ``x = u + e`` (Eq. 2, dimensionless).
     dynamic_factor : ndarray
         Peak mesh force over the static force F0.
     separations, backside_impacts : ndarray
@@ -39,6 +42,8 @@ class Bifurcation:
     rms: np.ndarray
     peak_to_peak: np.ndarray
     mean: np.ndarray
+    dte_rms: np.ndarray
+    dte_peak_to_peak: np.ndarray
     dynamic_factor: np.ndarray
     separations: np.ndarray
     backside_impacts: np.ndarray
@@ -51,8 +56,8 @@ class Bifurcation:
 
         arrays = dict(values=self.values, points=np.array(self.points),
                       points_du=np.array(self.points_du), rms=self.rms,
-                      peak_to_peak=self.peak_to_peak, mean=self.mean,
-                      dynamic_factor=self.dynamic_factor, separations=self.separations,
+                      peak_to_peak=self.peak_to_peak, mean=self.mean, dte_rms=self.dte_rms,
+                      dte_peak_to_peak=self.dte_peak_to_peak, dynamic_factor=self.dynamic_factor, separations=self.separations,
                       backside_impacts=self.backside_impacts)
         if self.lyapunov is not None:
             arrays["lyapunov"] = self.lyapunov
@@ -64,7 +69,8 @@ class Bifurcation:
         from ..io import save_csv
 
         cols = {self.name: self.values, "rms": self.rms, "peak_to_peak": self.peak_to_peak,
-                "mean": self.mean, "dynamic_factor": self.dynamic_factor,
+                "mean": self.mean, "dte_rms": self.dte_rms,
+                "dte_peak_to_peak": self.dte_peak_to_peak, "dynamic_factor": self.dynamic_factor,
                 "separations": self.separations, "backside_impacts": self.backside_impacts}
         if self.lyapunov is not None:
             cols["lyapunov"] = self.lyapunov
@@ -165,8 +171,9 @@ def bifurcation(params, name, values, direction="up", periods=100, transient=300
     F0 = np.array([q.F0 for r in results for q in r.params])
     return Bifurcation(
         name=name, values=values_sorted, direction=direction, base=p,
-        points=list(pu), points_du=list(pdu), rms=cat("u_rms"),
-        peak_to_peak=cat("u_max") - cat("u_min"), mean=cat("u_mean"),
+        points=list(pu), points_du=list(pdu), rms=cat("u_std"),
+        peak_to_peak=cat("peak_to_peak"), mean=cat("u_mean"),
+        dte_rms=cat("x_std"), dte_peak_to_peak=cat("x_peak_to_peak"),
         dynamic_factor=cat("force_max") / F0, separations=cat("separations"),
         backside_impacts=cat("backside_impacts"),
         lyapunov=cat("lyapunov") if tangent else None,
