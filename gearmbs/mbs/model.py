@@ -15,7 +15,7 @@ from ..errors import DivergenceError, GearParameterError
 from ..excitation import derivative_harmonics, fourier_series
 from ..params import GearPairParams
 from ..sdof import static_deflection
-from .connector import add_mesh
+from .connector import add_mesh, mesh_force_expression
 
 ROTORS = ("1d", "3d")
 SOLVERS = {"rk4": exu.DynamicSolverType.RK44,
@@ -122,8 +122,8 @@ class MBSResult:
     @property
     def mesh_force(self):
         p = self.params
-        k = fourier_series(p.omega_e * self.t, p.stiffness, p.km)
-        return k * dead_zone(self.q, p.b) + p.c * self.q_t
+        return mesh_force_expression(self.t, self.x, self.x_t, p.km, p.c, p.b, p.omega_e,
+                                     p.stiffness, p.error_mean, p.error, np.cos, dead_zone)
 
     @property
     def tau(self):
