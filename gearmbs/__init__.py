@@ -13,11 +13,14 @@ from .errors import DivergenceError, GearParameterError
 from .excitation import fourier_series
 from .params import DimensionlessParams, Gear, GearPairParams
 from .sdof import BatchResult, SDOFResult, simulate, simulate_batch, static_deflection
+from .analysis import (Bifurcation, Classification, amplitude_spectrum, bifurcation, classify,
+                       frequency_response, largest_lyapunov)
 
 __all__ = [
-    "BatchResult", "DimensionlessParams", "DivergenceError", "Gear", "GearPairParams",
-    "GearParameterError", "SDOFResult", "dead_zone", "fourier_series", "presets",
-    "simulate", "simulate_batch", "static_deflection",
+    "BatchResult", "Bifurcation", "Classification", "DimensionlessParams", "DivergenceError",
+    "Gear", "GearPairParams", "GearParameterError", "SDOFResult", "amplitude_spectrum",
+    "bifurcation", "classify", "dead_zone", "fourier_series", "frequency_response",
+    "largest_lyapunov", "presets", "simulate", "simulate_batch", "static_deflection",
 ]
 
 

@@ -1,0 +1,30 @@
+"""The README's example and the docstring examples run as written."""
+
+import doctest
+import importlib
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+MODULES = ["gearmbs.backlash", "gearmbs.excitation", "gearmbs.params", "gearmbs.sdof",
+           "gearmbs.analysis.spectrum", "gearmbs.analysis.classify", "gearmbs.mbs.model"]
+
+
+def test_readme_python_example(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)[0]
+    ns = {}
+    exec(compile(code, "README.md", "exec"), ns)
+    assert ns["c"].kind in ("periodic", "quasi-periodic", "chaotic", "undetermined")
+    assert (tmp_path / "sweep.npz").exists() and (tmp_path / "sweep.csv").exists()
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples(name):
+    mod = importlib.import_module(name)
+    result = doctest.testmod(mod, extraglobs={"np": __import__("numpy")},
+                             optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0
+    assert result.attempted > 0
