@@ -101,3 +101,13 @@ def test_no_public_function_swallows_unknown_keywords():
         gm.presets.seed_paper(torque=3.0)
     with pytest.raises(gm.GearParameterError):
         reproduction_params(omega=3.0)
+
+
+def test_sweep_across_processes(tmp_path):
+    args = ["sweep", "--num", "4", "--start", "0.8", "--stop", "1.2", "--periods", "5",
+            "--transient", "10", "--steps", "64", "--direction", "independent"]
+    assert main(args + ["--workers", "2", "--out", str(tmp_path / "par")]) == 0
+    assert main(args + ["--out", str(tmp_path / "seq")]) == 0
+    par, _ = gm.io.load_npz(tmp_path / "par" / "sweep_Omega_independent.npz")
+    seq, _ = gm.io.load_npz(tmp_path / "seq" / "sweep_Omega_independent.npz")
+    np.testing.assert_array_equal(par["points"], seq["points"])

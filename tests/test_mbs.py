@@ -134,6 +134,21 @@ def test_initial_state_and_outputs():
     assert m.omega1[0] == pytest.approx(ph.input_speed, rel=1e-3)
 
 
+def test_initial_angles_and_speeds():
+    ph = S(Omega=1.3)
+    m = GearPairModel(ph)
+    angles, speeds = m.initial_rotor_state(2.0, -1.0)
+    a = m.simulate(3, 0, 64, initial_state=(2.0, -1.0))
+    b = m.simulate(3, 0, 64, initial_angles=angles, initial_speeds=speeds)
+    np.testing.assert_array_equal(a.theta1, b.theta1)
+    c = m.simulate(1, 0, 64, initial_angles=(1e-4, 2e-4), initial_speeds=(10.0, 5.0))
+    assert (c.theta1[0], c.theta2[0], c.omega1[0], c.omega2[0]) == (1e-4, 2e-4, 10.0, 5.0)
+    with pytest.raises(gm.GearParameterError, match="`initial_speeds`"):
+        m.simulate(1, 0, 64, initial_angles=(0.0, 0.0))
+    with pytest.raises(gm.GearParameterError, match="`initial_state`"):
+        m.simulate(1, 0, 64, initial_state=(1.0, 0.0), initial_angles=(0, 0), initial_speeds=(0, 0))
+
+
 def test_generalized_alpha_is_available_and_close():
     ph = S(sigma=0.0, error=((0.3e-6, 0.0),))
     ga = GearPairModel(ph).simulate(4, 20, 256, solver="generalized-alpha")

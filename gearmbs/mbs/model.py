@@ -1,6 +1,7 @@
 """The two-inertia torsional gear pair of Eq. 1 as an exudyn multibody model."""
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import exudyn as exu
@@ -14,7 +15,7 @@ from ..backlash import dead_zone
 from ..errors import DivergenceError, GearParameterError
 from ..excitation import derivative_harmonics, fourier_series
 from ..params import GearPairParams
-from ..sdof import static_deflection
+from ..sdof import _count, static_deflection
 from .connector import add_mesh, mesh_force_expression
 
 ROTORS = ("1d", "3d")
@@ -211,14 +212,18 @@ class GearPairModel:
         self.mbs.SetLoadParameter(self.load2, "load", -params.T2)
         self.params = params
 
-    def _set_initial_state(self, q0, q0_t):
+    def initial_rotor_state(self, u0, du0):
+        """Angles and speeds ``((theta1, theta2), (omega1, omega2))`` giving the
+        dimensionless initial state (u0, du0) of Eq. 13, on top of the nominal rotation."""
         p = self.params
-        x0 = q0 + fourier_series(0.0, p.error, p.error_mean)
-        x0_t = q0_t + fourier_series(0.0, derivative_harmonics(p.error, p.omega_e))
+        x0 = u0 * p.l + fourier_series(0.0, p.error, p.error_mean)
+        x0_t = du0 * p.l * p.omega0 + fourier_series(0.0, derivative_harmonics(p.error, p.omega_e))
         w1 = p.input_speed if self.rotating else 0.0
         w2 = w1 * p.gear1.z / p.gear2.z
-        for rotor, angle, speed in ((self.rotor1, x0 / p.rb1, w1 + x0_t / p.rb1),
-                                    (self.rotor2, 0.0, w2)):
+        return (x0 / p.rb1, 0.0), (w1 + x0_t / p.rb1, w2)
+
+    def _set_rotor_state(self, angles, speeds):
+        for rotor, angle, speed in zip((self.rotor1, self.rotor2), angles, speeds):
             n = 1 if rotor.coordinate == 0 else 6
             ang = [0.0] * n
             spd = [0.0] * n
@@ -230,7 +235,7 @@ class GearPairModel:
         self.mbs.Assemble()
 
     def simulate(self, periods=100, transient=300, steps_per_period=100, solver="rk4",
-                 initial_state=None):
+                 initial_state=None, initial_angles=None, initial_speeds=None):
         """Run the model and return the recorded part after `transient` mesh periods.
 
         Parameters
@@ -244,15 +249,13 @@ class GearPairModel:
         initial_state : None or (u0, du0)
             Dimensionless initial q and dq/dtau; default: the static deflection, at rest
             relative to the nominal rotation (same as the SDOF solver).
+        initial_angles, initial_speeds : (float, float), optional
+            Rotor angles (rad) and speeds (rad/s) instead of `initial_state` (both needed).
 
         Returns
         -------
         MBSResult
         """
-        import time
-
-        from ..sdof import _count
-
         periods = _count("periods", periods, 1)
         transient = _count("transient", transient, 0)
         N = _count("steps_per_period", steps_per_period, 4)
@@ -260,10 +263,20 @@ class GearPairModel:
             raise GearParameterError("solver", solver, f"one of {sorted(SOLVERS)}")
         p = self.params
         d = p.dimensionless()
-        u0, du0 = (static_deflection(d), 0.0) if initial_state is None else initial_state
-        if not (math.isfinite(u0) and math.isfinite(du0)):
-            raise GearParameterError("initial_state", initial_state, "finite (u0, du0)")
-        self._set_initial_state(u0 * p.l, du0 * p.l * p.omega0)
+        if initial_angles is not None or initial_speeds is not None:
+            if initial_state is not None:
+                raise GearParameterError("initial_state", initial_state,
+                                         "None when initial_angles/initial_speeds are given")
+            for name, v in (("initial_angles", initial_angles), ("initial_speeds", initial_speeds)):
+                if v is None or len(v) != 2 or not all(math.isfinite(float(a)) for a in v):
+                    raise GearParameterError(name, v, "two finite numbers (gear 1, gear 2)")
+            angles, speeds = initial_angles, initial_speeds
+        else:
+            u0, du0 = (static_deflection(d), 0.0) if initial_state is None else initial_state
+            if not (math.isfinite(u0) and math.isfinite(du0)):
+                raise GearParameterError("initial_state", initial_state, "finite (u0, du0)")
+            angles, speeds = self.initial_rotor_state(u0, du0)
+        self._set_rotor_state(angles, speeds)
 
         T = 2 * math.pi / p.omega_e
         steps = (transient + periods) * N
