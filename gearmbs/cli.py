@@ -150,9 +150,11 @@ def cmd_sweep(args):
             print("--workers needs --direction independent (continuation is sequential)",
                   file=sys.stderr)
             return 2
+        import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        executor = ProcessPoolExecutor(args.workers)
+        # fork after numba's worker threads have started is unsafe: spawn fresh workers
+        executor = ProcessPoolExecutor(args.workers, mp_context=multiprocessing.get_context("spawn"))
     try:
         b = bifurcation(p, args.param, values, direction=args.direction, periods=args.periods,
                         transient=args.transient, steps_per_period=args.steps, progress=True,

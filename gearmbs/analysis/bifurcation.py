@@ -115,7 +115,10 @@ def bifurcation(params, name, values, direction="up", periods=100, transient=300
         tqdm progress bar.
     executor : concurrent.futures.Executor or dask.distributed.Client, optional
         Only with ``direction="independent"``: chunks are submitted with
-        ``executor.submit`` (process pools, Dask clusters).
+        ``executor.submit`` (process pools, Dask clusters). Give a
+        ``ProcessPoolExecutor`` the ``"spawn"`` context
+        (``mp_context=multiprocessing.get_context("spawn")``): forking a process whose
+        numba threads are running can hang or break the pool.
     chunks : int, optional
         Number of chunks for the executor (default: 4 per worker or 8).
 
