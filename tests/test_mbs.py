@@ -179,3 +179,14 @@ def test_no_files_written(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     GearPairModel(S()).simulate(1, 0, 16)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_two_models_keep_their_own_symbolic_parameters():
+    m1 = GearPairModel(S(Omega=1.3, b=1e-6))
+    first = m1.simulate(3, 0, 64)
+    m2 = GearPairModel(S(Omega=1.1, b=5e-6, zeta=0.1))
+    other = m2.simulate(3, 0, 64)
+    again = m1.simulate(3, 0, 64)
+    np.testing.assert_array_equal(first.theta1, again.theta1)
+    ref = GearPairModel(S(Omega=1.1, b=5e-6, zeta=0.1), user_function="python").simulate(3, 0, 64)
+    np.testing.assert_allclose(other.u, ref.u, rtol=0, atol=1e-8 * np.ptp(ref.u))
