@@ -32,7 +32,7 @@ _dead_zone_symbolic = make_dead_zone(esym.min, esym.max)
 
 
 def mesh_force_expression(t, x, x_t, km, c, b, omega_e, stiffness, error_mean, error,
-                          cos, dead_zone):
+                          cos, dead_zone, error_rate=None):
     """Mesh force of Eq. 1, ``k(t) f(x - e(t)) + c (x' - e'(t))``, for any number type.
 
     Parameters
@@ -47,11 +47,17 @@ def mesh_force_expression(t, x, x_t, km, c, b, omega_e, stiffness, error_mean, e
         Mean of e(t) (m).
     cos, dead_zone : callable
         Cosine and dead zone for the number type.
+    error_rate : sequence of (amplitude, phase), optional
+        Harmonics of e'(t), ``derivative_harmonics(error, omega_e)``; pass them
+        precomputed to keep that work out of every call (and powers out of a symbolic
+        expression tree).
     """
     phase = omega_e * t
+    if error_rate is None:
+        error_rate = derivative_harmonics(error, omega_e)
     k = fourier_series(phase, stiffness, km, cos)
     e = fourier_series(phase, error, error_mean, cos)
-    e_t = fourier_series(phase, derivative_harmonics(error, omega_e), 0.0, cos)
+    e_t = fourier_series(phase, error_rate, 0.0, cos)
     return k * dead_zone(x - e, b) + c * (x_t - e_t)
 
 
@@ -75,6 +81,10 @@ class MeshConnector:
     params: object
     _symbolic: object = field(default=None, repr=False)
     _variables: dict = field(default_factory=dict, repr=False)
+    _error_rate: tuple = field(default=(), repr=False)
+
+    def __post_init__(self):
+        self._error_rate = derivative_harmonics(self.params.error, self.params.omega_e)
 
     def update(self, params):
         """Put new parameter values into the existing connector, without rebuilding.
@@ -97,6 +107,7 @@ class MeshConnector:
             if name in self._variables:
                 self._variables[name].SetValue(value)
         self.params = params
+        self._error_rate = derivative_harmonics(params.error, params.omega_e)
 
 
 def _symbolic_values(p):
@@ -105,6 +116,8 @@ def _symbolic_values(p):
         values[f"k{j}"], values[f"phi{j}"] = a, ph
     for j, (a, ph) in enumerate(p.error, start=1):
         values[f"e{j}"], values[f"theta{j}"] = a, ph
+    for j, (a, ph) in enumerate(derivative_harmonics(p.error, p.omega_e), start=1):
+        values[f"de{j}"], values[f"dtheta{j}"] = a, ph
     return values
 
 
@@ -147,7 +160,7 @@ def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic"):
             p = handle.params
             return mesh_force_expression(t, displacement, velocity, stiffness, damping, p.b,
                                          p.omega_e, p.stiffness, p.error_mean, p.error,
-                                         math.cos, _dead_zone_math)
+                                         math.cos, _dead_zone_math, handle._error_rate)
 
         mbs.SetObjectParameter(obj, "springForceUserFunction", python_mesh_force)
         return handle
@@ -156,6 +169,7 @@ def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic"):
     var = {name: esym.Real(tag + name, value) for name, value in _symbolic_values(params).items()}
     stiff = [(var[f"k{j}"], var[f"phi{j}"]) for j in range(1, len(params.stiffness) + 1)]
     err = [(var[f"e{j}"], var[f"theta{j}"]) for j in range(1, len(params.error) + 1)]
+    rate = [(var[f"de{j}"], var[f"dtheta{j}"]) for j in range(1, len(params.error) + 1)]
 
     def symbolic_mesh_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping,
                             offset, velocityOffset, dynamicFrictionForce,
@@ -163,7 +177,7 @@ def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic"):
                             viscousFrictionFactor, frictionProportionalZone):
         return mesh_force_expression(t, displacement, velocity, stiffness, damping, var["b"],
                                      var["omega_e"], stiff, var["error_mean"], err,
-                                     esym.cos, _dead_zone_symbolic)
+                                     esym.cos, _dead_zone_symbolic, rate)
 
     sym = CreateSymbolicUserFunction(mbs, symbolic_mesh_force, "springForceUserFunction", obj)
     mbs.SetObjectParameter(obj, "springForceUserFunction", sym)
