@@ -10,6 +10,7 @@ Repeats are interleaved and medians reported.
 """
 
 import argparse
+import dataclasses
 import statistics
 import time
 
@@ -27,8 +28,10 @@ def main():
     d = ph.dimensionless()
     steps = PERIODS * N
     models = {uf: GearPairModel(ph, user_function=uf) for uf in ("python", "symbolic", "none")}
+    # where the symbolic connector's time goes: the same connector without e(t)
+    models["symbolic, no e(t)"] = GearPairModel(dataclasses.replace(ph, error=()))
     gm.simulate_batch([d], PERIODS, 0, N)  # compile outside the timing
-    times = {k: [] for k in ("python", "symbolic", "none", "sdof", "sdof x8")}
+    times = {k: [] for k in (*models, "sdof", "sdof x8")}
     for _ in range(args.repeats):
         for uf, m in models.items():
             times[uf].append(m.simulate(PERIODS, 0, N).wall_time)
@@ -41,7 +44,9 @@ def main():
     med = {k: statistics.median(v) for k, v in times.items()}
     sps = {k: steps / v for k, v in med.items()}
     labels = {"python": "exudyn + Python user function", "symbolic": "exudyn + symbolic user function",
-              "none": "exudyn built-in linear connector", "sdof": "SDOF rk4, 1 trajectory",
+              "none": "exudyn built-in linear connector",
+              "symbolic, no e(t)": "(symbolic user function without e(t))",
+              "sdof": "SDOF rk4, 1 trajectory",
               "sdof x8": "SDOF rk4, batch of 8 (per trajectory)"}
     print(f"{PERIODS} mesh periods x {N} steps = {steps} steps; median of {args.repeats}")
     for k, lab in labels.items():
@@ -51,6 +56,8 @@ def main():
     print(f"symbolic / python speed:          {r1:6.2f}  (target >= 3)   {'OK' if r1 >= 3 else 'MISSED'}")
     print(f"symbolic / built-in linear speed: {r2:6.2f}  (target >= 0.55) {'OK' if r2 >= 0.55 else 'MISSED'}")
     print(f"SDOF / symbolic speed:            {sps['sdof'] / sps['symbolic']:6.1f}")
+    print("The symbolic tree has no common-subexpression elimination: the dead zone reads\n"
+          "x - e(t) twice, so the three error harmonics cost 6 cosines, e'(t) 3 more, k(t) 1.")
 
 
 if __name__ == "__main__":
