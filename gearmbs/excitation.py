@@ -68,7 +68,9 @@ def fourier_series(phase, harmonics, mean=0.0, cos=np.cos):
     # arrays in, arrays out, even without harmonics
     total = np.full(np.shape(phase), mean, dtype=float) if isinstance(phase, np.ndarray) else mean
     for j, (amp, ph) in enumerate(harmonics, start=1):
-        total = total + amp * cos(j * phase + ph)
+        term = amp * cos((phase if j == 1 else j * phase) + ph)
+        # a literal zero mean adds nothing (and no node to a symbolic expression tree)
+        total = term if (j == 1 and isinstance(total, (int, float)) and total == 0) else total + term
     return total
 
 
