@@ -86,8 +86,14 @@ def test_update_without_rebuilding_matches_a_fresh_model():
         a = m.simulate(4, 4, 128)
         b = GearPairModel(new, user_function=uf).simulate(4, 4, 128)
         np.testing.assert_allclose(a.u, b.u, rtol=0, atol=1e-12 * np.ptp(b.u))
-    with pytest.raises(gm.GearParameterError, match="harmonic"):
-        m.update(dataclasses.replace(ph, error=()))
+    # a different number of harmonics needs no rebuild either
+    fewer = dataclasses.replace(new, error=new.error[:1], stiffness=())
+    m.update(fewer)
+    a = m.simulate(4, 4, 128)
+    b = GearPairModel(fewer, user_function=uf).simulate(4, 4, 128)
+    np.testing.assert_allclose(a.u, b.u, rtol=0, atol=1e-12 * np.ptp(b.u))
+    with pytest.raises(gm.GearParameterError, match="base radii"):
+        m.update(dataclasses.replace(ph, gear1=dataclasses.replace(ph.gear1, z=63)))
 
 
 def test_add_mesh_into_a_user_system():

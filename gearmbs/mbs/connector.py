@@ -9,7 +9,9 @@ The force is written once, in :func:`mesh_force_expression`, from the package's
 single definitions of k(t), e(t) (:func:`gearmbs.excitation.fourier_series`) and the
 dead zone (:func:`gearmbs.backlash.make_dead_zone`), with the arithmetic primitives
 passed in: ``math`` for the Python user function, ``exudyn.symbolic`` for the
-symbolic one (recorded once into an expression tree evaluated in C++).
+symbolic one, recorded into an expression tree evaluated in C++. The parameter values
+are recorded into that tree as constants (faster to evaluate than named variables);
+:meth:`MeshConnector.update` records it anew, which takes well under a millisecond.
 """
 
 import math
@@ -70,7 +72,7 @@ class MeshConnector:
     object_index : exudyn ObjectIndex
         The ``ObjectConnectorCoordinateSpringDamperExt``.
     user_function : str
-        ``"symbolic"`` or ``"python"``.
+        ``"symbolic"``, ``"python"`` or ``"none"``.
     params : GearPairParams
         The values currently in effect; change with :meth:`update`.
     """
@@ -80,45 +82,65 @@ class MeshConnector:
     user_function: str
     params: object
     _symbolic: object = field(default=None, repr=False)
-    _variables: dict = field(default_factory=dict, repr=False)
     _error_rate: tuple = field(default=(), repr=False)
 
     def __post_init__(self):
-        self._error_rate = derivative_harmonics(self.params.error, self.params.omega_e)
+        self._install()
 
     def update(self, params):
-        """Put new parameter values into the existing connector, without rebuilding.
+        """Put new parameter values into the existing connector.
 
-        The number of stiffness and error harmonics and the base radii must be those
-        the connector was built with (they fix the recorded expression and the
-        factors); otherwise build a new model (cheap: milliseconds).
+        Stiffness and damping are object parameters; the rest is re-recorded into the
+        symbolic expression (or read by the Python function at its next call). The base
+        radii must be those the connector was built with (they are its factors).
         """
-        old = self.params
-        if (len(params.stiffness) != len(old.stiffness) or len(params.error) != len(old.error)
-                or params.rb1 != old.rb1 or params.rb2 != old.rb2):
+        if params.rb1 != self.params.rb1 or params.rb2 != self.params.rb2:
             raise GearParameterError(
-                "params", "different harmonic counts or base radii",
-                "the harmonic counts and gear geometry the connector was built with "
-                "(build a new GearPairModel instead)",
+                "params", f"base radii ({params.rb1}, {params.rb2})",
+                f"the base radii the connector was built with ({self.params.rb1}, "
+                f"{self.params.rb2}); build a new model instead",
             )
+        self.params = params
         self.mbs.SetObjectParameter(self.object_index, "stiffness", params.km)
         self.mbs.SetObjectParameter(self.object_index, "damping", params.c)
-        for name, value in _symbolic_values(params).items():
-            if name in self._variables:
-                self._variables[name].SetValue(value)
-        self.params = params
-        self._error_rate = derivative_harmonics(params.error, params.omega_e)
+        self._install()
 
+    def _install(self):
+        p = self.params
+        self._error_rate = derivative_harmonics(p.error, p.omega_e)
+        if self.user_function == "none":
+            return
+        if self.user_function == "python":
+            handle = self
 
-def _symbolic_values(p):
-    values = {"b": p.b, "omega_e": p.omega_e, "error_mean": p.error_mean}
-    for j, (a, ph) in enumerate(p.stiffness, start=1):
-        values[f"k{j}"], values[f"phi{j}"] = a, ph
-    for j, (a, ph) in enumerate(p.error, start=1):
-        values[f"e{j}"], values[f"theta{j}"] = a, ph
-    for j, (a, ph) in enumerate(derivative_harmonics(p.error, p.omega_e), start=1):
-        values[f"de{j}"], values[f"dtheta{j}"] = a, ph
-    return values
+            def python_mesh_force(mbs, t, itemNumber, displacement, velocity, stiffness,
+                                  damping, offset, velocityOffset, dynamicFrictionForce,
+                                  staticFrictionOffsetForce, exponentialDecayStatic,
+                                  viscousFrictionFactor, frictionProportionalZone):
+                q = handle.params
+                return mesh_force_expression(t, displacement, velocity, stiffness, damping,
+                                             q.b, q.omega_e, q.stiffness, q.error_mean,
+                                             q.error, math.cos, _dead_zone_math,
+                                             handle._error_rate)
+
+            self.mbs.SetObjectParameter(self.object_index, "springForceUserFunction",
+                                        python_mesh_force)
+            return
+        rate = self._error_rate
+
+        def symbolic_mesh_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping,
+                                offset, velocityOffset, dynamicFrictionForce,
+                                staticFrictionOffsetForce, exponentialDecayStatic,
+                                viscousFrictionFactor, frictionProportionalZone):
+            # the floats of p are recorded as constants of the tree
+            return mesh_force_expression(t, displacement, velocity, stiffness, damping, p.b,
+                                         p.omega_e, p.stiffness, p.error_mean, p.error,
+                                         esym.cos, _dead_zone_symbolic, rate)
+
+        sym = CreateSymbolicUserFunction(self.mbs, symbolic_mesh_force,
+                                         "springForceUserFunction", self.object_index)
+        self.mbs.SetObjectParameter(self.object_index, "springForceUserFunction", sym)
+        self._symbolic = sym  # exudyn evaluates it for as long as the system lives
 
 
 def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic"):
@@ -149,38 +171,4 @@ def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic"):
         markerNumbers=[marker_gear2, marker_gear1], factor0=params.rb2, factor1=params.rb1,
         stiffness=params.km, damping=params.c,
     ))
-    handle = MeshConnector(mbs, obj, user_function, params)
-    if user_function == "none":
-        return handle
-    if user_function == "python":
-        def python_mesh_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping,
-                              offset, velocityOffset, dynamicFrictionForce,
-                              staticFrictionOffsetForce, exponentialDecayStatic,
-                              viscousFrictionFactor, frictionProportionalZone):
-            p = handle.params
-            return mesh_force_expression(t, displacement, velocity, stiffness, damping, p.b,
-                                         p.omega_e, p.stiffness, p.error_mean, p.error,
-                                         math.cos, _dead_zone_math, handle._error_rate)
-
-        mbs.SetObjectParameter(obj, "springForceUserFunction", python_mesh_force)
-        return handle
-
-    tag = f"gearmbs{int(obj)}_"
-    var = {name: esym.Real(tag + name, value) for name, value in _symbolic_values(params).items()}
-    stiff = [(var[f"k{j}"], var[f"phi{j}"]) for j in range(1, len(params.stiffness) + 1)]
-    err = [(var[f"e{j}"], var[f"theta{j}"]) for j in range(1, len(params.error) + 1)]
-    rate = [(var[f"de{j}"], var[f"dtheta{j}"]) for j in range(1, len(params.error) + 1)]
-
-    def symbolic_mesh_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping,
-                            offset, velocityOffset, dynamicFrictionForce,
-                            staticFrictionOffsetForce, exponentialDecayStatic,
-                            viscousFrictionFactor, frictionProportionalZone):
-        return mesh_force_expression(t, displacement, velocity, stiffness, damping, var["b"],
-                                     var["omega_e"], stiff, var["error_mean"], err,
-                                     esym.cos, _dead_zone_symbolic, rate)
-
-    sym = CreateSymbolicUserFunction(mbs, symbolic_mesh_force, "springForceUserFunction", obj)
-    mbs.SetObjectParameter(obj, "springForceUserFunction", sym)
-    handle._symbolic = sym
-    handle._variables = var
-    return handle
+    return MeshConnector(mbs, obj, user_function, params)
