@@ -43,21 +43,30 @@ def main():
         times["sdof x8"].append((time.perf_counter() - t0) / 8)
     med = {k: statistics.median(v) for k, v in times.items()}
     sps = {k: steps / v for k, v in med.items()}
-    labels = {"python": "exudyn + Python user function", "symbolic": "exudyn + symbolic user function",
-              "none": "exudyn built-in linear connector",
-              "symbolic, no e(t)": "(symbolic user function without e(t))",
-              "sdof": "SDOF rk4, 1 trajectory",
-              "sdof x8": "SDOF rk4, batch of 8 (per trajectory)"}
+    labels = {
+        "python": "exudyn + Python user function",
+        "symbolic": "exudyn + symbolic user function",
+        "none": "exudyn built-in linear connector",
+        "symbolic, no e(t)": "(symbolic user function without e(t))",
+        "sdof": "SDOF rk4, 1 trajectory",
+        "sdof x8": "SDOF rk4, batch of 8 (per trajectory)",
+    }
     print(f"{PERIODS} mesh periods x {N} steps = {steps} steps; median of {args.repeats}")
     for k, lab in labels.items():
-        print(f"  {lab:40s} {med[k]*1e3:9.1f} ms  {sps[k]:12.3g} steps/s")
+        print(f"  {lab:40s} {med[k] * 1e3:9.1f} ms  {sps[k]:12.3g} steps/s")
     r1 = sps["symbolic"] / sps["python"]
     r2 = sps["symbolic"] / sps["none"]
-    print(f"symbolic / python speed:          {r1:6.2f}  (target >= 3)   {'OK' if r1 >= 3 else 'MISSED'}")
-    print(f"symbolic / built-in linear speed: {r2:6.2f}  (target >= 0.55) {'OK' if r2 >= 0.55 else 'MISSED'}")
+    for label, ratio, target in (
+        ("symbolic / python speed:         ", r1, 3.0),
+        ("symbolic / built-in linear speed:", r2, 0.55),
+    ):
+        verdict = "OK" if ratio >= target else "MISSED"
+        print(f"{label} {ratio:6.2f}  (target >= {target:g})  {verdict}")
     print(f"SDOF / symbolic speed:            {sps['sdof'] / sps['symbolic']:6.1f}")
-    print("The symbolic tree has no common-subexpression elimination: the dead zone reads\n"
-          "x - e(t) twice, so the three error harmonics cost 6 cosines, e'(t) 3 more, k(t) 1.")
+    print(
+        "The symbolic tree has no common-subexpression elimination: the dead zone reads\n"
+        "x - e(t) twice, so the three error harmonics cost 6 cosines, e'(t) 3 more, k(t) 1."
+    )
 
 
 if __name__ == "__main__":

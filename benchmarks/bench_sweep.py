@@ -33,7 +33,10 @@ def peak_rss_mb():
 
 def solve_ivp_one(p, transient, periods):
     def rhs(tau, y):
-        return [y[1], forcing(p, tau) - 2 * p.zeta * y[1] - stiffness(p, tau) * dead_zone(y[0], p.b)]
+        return [
+            y[1],
+            forcing(p, tau) - 2 * p.zeta * y[1] - stiffness(p, tau) * dead_zone(y[0], p.b),
+        ]
 
     T = p.period
     t_eval = (transient + np.arange(periods + 1)) * T
@@ -47,8 +50,9 @@ def main():
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--subset", type=int, default=20)
     args = ap.parse_args()
-    base = gm.DimensionlessParams(zeta=0.05, Omega=1.0, F0=1.6, b=5.0,
-                                  stiffness=[(0.2, 0.0)], error=ERROR)
+    base = gm.DimensionlessParams(
+        zeta=0.05, Omega=1.0, F0=1.6, b=5.0, stiffness=[(0.2, 0.0)], error=ERROR
+    )
     omegas = np.linspace(0.5, 3.5, 400)
     params = [base.with_value("Omega", w) for w in omegas]
     rss0 = peak_rss_mb()
@@ -75,18 +79,26 @@ def main():
 
     print("400-point Omega sweep, 300 + 100 periods, 256 steps/period (102400 steps per value)")
     print(f"  kernel compile (first call, cached on disk afterwards): {compile_s:.2f} s")
-    print(f"  batched RK4, all 400 values:  median {t_batch:.3f} s of {args.repeats} "
-          f"(min {min(times):.3f}, max {max(times):.3f})   target < 10 s: "
-          f"{'OK' if t_batch < 10 else 'MISSED'}")
-    print(f"  solve_ivp DOP853 rtol=1e-8:   {t_subset:.2f} s for {args.subset} values, "
-          f"scaled to 400: {t_ivp:.1f} s")
+    print(
+        f"  batched RK4, all 400 values:  median {t_batch:.3f} s of {args.repeats} "
+        f"(min {min(times):.3f}, max {max(times):.3f})   target < 10 s: "
+        f"{'OK' if t_batch < 10 else 'MISSED'}"
+    )
+    print(
+        f"  solve_ivp DOP853 rtol=1e-8:   {t_subset:.2f} s for {args.subset} values, "
+        f"scaled to 400: {t_ivp:.1f} s"
+    )
     ratio = t_ivp / t_batch
     print(f"  speed-up: {ratio:.0f} x   target >= 100: {'OK' if ratio >= 100 else 'MISSED'}")
-    print(f"  peak RSS: {rss0:.0f} MB at start, {rss_batch:.0f} MB after the batched sweep, "
-          f"{peak_rss_mb():.0f} MB at the end   target < 500 MB: "
-          f"{'OK' if peak_rss_mb() < 500 else 'MISSED'}")
-    print(f"  (Poincare u of RK4 vs DOP853 on the subset: median |diff| {np.median(diffs):.2e}; "
-          "chaotic values diverge by nature)")
+    print(
+        f"  peak RSS: {rss0:.0f} MB at start, {rss_batch:.0f} MB after the batched sweep, "
+        f"{peak_rss_mb():.0f} MB at the end   target < 500 MB: "
+        f"{'OK' if peak_rss_mb() < 500 else 'MISSED'}"
+    )
+    print(
+        f"  (Poincare u of RK4 vs DOP853 on the subset: median |diff| {np.median(diffs):.2e}; "
+        "chaotic values diverge by nature)"
+    )
 
 
 if __name__ == "__main__":

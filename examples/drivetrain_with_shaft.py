@@ -14,8 +14,7 @@ from pathlib import Path
 
 import exudyn as exu
 import numpy as np
-from exudyn.itemInterface import (LoadCoordinate, ObjectConnectorCoordinateSpringDamper,
-                                  SensorNode)
+from exudyn.itemInterface import LoadCoordinate, ObjectConnectorCoordinateSpringDamper, SensorNode
 
 import gearmbs as gm
 from gearmbs.mbs import add_mesh, add_rotor
@@ -32,15 +31,27 @@ def run(shaft_stiffness, phys, periods=60, N=256):
     motor = add_rotor(mbs, MOTOR_INERTIA, angle=x0 / phys.rb1 + twist)
     pinion = add_rotor(mbs, phys.gear1.inertia, angle=x0 / phys.rb1)
     wheel = add_rotor(mbs, phys.gear2.inertia)
-    mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
-        markerNumbers=[pinion.marker, motor.marker], stiffness=shaft_stiffness,
-        damping=2 * 0.02 * math.sqrt(shaft_stiffness * MOTOR_INERTIA)))
+    mbs.AddObject(
+        ObjectConnectorCoordinateSpringDamper(
+            markerNumbers=[pinion.marker, motor.marker],
+            stiffness=shaft_stiffness,
+            damping=2 * 0.02 * math.sqrt(shaft_stiffness * MOTOR_INERTIA),
+        )
+    )
     mbs.AddLoad(LoadCoordinate(markerNumber=motor.marker, load=phys.T1))
     mbs.AddLoad(LoadCoordinate(markerNumber=wheel.marker, load=-phys.T2))
     mesh = add_mesh(mbs, pinion.marker, wheel.marker, phys)
-    sensors = [mbs.AddSensor(SensorNode(nodeNumber=r.node, storeInternal=True, writeToFile=False,
-                                        outputVariableType=exu.OutputVariableType.Coordinates))
-               for r in (pinion, wheel)]
+    sensors = [
+        mbs.AddSensor(
+            SensorNode(
+                nodeNumber=r.node,
+                storeInternal=True,
+                writeToFile=False,
+                outputVariableType=exu.OutputVariableType.Coordinates,
+            )
+        )
+        for r in (pinion, wheel)
+    ]
     mbs.Assemble()
     ss = exu.SimulationSettings()
     T = 2 * math.pi / phys.omega_e
@@ -51,8 +62,11 @@ def run(shaft_stiffness, phys, periods=60, N=256):
     ss.solution.sensors.writePeriod = 0.5 * T / N
     mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.RK44)
     (t, th1), (_, th2) = [mbs.GetSensorStoredData(s).T for s in sensors]
-    q = phys.rb1 * th1 - phys.rb2 * th2 - gm.fourier_series(phys.omega_e * t, phys.error,
-                                                             phys.error_mean)
+    q = (
+        phys.rb1 * th1
+        - phys.rb2 * th2
+        - gm.fourier_series(phys.omega_e * t, phys.error, phys.error_mean)
+    )
     del mesh  # the connector (and its symbolic expression) lives as long as mbs needs it
     return t * phys.omega0, q / phys.l
 
@@ -63,8 +77,9 @@ if __name__ == "__main__":
     import dataclasses
 
     phys = gm.presets.seed_paper(Omega=1.3, T1=200.0)  # period-2 with impacts when rigid
-    rigid = dataclasses.replace(phys, gear1=dataclasses.replace(
-        phys.gear1, inertia=phys.gear1.inertia + MOTOR_INERTIA))
+    rigid = dataclasses.replace(
+        phys, gear1=dataclasses.replace(phys.gear1, inertia=phys.gear1.inertia + MOTOR_INERTIA)
+    )
     # same mesh frequency, so tau of the rigid pair is rescaled to the gear pair's omega_0
     r = gm.simulate(rigid, periods=60, transient=0, steps_per_period=256)
     ref_tau, ref_u = r.t * phys.omega0, r.u
@@ -74,8 +89,11 @@ if __name__ == "__main__":
     ax.plot(ref_tau, ref_u, lw=1.5, label="rigid pair, pinion + motor inertia (SDOF)")
     for k in (1e4, 1e6, 1e8):
         tau, u = run(k, phys)
-        print(f"shaft {k:.0e} N m/rad: RMS of u over the last 20 periods "
-              f"{np.sqrt(np.mean(u[-5120:] ** 2)):.4g} (rigid pair {np.sqrt(np.mean(ref_u[-5120:] ** 2)):.4g})")
+        rms, rms_rigid = (np.sqrt(np.mean(v[-5120:] ** 2)) for v in (u, ref_u))
+        print(
+            f"shaft {k:.0e} N m/rad: RMS of u over the last 20 periods {rms:.4g} "
+            f"(rigid pair {rms_rigid:.4g})"
+        )
         ax.plot(tau, u, lw=0.7, label=f"shaft {k:.0e} N m/rad")
     ax.set_xlabel(r"$\tau$")
     ax.set_ylabel("$u$")

@@ -24,12 +24,28 @@ if __name__ == "__main__":
     ref = gm.simulate(phys.dimensionless(), periods=10, transient=100, steps_per_period=256)
     err = np.max(np.abs(res.u - ref.u)) / np.ptp(ref.u)
     print(f"exudyn ({res.wall_time:.2f} s) vs SDOF: max |du| / peak-to-peak = {err:.1e}")
-    print(f"mean mesh force {res.mesh_force.mean():.1f} N (Fm = {phys.Fm:.1f} N), "
-          f"peak {res.mesh_force.max():.1f} N; input speed {res.omega1.mean() * 30 / np.pi:.0f} rpm")
-    fig = plot_overlay(ref.tau, ref.u, res.u, labels=("SDOF rk4", "exudyn 3d/symbolic"),
-                       title="seed_paper preset at Omega = 1.3, T1 = 200 N m")
+    print(
+        f"mean mesh force {res.mesh_force.mean():.1f} N (Fm = {phys.Fm:.1f} N), "
+        f"peak {res.mesh_force.max():.1f} N; input speed {res.omega1.mean() * 30 / np.pi:.0f} rpm"
+    )
+    fig = plot_overlay(
+        ref.tau,
+        ref.u,
+        res.u,
+        labels=("SDOF rk4", "exudyn 3d/symbolic"),
+        title="seed_paper preset at Omega = 1.3, T1 = 200 N m",
+    )
     fig.savefig(out / "exudyn_gear_pair.png", dpi=120)
-    gm.io.save_npz(out / "exudyn_gear_pair.npz",
-                   dict(t=res.t, theta1=res.theta1, theta2=res.theta2, x=res.x, q=res.q,
-                        mesh_force=res.mesh_force), physical=phys)
+    gm.io.save_npz(
+        out / "exudyn_gear_pair.npz",
+        dict(
+            t=res.t,
+            theta1=res.theta1,
+            theta2=res.theta2,
+            x=res.x,
+            q=res.q,
+            mesh_force=res.mesh_force,
+        ),
+        physical=phys,
+    )
     print(f"wrote {out}/exudyn_gear_pair.png and .npz")

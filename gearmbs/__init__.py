@@ -7,20 +7,43 @@ its physical parameters (:class:`GearPairParams`), the exudyn two-rotor model
 
 __version__ = "0.1.0"
 
-from . import io, presets
+from . import io, presets  # noqa: F401  (gm.io, gm.presets)
 from .backlash import dead_zone
 from .errors import DivergenceError, GearParameterError
 from .excitation import fourier_series
 from .params import DimensionlessParams, Gear, GearPairParams
 from .sdof import BatchResult, SDOFResult, simulate, simulate_batch, static_deflection
-from .analysis import (Bifurcation, Classification, amplitude_spectrum, bifurcation, classify,
-                       frequency_response, largest_lyapunov)
+from .analysis import (
+    Bifurcation,
+    Classification,
+    amplitude_spectrum,
+    bifurcation,
+    classify,
+    frequency_response,
+    largest_lyapunov,
+)
 
 __all__ = [
-    "BatchResult", "Bifurcation", "Classification", "DimensionlessParams", "DivergenceError",
-    "Gear", "GearPairParams", "GearParameterError", "SDOFResult", "amplitude_spectrum",
-    "bifurcation", "classify", "dead_zone", "fourier_series", "frequency_response",
-    "largest_lyapunov", "presets", "simulate", "simulate_batch", "static_deflection",
+    "BatchResult",
+    "Bifurcation",
+    "Classification",
+    "DimensionlessParams",
+    "DivergenceError",
+    "Gear",
+    "GearPairParams",
+    "GearParameterError",
+    "SDOFResult",
+    "amplitude_spectrum",
+    "bifurcation",
+    "classify",
+    "dead_zone",
+    "fourier_series",
+    "frequency_response",
+    "largest_lyapunov",
+    "presets",
+    "simulate",
+    "simulate_batch",
+    "static_deflection",
 ]
 
 

@@ -35,8 +35,26 @@ _region = numba.njit(cache=True)(_region)
 
 
 @numba.njit(cache=True, parallel=True, fastmath=False)
-def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, steps_per_period,
-              tangent, traj_u, traj_du, poinc_u, poinc_du, stats, fail_step):
+def rk4_batch(
+    u0,
+    du0,
+    zeta,
+    b,
+    h,
+    ktab,
+    gtab,
+    etab,
+    n_skip,
+    n_rec,
+    steps_per_period,
+    tangent,
+    traj_u,
+    traj_du,
+    poinc_u,
+    poinc_du,
+    stats,
+    fail_step,
+):
     """Integrate ``B`` oscillators; see :func:`gearmbs.sdof.simulate_batch`.
 
     Recorded window: the ``n_rec + 1`` states from step ``n_skip`` on. ``traj_*`` are

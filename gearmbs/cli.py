@@ -43,8 +43,10 @@ def _harmonics(text):
         try:
             out.append((float(amp), _phase(ph or "0")))
         except ValueError as exc:
-            raise ValueError(f"`--error` = {text!r} is not allowed: comma-separated "
-                             f"amplitude:phase pairs such as '3.45:0,0.26:pi' ({exc})") from None
+            raise ValueError(
+                f"`--error` = {text!r} is not allowed: comma-separated "
+                f"amplitude:phase pairs such as '3.45:0,0.26:pi' ({exc})"
+            ) from None
     return out
 
 
@@ -70,9 +72,14 @@ def build_params(args):
         physical = gm.presets.get(preset, **cfg.get("preset_overrides", {}))
         p = physical.dimensionless()
     else:
-        p = gm.DimensionlessParams(zeta=0.05, Omega=0.85, F0=0.5, b=5.0,
-                                   stiffness=[(0.2, 0.0)],
-                                   error=[(3.45, 0.0), (0.26, math.pi), (0.45, 0.0)])
+        p = gm.DimensionlessParams(
+            zeta=0.05,
+            Omega=0.85,
+            F0=0.5,
+            b=5.0,
+            stiffness=[(0.2, 0.0)],
+            error=[(3.45, 0.0), (0.26, math.pi), (0.45, 0.0)],
+        )
     values = {k: cfg[k] for k in ("zeta", "Omega", "F0", "b", "sigma") if k in cfg}
     if "stiffness" in cfg:
         p = dataclasses.replace(p, stiffness=cfg["stiffness"])
@@ -89,21 +96,35 @@ def build_params(args):
 
 
 def _add_param_flags(ap):
-    g = ap.add_argument_group("parameters (dimensionless, Eq. 13; flags override --config/--preset)")
+    g = ap.add_argument_group(
+        "parameters (dimensionless, Eq. 13; flags override --config/--preset)"
+    )
     g.add_argument("--preset", help="physical preset (seed_paper: Tables 1-2 of the paper)")
-    g.add_argument("--config", help="TOML file with any of zeta, Omega, F0, b, sigma, "
-                   "stiffness = [[k_n, phi_n], ...], error = [[e_j, theta_j], ...], "
-                   "preset = 'seed_paper', [preset_overrides]")
+    g.add_argument(
+        "--config",
+        help="TOML file with any of zeta, Omega, F0, b, sigma, "
+        "stiffness = [[k_n, phi_n], ...], error = [[e_j, theta_j], ...], "
+        "preset = 'seed_paper', [preset_overrides]",
+    )
     for k, h in PARAM_HELP.items():
         g.add_argument(f"--{k}", type=float, help=h)
-    g.add_argument("--error", help="error harmonics e_bj:theta_j in units of l and rad "
-                   "(Eq. 8, Table 1), e.g. '3.45:0,0.26:pi,0.45:0'")
+    g.add_argument(
+        "--error",
+        help="error harmonics e_bj:theta_j in units of l and rad "
+        "(Eq. 8, Table 1), e.g. '3.45:0,0.26:pi,0.45:0'",
+    )
     r = ap.add_argument_group("integration")
     r.add_argument("--periods", type=int, default=100, help="recorded mesh periods (default 100)")
-    r.add_argument("--transient", type=int, default=300,
-                   help="discarded mesh periods before recording (default 300)")
+    r.add_argument(
+        "--transient",
+        type=int,
+        default=300,
+        help="discarded mesh periods before recording (default 300)",
+    )
     r.add_argument("--steps", type=int, default=256, help="RK4 steps per mesh period (default 256)")
-    ap.add_argument("--out", default="gearmbs-output", help="output folder (default gearmbs-output)")
+    ap.add_argument(
+        "--out", default="gearmbs-output", help="output folder (default gearmbs-output)"
+    )
 
 
 def cmd_simulate(args):
@@ -116,9 +137,14 @@ def cmd_simulate(args):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     r = gm.simulate(physical or p, args.periods, args.transient, args.steps, method=args.method)
-    c = classify(p, transient=args.transient, periods=max(args.periods, 200), steps_per_period=args.steps)
-    fig = r.plot(title=f"{p}\n{c.kind}" + (f" {c.period}" if c.period else "")
-                 + f", lambda = {c.lyapunov:+.4f}, impacts {c.impact}")
+    c = classify(
+        p, transient=args.transient, periods=max(args.periods, 200), steps_per_period=args.steps
+    )
+    fig = r.plot(
+        title=f"{p}\n{c.kind}"
+        + (f" {c.period}" if c.period else "")
+        + f", lambda = {c.lyapunov:+.4f}, impacts {c.impact}"
+    )
     fig.savefig(out / "simulation.png", dpi=120)
     plt.close(fig)
     r.to_npz(out / "simulation.npz")
@@ -127,9 +153,12 @@ def cmd_simulate(args):
     spec = amplitude_spectrum(r)
     save_csv(out / "spectrum.csv", {"order": spec.order, "amplitude": spec.amplitude})
     save_csv(out / "history.csv", {"tau": r.tau, "u": r.u, "du": r.du}, header_comment=str(p))
-    print(f"{c.kind}" + (f" (period {c.period})" if c.period else "")
-          + f"; largest Lyapunov exponent {c.lyapunov:+.4f}; impacts: {c.impact} "
-          f"({c.separations} separations, {c.backside_impacts} back-flank)")
+    print(
+        f"{c.kind}"
+        + (f" (period {c.period})" if c.period else "")
+        + f"; largest Lyapunov exponent {c.lyapunov:+.4f}; impacts: {c.impact} "
+        f"({c.separations} separations, {c.backside_impacts} back-flank)"
+    )
     print(f"wrote {out}/simulation.png, simulation.npz, history.csv, spectrum.csv")
     return 0
 
@@ -147,25 +176,39 @@ def cmd_sweep(args):
     executor = None
     if args.workers > 1:
         if args.direction != "independent":
-            print("--workers needs --direction independent (continuation is sequential)",
-                  file=sys.stderr)
+            print(
+                "--workers needs --direction independent (continuation is sequential)",
+                file=sys.stderr,
+            )
             return 2
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
         # fork after numba's worker threads have started is unsafe: spawn fresh workers
-        executor = ProcessPoolExecutor(args.workers, mp_context=multiprocessing.get_context("spawn"))
+        executor = ProcessPoolExecutor(
+            args.workers, mp_context=multiprocessing.get_context("spawn")
+        )
     try:
-        b = bifurcation(p, args.param, values, direction=args.direction, periods=args.periods,
-                        transient=args.transient, steps_per_period=args.steps, progress=True,
-                        tangent=args.lyapunov, executor=executor)
+        b = bifurcation(
+            p,
+            args.param,
+            values,
+            direction=args.direction,
+            periods=args.periods,
+            transient=args.transient,
+            steps_per_period=args.steps,
+            progress=True,
+            tangent=args.lyapunov,
+            executor=executor,
+        )
     finally:
         if executor is not None:
             executor.shutdown()
     stem = f"sweep_{args.param}_{args.direction}"
     b.plot().savefig(out / f"{stem}_bifurcation.png", dpi=120)
     plot_frequency_response([b], [args.direction], measure="rms").savefig(
-        out / f"{stem}_rms.png", dpi=120)
+        out / f"{stem}_rms.png", dpi=120
+    )
     b.to_npz(out / f"{stem}.npz")
     b.to_csv(out / f"{stem}.csv")
     print(f"wrote {out}/{stem}_bifurcation.png, {stem}_rms.png, {stem}.npz, {stem}.csv")
@@ -186,40 +229,59 @@ def cmd_reproduce(args):
     claims = run(args.figure, args.out)
     if claims:
         print(claims_markdown(claims))
-        print(f"{sum(c.reproduced for c in claims)} of {len(claims)} claims reproduced; "
-              f"figures, data and claims.md in {args.out}/")
+        print(
+            f"{sum(c.reproduced for c in claims)} of {len(claims)} claims reproduced; "
+            f"figures, data and claims.md in {args.out}/"
+        )
     return 0
 
 
 def make_parser():
     ap = argparse.ArgumentParser(
-        prog="gearmbs", description="Nonlinear dynamics of a spur gear pair with time-varying "
+        prog="gearmbs",
+        description="Nonlinear dynamics of a spur gear pair with time-varying "
         "mesh stiffness, backlash and transmission error (dimensionless Eq. 13 of the seed "
-        "article; exudyn multibody model).")
+        "article; exudyn multibody model).",
+    )
     sub = ap.add_subparsers(dest="command", required=True)
     s = sub.add_parser("simulate", help="time history, spectrum, phase portrait, Poincare section")
     _add_param_flags(s)
-    s.add_argument("--method", choices=["rk4", "adaptive"], default="rk4",
-                   help="fixed-step RK4 (paper's method) or the adaptive event-locating reference")
+    s.add_argument(
+        "--method",
+        choices=["rk4", "adaptive"],
+        default="rk4",
+        help="fixed-step RK4 (paper's method) or the adaptive event-locating reference",
+    )
     s.set_defaults(func=cmd_simulate)
     w = sub.add_parser("sweep", help="bifurcation diagram and frequency response")
     _add_param_flags(w)
-    w.add_argument("--param", default="Omega",
-                   help="swept parameter: Omega, sigma, b, e_1, zeta, F0, k_<n>, e_<j>")
+    w.add_argument(
+        "--param",
+        default="Omega",
+        help="swept parameter: Omega, sigma, b, e_1, zeta, F0, k_<n>, e_<j>",
+    )
     w.add_argument("--start", type=float, default=0.5)
     w.add_argument("--stop", type=float, default=3.5)
     w.add_argument("--num", type=int, default=200, help="number of values")
-    w.add_argument("--direction", choices=["up", "down", "independent"], default="up",
-                   help="continue the state upward / downward, or start each value afresh")
+    w.add_argument(
+        "--direction",
+        choices=["up", "down", "independent"],
+        default="up",
+        help="continue the state upward / downward, or start each value afresh",
+    )
     w.add_argument("--lyapunov", action="store_true", help="also the largest Lyapunov exponent")
-    w.add_argument("--workers", type=int, default=1, help="processes (with --direction independent)")
+    w.add_argument(
+        "--workers", type=int, default=1, help="processes (with --direction independent)"
+    )
     w.set_defaults(func=cmd_sweep)
     v = sub.add_parser("validate", help="exudyn model against the SDOF solver: report and plots")
     v.add_argument("--out", default="gearmbs-validation", help="report folder")
     v.add_argument("--quick", action="store_true", help="shorter runs")
     v.set_defaults(func=cmd_validate)
     r = sub.add_parser("reproduce", help="the paper's Figs. 4-7 and bifurcation diagrams")
-    r.add_argument("figure", nargs="+", choices=["fig4", "fig5", "fig6", "fig7", "bifurcation", "all"])
+    r.add_argument(
+        "figure", nargs="+", choices=["fig4", "fig5", "fig6", "fig7", "bifurcation", "all"]
+    )
     r.add_argument("--out", default="gearmbs-output", help="output folder (default gearmbs-output)")
     r.set_defaults(func=cmd_reproduce)
     return ap

@@ -16,7 +16,6 @@ Run ``gearmbs validate --out DIR`` or ``python -m validation --out DIR``.
 
 import dataclasses
 import json
-import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,23 +47,44 @@ class Case:
 
 def cases(quick=False):
     """The validation cases (``quick``: shorter runs for the test suite)."""
+
     def S(**kw):  # the preset at the heavier load of 200 N m (F0 = 1.62)
         return presets.seed_paper(**{"T1": 200.0, **kw})
 
     out = [
-        Case("contact", "teeth always in contact (small error, constant stiffness)",
-             S(sigma=0.0, error=((0.3e-6, 0.0),))),
-        Case("single-sided", "single-sided impacts (one error harmonic of 1.5 um)",
-             S(sigma=0.0, error=((1.5e-6, 0.0),))),
-        Case("double-sided", "double-sided impacts (paper's error, b = 1 um)",
-             S(sigma=0.0, b=1e-6)),
-        Case("stiffness", "time-varying stiffness sigma = 0.3 near Omega = 2: period-2 "
-             "parametric response with impacts", S(Omega=1.9, sigma=0.3, error=((0.1e-6, 0.0),))),
-        Case("paper-preset", "the seed_paper preset (Table 1 error harmonics, sigma = 0.2) at "
-             "T1 = 200 N m, Omega = 1.3: period-2, double-sided", S(Omega=1.3)),
-        Case("chaotic", "the seed_paper preset at T1 = 200 N m, Omega = 0.85: chaotic", S(),
-             chaotic=True,
-             periods=200, transient=300),
+        Case(
+            "contact",
+            "teeth always in contact (small error, constant stiffness)",
+            S(sigma=0.0, error=((0.3e-6, 0.0),)),
+        ),
+        Case(
+            "single-sided",
+            "single-sided impacts (one error harmonic of 1.5 um)",
+            S(sigma=0.0, error=((1.5e-6, 0.0),)),
+        ),
+        Case(
+            "double-sided", "double-sided impacts (paper's error, b = 1 um)", S(sigma=0.0, b=1e-6)
+        ),
+        Case(
+            "stiffness",
+            "time-varying stiffness sigma = 0.3 near Omega = 2: period-2 "
+            "parametric response with impacts",
+            S(Omega=1.9, sigma=0.3, error=((0.1e-6, 0.0),)),
+        ),
+        Case(
+            "paper-preset",
+            "the seed_paper preset (Table 1 error harmonics, sigma = 0.2) at "
+            "T1 = 200 N m, Omega = 1.3: period-2, double-sided",
+            S(Omega=1.3),
+        ),
+        Case(
+            "chaotic",
+            "the seed_paper preset at T1 = 200 N m, Omega = 0.85: chaotic",
+            S(),
+            chaotic=True,
+            periods=200,
+            transient=300,
+        ),
     ]
     if quick:
         # chaotic invariants need their 200 section points; periodic cases a short window
@@ -91,8 +111,14 @@ def _ks_distance(a, b):
     """Two-sample Kolmogorov-Smirnov statistic."""
     a, b = np.sort(a), np.sort(b)
     grid = np.concatenate([a, b])
-    return float(np.max(np.abs(np.searchsorted(a, grid, side="right") / a.size
-                               - np.searchsorted(b, grid, side="right") / b.size)))
+    return float(
+        np.max(
+            np.abs(
+                np.searchsorted(a, grid, side="right") / a.size
+                - np.searchsorted(b, grid, side="right") / b.size
+            )
+        )
+    )
 
 
 def _divergence_rate(run_a, run_b, amplitude):
@@ -132,21 +158,27 @@ def run_case(case, variants=VARIANTS, with_adaptive=True):
         if with_adaptive:
             a = simulate(d, case.periods, case.transient, N, method="adaptive")
             res.error_adaptive = float(np.max(np.abs(a.u - ref.u)) / amp)
-            worst_mbs_vs_adaptive = max(float(np.max(np.abs(h.u - a.u)) / amp)
-                                        for k, h in histories.items() if k.startswith("exudyn"))
+            worst_mbs_vs_adaptive = max(
+                float(np.max(np.abs(h.u - a.u)) / amp)
+                for k, h in histories.items()
+                if k.startswith("exudyn")
+            )
             res.invariants["exudyn vs adaptive"] = worst_mbs_vs_adaptive
             histories["SDOF adaptive"] = a
-        res.passed = (max(res.errors_rk4.values()) <= TOL_RK4
-                      and (not with_adaptive or res.invariants["exudyn vs adaptive"] <= TOL_ADAPTIVE)
-                      and res.energy_residual < TOL_ADAPTIVE)
+        res.passed = (
+            max(res.errors_rk4.values()) <= TOL_RK4
+            and (not with_adaptive or res.invariants["exudyn vs adaptive"] <= TOL_ADAPTIVE)
+            and res.energy_residual < TOL_ADAPTIVE
+        )
         return res, histories
 
     # chaotic: a short pointwise horizon from the same start, then invariants
     short = simulate(d, 5, 0, N)
     model = GearPairModel(ph, rotors="1d", user_function="symbolic")
     m_short = model.simulate(5, 0, N)
-    res.invariants["pointwise, first 5 periods"] = float(np.max(np.abs(m_short.u - short.u))
-                                                        / np.ptp(short.u))
+    res.invariants["pointwise, first 5 periods"] = float(
+        np.max(np.abs(m_short.u - short.u)) / np.ptp(short.u)
+    )
     c = classify(d, transient=case.transient, periods=case.periods, steps_per_period=N)
     res.invariants["SDOF Lyapunov exponent"] = c.lyapunov
     u0 = short.u[0]
@@ -155,7 +187,8 @@ def run_case(case, variants=VARIANTS, with_adaptive=True):
     res.invariants["exudyn divergence rate"] = _divergence_rate(m_base, m_pert, amp)
     ok = res.invariants["pointwise, first 5 periods"] <= TOL_RK4
     ok &= (res.invariants["SDOF Lyapunov exponent"] > 0) and (
-        res.invariants["exudyn divergence rate"] > 0)
+        res.invariants["exudyn divergence rate"] > 0
+    )
     for key, h in histories.items():
         if not key.startswith("exudyn"):
             continue
@@ -185,8 +218,9 @@ def run_suite(out=None, quick=False, with_plots=True, log=print):
         if out is not None and with_plots:
             _overlay(out / f"{case.name}.png", case, hist)
     if out is not None:
-        (out / "results.json").write_text(json.dumps([dataclasses.asdict(r) for r in results],
-                                                     indent=2, default=float))
+        (out / "results.json").write_text(
+            json.dumps([dataclasses.asdict(r) for r in results], indent=2, default=float)
+        )
         (out / "report.md").write_text(report_markdown(results))
     return results
 
@@ -197,8 +231,13 @@ def _overlay(path, case, hist):
     ref = hist["SDOF rk4"]
     m = hist["exudyn 1d/symbolic"]
     n = min(ref.u.size, 10 * case.steps_per_period + 1)
-    fig = plot_overlay(ref.tau[:n], ref.u[:n], m.u[:n], labels=("SDOF rk4", "exudyn 1d/symbolic"),
-                       title=f"{case.name}: {case.description}")
+    fig = plot_overlay(
+        ref.tau[:n],
+        ref.u[:n],
+        m.u[:n],
+        labels=("SDOF rk4", "exudyn 1d/symbolic"),
+        title=f"{case.name}: {case.description}",
+    )
     fig.savefig(path, dpi=110)
     import matplotlib.pyplot as plt
 
@@ -207,28 +246,39 @@ def _overlay(path, case, hist):
 
 def report_markdown(results):
     """The suite's results as a Markdown table."""
-    lines = ["# gearmbs validation: exudyn model against the SDOF solver", "",
-             f"Tolerances: exudyn vs SDOF RK4 at equal steps <= {TOL_RK4:g} and vs the adaptive "
-             f"reference <= {TOL_ADAPTIVE:g} (max |du| / peak-to-peak of u); chaotic cases: "
-             "pointwise over 5 periods, then RMS (< 5 %), Poincare KS distance (< 0.2) and a "
-             "positive Lyapunov exponent. Energy residual: |dissipated - supplied + change of "
-             "energy| / largest term, on the exudyn 1d/symbolic history (<= 1e-4).", "",
-             "| case | kind | worst exudyn vs RK4 | exudyn vs adaptive | SDOF RK4 vs adaptive "
-             "| energy residual | result |", "|---|---|---|---|---|---|---|"]
+    lines = [
+        "# gearmbs validation: exudyn model against the SDOF solver",
+        "",
+        f"Tolerances: exudyn vs SDOF RK4 at equal steps <= {TOL_RK4:g} and vs the adaptive "
+        f"reference <= {TOL_ADAPTIVE:g} (max |du| / peak-to-peak of u); chaotic cases: "
+        "pointwise over 5 periods, then RMS (< 5 %), Poincare KS distance (< 0.2) and a "
+        "positive Lyapunov exponent. Energy residual: |dissipated - supplied + change of "
+        "energy| / largest term, on the exudyn 1d/symbolic history (<= 1e-4).",
+        "",
+        "| case | kind | worst exudyn vs RK4 | exudyn vs adaptive | SDOF RK4 vs adaptive "
+        "| energy residual | result |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for r in results:
         if r.chaotic:
             inv = r.invariants
             worst_rms = max(v for k, v in inv.items() if k.endswith("RMS rel. diff"))
             worst_ks = max(v for k, v in inv.items() if k.endswith("KS distance"))
-            col = (f"pointwise (5 periods) {inv['pointwise, first 5 periods']:.1e}; RMS "
-                   f"{worst_rms:.1e}; KS {worst_ks:.2f}; lambda SDOF "
-                   f"{inv['SDOF Lyapunov exponent']:.3f}, exudyn {inv['exudyn divergence rate']:.3f}")
-            lines.append(f"| {r.name} | chaotic | {col} | - | - | {r.energy_residual:.1e} | "
-                         f"{'pass' if r.passed else 'FAIL'} |")
+            col = (
+                f"pointwise (5 periods) {inv['pointwise, first 5 periods']:.1e}; RMS "
+                f"{worst_rms:.1e}; KS {worst_ks:.2f}; lambda SDOF "
+                f"{inv['SDOF Lyapunov exponent']:.3f}, exudyn {inv['exudyn divergence rate']:.3f}"
+            )
+            lines.append(
+                f"| {r.name} | chaotic | {col} | - | - | {r.energy_residual:.1e} | "
+                f"{'pass' if r.passed else 'FAIL'} |"
+            )
         else:
-            lines.append(f"| {r.name} | periodic | {max(r.errors_rk4.values()):.1e} | "
-                         f"{r.invariants.get('exudyn vs adaptive', float('nan')):.1e} | "
-                         f"{r.error_adaptive:.1e} | {r.energy_residual:.1e} | "
-                         f"{'pass' if r.passed else 'FAIL'} |")
+            lines.append(
+                f"| {r.name} | periodic | {max(r.errors_rk4.values()):.1e} | "
+                f"{r.invariants.get('exudyn vs adaptive', float('nan')):.1e} | "
+                f"{r.error_adaptive:.1e} | {r.energy_residual:.1e} | "
+                f"{'pass' if r.passed else 'FAIL'} |"
+            )
     lines += ["", "Cases:", ""] + [f"- **{r.name}**: {r.description}" for r in results]
     return "\n".join(lines) + "\n"

@@ -70,7 +70,9 @@ def fourier_series(phase, harmonics, mean=0.0, cos=np.cos):
     for j, (amp, ph) in enumerate(harmonics, start=1):
         term = amp * cos((phase if j == 1 else j * phase) + ph)
         # a literal zero mean adds nothing (and no node to a symbolic expression tree)
-        total = term if (j == 1 and isinstance(total, (int, float)) and total == 0) else total + term
+        total = (
+            term if (j == 1 and isinstance(total, (int, float)) and total == 0) else total + term
+        )
     return total
 
 
@@ -90,9 +92,7 @@ def error_forcing_harmonics(error, Omega):
 
     This is ``-e''(tau)`` of the dimensionless error (Eq. 6 divided by ``m_e l omega_0^2``).
     """
-    return tuple(
-        (amp * (j * Omega) ** 2, ph) for j, (amp, ph) in enumerate(error, start=1)
-    )
+    return tuple((amp * (j * Omega) ** 2, ph) for j, (amp, ph) in enumerate(error, start=1))
 
 
 def series_minimum(harmonics, mean, n=4096):

@@ -40,8 +40,9 @@ def plot_result(result, kind="overview", periods_shown=20, title=None, spectrum=
 
     plt = _plt()
     panels = ("time", "spectrum", "phase") if kind == "overview" else (kind,)
-    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.4),
-                             squeeze=False, layout="constrained")
+    fig, axes = plt.subplots(
+        1, len(panels), figsize=(4.2 * len(panels), 3.4), squeeze=False, layout="constrained"
+    )
     N = result.steps_per_period
     for ax, panel in zip(axes[0], panels):
         if panel == "time":
@@ -99,10 +100,13 @@ def plot_frequency_response(curves, labels, measure="rms", ax=None, title=None):
     for c, lab in zip(curves, labels):
         ax.plot(c.values, getattr(c, measure), ".-", ms=2, lw=0.8, label=lab)
     ax.set_xlabel(curves[0].name)
-    ylabels = {"rms": "RMS of $u$", "peak_to_peak": "peak-to-peak of $u$",
-               "dte_rms": "RMS of dynamic transmission error",
-               "dte_peak_to_peak": "peak-to-peak of dynamic transmission error",
-               "dynamic_factor": "dynamic factor"}
+    ylabels = {
+        "rms": "RMS of $u$",
+        "peak_to_peak": "peak-to-peak of $u$",
+        "dte_rms": "RMS of dynamic transmission error",
+        "dte_peak_to_peak": "peak-to-peak of dynamic transmission error",
+        "dynamic_factor": "dynamic factor",
+    }
     ax.set_ylabel(ylabels.get(measure, measure))
     ax.legend()
     if title:
@@ -131,8 +135,9 @@ def plot_phase_portraits(results, labels, ncols=3, title=None):
     plt = _plt()
     n = len(results)
     nrows = -(-n // ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 3.1 * nrows),
-                             squeeze=False, layout="constrained")
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(3.6 * ncols, 3.1 * nrows), squeeze=False, layout="constrained"
+    )
     for ax, r, lab in zip(axes.flat, results, labels):
         ax.plot(r.u, r.du, lw=0.3, alpha=0.6)
         pu, pdu = r.poincare()

@@ -64,14 +64,23 @@ def seed_paper(Omega=0.85, sigma=0.2, **overrides):
     gear2 = Gear(z=42, module=2.5e-3, face_width=85e-3, inertia=82103e-6)
     km = overrides.pop("km", 1.7e9)
     base = GearPairParams(
-        gear1=gear1, gear2=gear2, km=km, zeta=0.05, b=5e-6, T1=62.0,
-        omega_e=1.0, stiffness=((sigma * km, 0.0),) if sigma else (),
-        error_mean=SEED_PAPER_ERROR_MEAN, error=SEED_PAPER_ERROR, l=1e-6,
+        gear1=gear1,
+        gear2=gear2,
+        km=km,
+        zeta=0.05,
+        b=5e-6,
+        T1=62.0,
+        omega_e=1.0,
+        stiffness=((sigma * km, 0.0),) if sigma else (),
+        error_mean=SEED_PAPER_ERROR_MEAN,
+        error=SEED_PAPER_ERROR,
+        l=1e-6,
     )
     unknown = set(overrides) - {f.name for f in dataclasses.fields(GearPairParams)}
     if unknown:
         raise GearParameterError(
-            "overrides", sorted(unknown),
+            "overrides",
+            sorted(unknown),
             f"fields of GearPairParams: {[f.name for f in dataclasses.fields(GearPairParams)]}",
         )
     params = dataclasses.replace(base, **overrides)

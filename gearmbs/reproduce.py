@@ -64,8 +64,10 @@ def _save(fig, path):
 
 
 def _label(p):
-    return (f"zeta={p.zeta:g}, F0={p.F0:g}, b={p.b:g}, Omega={p.Omega:g}, "
-            f"sigma={p.sigma:g}, e_1={p.error[0][0]:g}")
+    return (
+        f"zeta={p.zeta:g}, F0={p.F0:g}, b={p.b:g}, Omega={p.Omega:g}, "
+        f"sigma={p.sigma:g}, e_1={p.error[0][0]:g}"
+    )
 
 
 def fig4(out, Omega=0.8):
@@ -96,18 +98,35 @@ def fig4(out, Omega=0.8):
     axes[-1][2].set_xlabel("$u$")
     fig.suptitle(f"Fig. 4: stiffness fluctuation ({_label(ps[0])} with sigma varied)")
     _save(fig, out / "fig4.png")
-    save_npz(out / "fig4.npz", {f"u_sigma{s:g}": r.u for s, r in zip(sigmas, runs)}
-             | {f"du_sigma{s:g}": r.du for s, r in zip(sigmas, runs)} | {"tau": runs[0].tau},
-             params=[p.to_dict() for p in ps])
+    save_npz(
+        out / "fig4.npz",
+        {f"u_sigma{s:g}": r.u for s, r in zip(sigmas, runs)}
+        | {f"du_sigma{s:g}": r.du for s, r in zip(sigmas, runs)}
+        | {"tau": runs[0].tau},
+        params=[p.to_dict() for p in ps],
+    )
     rms = [float(np.sqrt(np.mean((r.u - r.u.mean()) ** 2))) for r in runs]
     expected = [("periodic", 1), ("quasi-periodic", None), ("chaotic", None)]
     words = ["harmonic (period-1)", "quasi-periodic", "chaotic"]
-    claims = [Claim("4", f"sigma = {s:g}: {w}", _label(p), _describe(c),
-                    c.kind == k and (per is None or c.period == per))
-              for s, w, p, c, (k, per) in zip(sigmas, words, ps, cs, expected)]
-    claims.append(Claim("4", "vibration amplitude grows with sigma", "as above",
-                        "RMS of u about its mean: " + ", ".join(f"{v:.3g}" for v in rms),
-                        bool(rms[0] < rms[1] < rms[2])))
+    claims = [
+        Claim(
+            "4",
+            f"sigma = {s:g}: {w}",
+            _label(p),
+            _describe(c),
+            c.kind == k and (per is None or c.period == per),
+        )
+        for s, w, p, c, (k, per) in zip(sigmas, words, ps, cs, expected)
+    ]
+    claims.append(
+        Claim(
+            "4",
+            "vibration amplitude grows with sigma",
+            "as above",
+            "RMS of u about its mean: " + ", ".join(f"{v:.3g}" for v in rms),
+            bool(rms[0] < rms[1] < rms[2]),
+        )
+    )
     return claims
 
 
@@ -119,28 +138,58 @@ def fig5(out, Omega=0.85, bs=(0.5, 1.0, 2.0, 5.0, 10.0, 20.0)):
     ps = [reproduction_params(Omega=Omega, sigma=0.0, b=b) for b in bs]
     cs = classify_many(ps, **CLASSIFY)
     runs = [simulate(p, **SHOW) for p in ps]
-    labels = [f"b/l = {b:g}: {c.kind}" + (f" {c.period}" if c.period else "")
-              for b, c in zip(bs, cs)]
-    _save(plot_phase_portraits(runs, labels, title="Fig. 5: backlash varied "
-                               f"({_label(ps[0])} with b varied)"), out / "fig5.png")
-    save_npz(out / "fig5.npz", {f"u_b{b:g}": r.u for b, r in zip(bs, runs)}
-             | {f"du_b{b:g}": r.du for b, r in zip(bs, runs)}, params=[p.to_dict() for p in ps])
+    labels = [
+        f"b/l = {b:g}: {c.kind}" + (f" {c.period}" if c.period else "") for b, c in zip(bs, cs)
+    ]
+    _save(
+        plot_phase_portraits(
+            runs, labels, title=f"Fig. 5: backlash varied ({_label(ps[0])} with b varied)"
+        ),
+        out / "fig5.png",
+    )
+    save_npz(
+        out / "fig5.npz",
+        {f"u_b{b:g}": r.u for b, r in zip(bs, runs)}
+        | {f"du_b{b:g}": r.du for b, r in zip(bs, runs)},
+        params=[p.to_dict() for p in ps],
+    )
     kinds = [c.kind for c in cs]
     first_chaos = next((i for i, k in enumerate(kinds) if k == "chaotic"), None)
     small_periodic = first_chaos is not None and all(
-        cs[i].kind == "periodic" and cs[i].period == 1 for i in range(first_chaos))
+        cs[i].kind == "periodic" and cs[i].period == 1 for i in range(first_chaos)
+    )
     dyn = [float(r.summary.dynamic_factor[0]) for r in runs]
     seps = [int(c.separations) for c in cs]
     return [
-        Claim("5", "small backlash: single-frequency (period-1) response, little changed by b",
-              f"b/l in {bs}", ", ".join(f"b={b:g}: {c.kind}{' ' + str(c.period) if c.period else ''}"
-                                         for b, c in zip(bs, cs)), bool(small_periodic and first_chaos > 1)),
-        Claim("5", "larger backlash: the response turns chaotic", "as above",
-              f"first chaotic at b/l = {bs[first_chaos]:g}" if first_chaos is not None
-              else "no chaotic response in the range", first_chaos is not None),
-        Claim("5", "larger backlash: mesh impacts more serious", "as above",
-              "dynamic factor " + ", ".join(f"{v:.2f}" for v in dyn) + "; separations "
-              + ", ".join(map(str, seps)), bool(dyn[-1] > dyn[0])),
+        Claim(
+            "5",
+            "small backlash: single-frequency (period-1) response, little changed by b",
+            f"b/l in {bs}",
+            ", ".join(
+                f"b={b:g}: {c.kind}{' ' + str(c.period) if c.period else ''}"
+                for b, c in zip(bs, cs)
+            ),
+            bool(small_periodic and first_chaos > 1),
+        ),
+        Claim(
+            "5",
+            "larger backlash: the response turns chaotic",
+            "as above",
+            f"first chaotic at b/l = {bs[first_chaos]:g}"
+            if first_chaos is not None
+            else "no chaotic response in the range",
+            first_chaos is not None,
+        ),
+        Claim(
+            "5",
+            "larger backlash: mesh impacts more serious",
+            "as above",
+            "dynamic factor "
+            + ", ".join(f"{v:.2f}" for v in dyn)
+            + "; separations "
+            + ", ".join(map(str, seps)),
+            bool(dyn[-1] > dyn[0]),
+        ),
     ]
 
 
@@ -150,10 +199,16 @@ def fig6(out, errors=(3.45, 6.5), omegas=None):
 
     out = Path(out)
     omegas = np.linspace(0.5, 3.5, 121) if omegas is None else np.asarray(omegas)
-    curves = [frequency_response(reproduction_params(e_1=e), omegas, direction="up",
-                                 **SHOW) for e in errors]
-    fig = plot_frequency_response(curves, [f"e_1 = {e:g}" for e in errors], measure="rms",
-                                  title="Fig. 6: frequency response, two error amplitudes")
+    curves = [
+        frequency_response(reproduction_params(e_1=e), omegas, direction="up", **SHOW)
+        for e in errors
+    ]
+    fig = plot_frequency_response(
+        curves,
+        [f"e_1 = {e:g}" for e in errors],
+        measure="rms",
+        title="Fig. 6: frequency response, two error amplitudes",
+    )
     fig.axes[0].axvline(0.85, color="0.5", lw=0.8, ls=":")
     _save(fig, out / "fig6.png")
     for e, c in zip(errors, curves):
@@ -163,20 +218,31 @@ def fig6(out, errors=(3.45, 6.5), omegas=None):
     rms = [float(np.sqrt(np.mean((r.u - r.u.mean()) ** 2))) for r in at]
     frac = float(np.mean(curves[1].rms > curves[0].rms))
     return [
-        Claim("6", "at Omega = 0.85 the larger error amplitude (6.5) gives a much larger response",
-              _label(at[0].params) + " vs e_1 = 6.5",
-              f"RMS of u: {rms[0]:.3g} vs {rms[1]:.3g} (ratio {rms[1] / rms[0]:.2f})",
-              bool(rms[1] > 1.2 * rms[0])),
-        Claim("6", "across Omega the larger error amplitude gives the larger response",
-              f"Omega in [{omegas[0]:g}, {omegas[-1]:g}], {omegas.size} values, up sweep",
-              f"larger RMS at {100 * frac:.0f} % of the Omega values", frac > 0.9),
+        Claim(
+            "6",
+            "at Omega = 0.85 the larger error amplitude (6.5) gives a much larger response",
+            _label(at[0].params) + " vs e_1 = 6.5",
+            f"RMS of u: {rms[0]:.3g} vs {rms[1]:.3g} (ratio {rms[1] / rms[0]:.2f})",
+            bool(rms[1] > 1.2 * rms[0]),
+        ),
+        Claim(
+            "6",
+            "across Omega the larger error amplitude gives the larger response",
+            f"Omega in [{omegas[0]:g}, {omegas[-1]:g}], {omegas.size} values, up sweep",
+            f"larger RMS at {100 * frac:.0f} % of the Omega values",
+            frac > 0.9,
+        ),
     ]
 
 
-FIG7 = ((0.8, "periodic", 1, "period-1 (T = 2 pi / Omega)"), (1.15, "chaotic", None, "chaotic"),
-        (1.85, "periodic", 2, "period-2 (harmonic, twice the period)"),
-        (2.35, "quasi-periodic", None, "quasi-periodic"), (3.0, "chaotic", None, "chaotic"),
-        (3.5, "periodic", 1, "harmonic (period-1)"))
+FIG7 = (
+    (0.8, "periodic", 1, "period-1 (T = 2 pi / Omega)"),
+    (1.15, "chaotic", None, "chaotic"),
+    (1.85, "periodic", 2, "period-2 (harmonic, twice the period)"),
+    (2.35, "quasi-periodic", None, "quasi-periodic"),
+    (3.0, "chaotic", None, "chaotic"),
+    (3.5, "periodic", 1, "harmonic (period-1)"),
+)
 
 
 def fig7(out):
@@ -187,16 +253,34 @@ def fig7(out):
     ps = [reproduction_params(Omega=w) for w, *_ in FIG7]
     cs = classify_many(ps, **CLASSIFY)
     runs = [simulate(p, **SHOW) for p in ps]
-    labels = [f"Omega = {w:g}: {c.kind}" + (f" {c.period}" if c.period else "")
-              for (w, *_), c in zip(FIG7, cs)]
-    _save(plot_phase_portraits(runs, labels, title="Fig. 7: frequency ratio varied "
-                               f"({_label(ps[0])} with Omega varied)"), out / "fig7.png")
-    save_npz(out / "fig7.npz", {f"u_Omega{w:g}": r.u for (w, *_), r in zip(FIG7, runs)}
-             | {f"du_Omega{w:g}": r.du for (w, *_), r in zip(FIG7, runs)},
-             params=[p.to_dict() for p in ps])
-    return [Claim("7", f"Omega = {w:g}: {words}", _label(p), _describe(c),
-                  c.kind == kind and (per is None or c.period == per))
-            for (w, kind, per, words), p, c in zip(FIG7, ps, cs)]
+    labels = [
+        f"Omega = {w:g}: {c.kind}" + (f" {c.period}" if c.period else "")
+        for (w, *_), c in zip(FIG7, cs)
+    ]
+    _save(
+        plot_phase_portraits(
+            runs,
+            labels,
+            title=f"Fig. 7: frequency ratio varied ({_label(ps[0])} with Omega varied)",
+        ),
+        out / "fig7.png",
+    )
+    save_npz(
+        out / "fig7.npz",
+        {f"u_Omega{w:g}": r.u for (w, *_), r in zip(FIG7, runs)}
+        | {f"du_Omega{w:g}": r.du for (w, *_), r in zip(FIG7, runs)},
+        params=[p.to_dict() for p in ps],
+    )
+    return [
+        Claim(
+            "7",
+            f"Omega = {w:g}: {words}",
+            _label(p),
+            _describe(c),
+            c.kind == kind and (per is None or c.period == per),
+        )
+        for (w, kind, per, words), p, c in zip(FIG7, ps, cs)
+    ]
 
 
 def bifurcation_diagrams(out, n=300):
@@ -219,17 +303,26 @@ def bifurcation_diagrams(out, n=300):
     return []
 
 
-FIGURES = {"fig4": fig4, "fig5": fig5, "fig6": fig6, "fig7": fig7,
-           "bifurcation": bifurcation_diagrams}
+FIGURES = {
+    "fig4": fig4,
+    "fig5": fig5,
+    "fig6": fig6,
+    "fig7": fig7,
+    "bifurcation": bifurcation_diagrams,
+}
 
 
 def claims_markdown(claims):
     """The claims as a Markdown table."""
-    lines = ["| Fig. | claim of the paper | parameters | gearmbs finds | reproduced |",
-             "|---|---|---|---|---|"]
+    lines = [
+        "| Fig. | claim of the paper | parameters | gearmbs finds | reproduced |",
+        "|---|---|---|---|---|",
+    ]
     for c in claims:
-        lines.append(f"| {c.figure} | {c.claim} | {c.params} | {c.found} | "
-                     f"{'yes' if c.reproduced else '**no**'} |")
+        lines.append(
+            f"| {c.figure} | {c.claim} | {c.params} | {c.found} | "
+            f"{'yes' if c.reproduced else '**no**'} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -241,11 +334,15 @@ def run(figures, out, log=print):
     claims = []
     for name in names:
         if name not in FIGURES:
-            raise ValueError(f"`figure` = {name!r} is not allowed: one of {sorted(FIGURES)} or 'all'.")
+            raise ValueError(
+                f"`figure` = {name!r} is not allowed: one of {sorted(FIGURES)} or 'all'."
+            )
         got = FIGURES[name](out)
         claims += got
-        log(f"{name}: wrote {out / (name + '.png')}"
-            + (f"; {sum(c.reproduced for c in got)} of {len(got)} claims reproduced" if got else ""))
+        log(
+            f"{name}: wrote {out / (name + '.png')}"
+            + (f"; {sum(c.reproduced for c in got)} of {len(got)} claims reproduced" if got else "")
+        )
     if claims:
         (out / "claims.md").write_text(claims_markdown(claims))
     return claims

@@ -12,7 +12,6 @@ Two methods:
     integrated with its own smooth branch of Eq. 14, so no step straddles a kink.
 """
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -160,8 +159,16 @@ class BatchResult:
         return self.force_max / F0
 
 
-def simulate_batch(params, periods=100, transient=300, steps_per_period=256,
-                   initial_state=None, tangent=False, record=False, progress=False):
+def simulate_batch(
+    params,
+    periods=100,
+    transient=300,
+    steps_per_period=256,
+    initial_state=None,
+    tangent=False,
+    record=False,
+    progress=False,
+):
     """Integrate many parameter sets of Eq. 13 with fixed-step RK4, in parallel.
 
     Parameters
@@ -194,7 +201,9 @@ def simulate_batch(params, periods=100, transient=300, steps_per_period=256,
         If any trajectory becomes non-finite (names the set and tau).
     """
     if isinstance(params, (DimensionlessParams, GearPairParams)):
-        raise GearParameterError("params", params, "a sequence of parameter sets (use simulate for one)")
+        raise GearParameterError(
+            "params", params, "a sequence of parameter sets (use simulate for one)"
+        )
     plist = [_as_dimensionless(p, f"params[{i}]")[0] for i, p in enumerate(params)]
     if not plist:
         raise GearParameterError("params", params, "at least one parameter set")
@@ -245,14 +254,34 @@ def simulate_batch(params, periods=100, transient=300, steps_per_period=256,
         chunks = [np.arange(B)]
         bar = None
     for idx in chunks:
+
         def sub(a):
             return np.ascontiguousarray(a[idx])
+
         cu, cdu = u0[idx].copy(), du0[idx].copy()
         ctu, ctdu = traj_u[idx], traj_du[idx]
         cpu, cpdu = poinc_u[idx], poinc_du[idx]
         cst, cfail = stats[idx], fail[idx]
-        _kernel.rk4_batch(cu, cdu, sub(zeta), sub(b), sub(h), sub(ktab), sub(gtab), sub(etab),
-                          n_skip, n_rec, N, tangent, ctu, ctdu, cpu, cpdu, cst, cfail)
+        _kernel.rk4_batch(
+            cu,
+            cdu,
+            sub(zeta),
+            sub(b),
+            sub(h),
+            sub(ktab),
+            sub(gtab),
+            sub(etab),
+            n_skip,
+            n_rec,
+            N,
+            tangent,
+            ctu,
+            ctdu,
+            cpu,
+            cpdu,
+            cst,
+            cfail,
+        )
         u0[idx], du0[idx] = cu, cdu
         traj_u[idx], traj_du[idx] = ctu, ctdu
         poinc_u[idx], poinc_du[idx] = cpu, cpdu
@@ -265,20 +294,33 @@ def simulate_batch(params, periods=100, transient=300, steps_per_period=256,
     bad = np.flatnonzero(fail >= 0)
     if bad.size:
         i = int(bad[0])
-        raise DivergenceError(plist[i], float(fail[i] * h[i]),
-                              hint=f"{bad.size} of {B} sets diverged; the first is set {i}")
+        raise DivergenceError(
+            plist[i],
+            float(fail[i] * h[i]),
+            hint=f"{bad.size} of {B} sets diverged; the first is set {i}",
+        )
 
     n = n_rec + 1
     K = _kernel
     return BatchResult(
-        params=plist, periods=periods, transient=transient, steps_per_period=N,
-        poincare_u=poinc_u, poincare_du=poinc_du, final_u=u0, final_du=du0,
-        u_min=stats[:, K.STAT_UMIN], u_max=stats[:, K.STAT_UMAX],
+        params=plist,
+        periods=periods,
+        transient=transient,
+        steps_per_period=N,
+        poincare_u=poinc_u,
+        poincare_du=poinc_du,
+        final_u=u0,
+        final_du=du0,
+        u_min=stats[:, K.STAT_UMIN],
+        u_max=stats[:, K.STAT_UMAX],
         u_mean=stats[:, K.STAT_USUM] / n,
         u_rms=np.sqrt(stats[:, K.STAT_USQ] / n),
-        x_min=stats[:, K.STAT_XMIN], x_max=stats[:, K.STAT_XMAX],
-        x_mean=stats[:, K.STAT_XSUM] / n, x_msq=stats[:, K.STAT_XSQ] / n,
-        force_max=stats[:, K.STAT_FMAX], force_min=stats[:, K.STAT_FMIN],
+        x_min=stats[:, K.STAT_XMIN],
+        x_max=stats[:, K.STAT_XMAX],
+        x_mean=stats[:, K.STAT_XSUM] / n,
+        x_msq=stats[:, K.STAT_XSQ] / n,
+        force_max=stats[:, K.STAT_FMAX],
+        force_min=stats[:, K.STAT_FMIN],
         separations=stats[:, K.STAT_SEPARATIONS].astype(int),
         backside_impacts=stats[:, K.STAT_BACKSIDE].astype(int),
         gap_fraction=stats[:, K.STAT_GAPSTEPS] / n,
@@ -379,9 +421,15 @@ class SDOFResult:
         data = {"tau": self.tau, "u": self.u, "du": self.du}
         if self.physical is not None:
             data.update(t=self.t, q=self.q, x=self.x, mesh_force=self.mesh_force)
-        return save_npz(path, data, params=self.params, physical=self.physical,
-                        method=self.method, transient=self.transient,
-                        steps_per_period=self.steps_per_period)
+        return save_npz(
+            path,
+            data,
+            params=self.params,
+            physical=self.physical,
+            method=self.method,
+            transient=self.transient,
+            steps_per_period=self.steps_per_period,
+        )
 
     def plot(self, kind="overview", **kwargs):
         """Plot the run (see :func:`gearmbs.plotting.plot_result`); returns the figure."""
@@ -390,8 +438,16 @@ class SDOFResult:
         return plot_result(self, kind=kind, **kwargs)
 
 
-def simulate(params, periods=100, transient=300, steps_per_period=256, method="rk4",
-             initial_state=None, rtol=1e-11, atol=1e-12):
+def simulate(
+    params,
+    periods=100,
+    transient=300,
+    steps_per_period=256,
+    method="rk4",
+    initial_state=None,
+    rtol=1e-11,
+    atol=1e-12,
+):
     """Integrate Eq. 13 for one parameter set and return the recorded history.
 
     Parameters
@@ -429,13 +485,28 @@ def simulate(params, periods=100, transient=300, steps_per_period=256, method="r
     if method not in METHODS:
         raise GearParameterError("method", method, f"one of {METHODS}")
     if method == "rk4":
-        s = simulate_batch([p], periods, transient, steps_per_period,
-                           initial_state=None if initial_state is None else [initial_state],
-                           record=True)
+        s = simulate_batch(
+            [p],
+            periods,
+            transient,
+            steps_per_period,
+            initial_state=None if initial_state is None else [initial_state],
+            record=True,
+        )
         N = s.steps_per_period
         tau = (transient * N + np.arange(periods * N + 1)) * (p.period / N)
-        return SDOFResult(p, tau, s.trajectory_u[0], s.trajectory_du[0], method, transient,
-                          periods, N, physical=phys, summary=s)
+        return SDOFResult(
+            p,
+            tau,
+            s.trajectory_u[0],
+            s.trajectory_du[0],
+            method,
+            transient,
+            periods,
+            N,
+            physical=phys,
+            summary=s,
+        )
     periods = _count("periods", periods, 1)
     transient = _count("transient", transient, 0)
     N = _count("steps_per_period", steps_per_period, 4)
@@ -465,6 +536,7 @@ def _adaptive(p, periods, transient, N, initial_state, rtol, atol):
     def boundary(level, direction):
         def ev(tau, y, region):
             return y[0] - level
+
         ev.terminal = True
         ev.direction = direction
         return ev
@@ -490,9 +562,18 @@ def _adaptive(p, periods, transient, N, initial_state, rtol, atol):
     while tau < tau_end:
         events = transitions[region]
         lo = np.searchsorted(tau_out, tau, side="left")
-        sol = solve_ivp(rhs, (tau, tau_end), y, method="DOP853", rtol=rtol, atol=atol,
-                        events=[e for e, _, _ in events], args=(region,), dense_output=True,
-                        max_step=max_step)
+        sol = solve_ivp(
+            rhs,
+            (tau, tau_end),
+            y,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            events=[e for e, _, _ in events],
+            args=(region,),
+            dense_output=True,
+            max_step=max_step,
+        )
         if sol.status == -1:
             raise DivergenceError(p, tau, hint=f"solve_ivp: {sol.message}")
         t_stop = sol.t[-1]

@@ -8,9 +8,16 @@ import pytest
 
 import gearmbs as gm
 from gearmbs import DimensionlessParams as DP
-from gearmbs.analysis import (amplitude_spectrum, bifurcation, classify, detect_period,
-                              energy_balance, frequency_response, is_closed_curve,
-                              largest_lyapunov)
+from gearmbs.analysis import (
+    amplitude_spectrum,
+    bifurcation,
+    classify,
+    detect_period,
+    energy_balance,
+    frequency_response,
+    is_closed_curve,
+    largest_lyapunov,
+)
 from helpers import PAPER_ERROR, linear_amplitude
 
 
@@ -77,10 +84,17 @@ def test_classify_chaotic_case_against_independent_divergence():
     # independent estimate: two adaptive (DOP853) runs started 1e-9 apart on the attractor
     a = gm.simulate(p, periods=40, transient=300, steps_per_period=64, method="adaptive")
     start = (a.u[0], a.du[0])
-    b1 = gm.simulate(p, periods=40, transient=0, steps_per_period=64, method="adaptive",
-                     initial_state=start)
-    b2 = gm.simulate(p, periods=40, transient=0, steps_per_period=64, method="adaptive",
-                     initial_state=(start[0] + 1e-9, start[1]))
+    b1 = gm.simulate(
+        p, periods=40, transient=0, steps_per_period=64, method="adaptive", initial_state=start
+    )
+    b2 = gm.simulate(
+        p,
+        periods=40,
+        transient=0,
+        steps_per_period=64,
+        method="adaptive",
+        initial_state=(start[0] + 1e-9, start[1]),
+    )
     d = np.hypot(b1.u - b2.u, b1.du - b2.du)
     i = np.flatnonzero(d > 1e-2)[0]
     rate = math.log(d[i] / 1e-9) / (b1.tau[i] - b1.tau[0])
@@ -93,8 +107,9 @@ def test_largest_lyapunov_signs():
     assert largest_lyapunov(linear, periods=300) == pytest.approx(-0.03, abs=1e-3)
     mathieu = DP(zeta=0.05, Omega=2.0, F0=0.0, stiffness=[(0.5, 0.0)])
     # unstable Mathieu case: positive, and equal to the Floquet rate
-    lam = largest_lyapunov(mathieu, periods=40, transient=5, steps_per_period=128,
-                           initial_state=(1e-6, 0.0))
+    lam = largest_lyapunov(
+        mathieu, periods=40, transient=5, steps_per_period=128, initial_state=(1e-6, 0.0)
+    )
     assert lam > 0.05
 
 
@@ -131,34 +146,69 @@ def sweep_base():
 
 def test_bifurcation_independent_matches_batch(sweep_base):
     values = np.linspace(0.6, 2.0, 8)
-    b = bifurcation(sweep_base, "Omega", values, direction="independent", periods=20,
-                    transient=50, steps_per_period=128)
+    b = bifurcation(
+        sweep_base,
+        "Omega",
+        values,
+        direction="independent",
+        periods=20,
+        transient=50,
+        steps_per_period=128,
+    )
     s = gm.simulate_batch([sweep_base.with_value("Omega", v) for v in values], 20, 50, 128)
     np.testing.assert_array_equal(np.array(b.points), s.poincare_u)
     with ThreadPoolExecutor(2) as ex:
-        b2 = bifurcation(sweep_base, "Omega", values, direction="independent", periods=20,
-                         transient=50, steps_per_period=128, executor=ex, chunks=3)
+        b2 = bifurcation(
+            sweep_base,
+            "Omega",
+            values,
+            direction="independent",
+            periods=20,
+            transient=50,
+            steps_per_period=128,
+            executor=ex,
+            chunks=3,
+        )
     np.testing.assert_array_equal(np.array(b2.points), s.poincare_u)
 
 
 def test_continuation_up_and_down(sweep_base):
     values = np.linspace(0.6, 1.4, 9)
-    up = bifurcation(sweep_base, "Omega", values, direction="up", periods=10, transient=50,
-                     steps_per_period=128)
-    down = bifurcation(sweep_base, "Omega", values, direction="down", periods=10,
-                       transient=50, steps_per_period=128)
+    up = bifurcation(
+        sweep_base, "Omega", values, direction="up", periods=10, transient=50, steps_per_period=128
+    )
+    down = bifurcation(
+        sweep_base,
+        "Omega",
+        values,
+        direction="down",
+        periods=10,
+        transient=50,
+        steps_per_period=128,
+    )
     np.testing.assert_allclose(up.values, values)
     np.testing.assert_allclose(down.values, values[::-1])
     # each step continues the previous final state: rerun step 2 by hand
     first = gm.simulate_batch([sweep_base.with_value("Omega", values[0])], 10, 50, 128)
-    second = gm.simulate_batch([sweep_base.with_value("Omega", values[1])], 10, 50, 128,
-                               initial_state=[(first.final_u[0], first.final_du[0])])
+    second = gm.simulate_batch(
+        [sweep_base.with_value("Omega", values[1])],
+        10,
+        50,
+        128,
+        initial_state=[(first.final_u[0], first.final_du[0])],
+    )
     np.testing.assert_array_equal(up.points[1], second.poincare_u[0])
 
 
 def test_frequency_response_files(tmp_path, sweep_base):
-    fr = frequency_response(sweep_base, np.linspace(0.6, 1.2, 5), periods=10, transient=30,
-                            steps_per_period=64, tangent=True)
+    fr = frequency_response(
+        sweep_base,
+        np.linspace(0.6, 1.2, 5),
+        periods=10,
+        transient=30,
+        steps_per_period=64,
+        tangent=True,
+    )
     assert fr.rms.shape == (5,) and fr.lyapunov.shape == (5,)
     assert np.all(fr.dynamic_factor >= 1.0)
     arrays, meta = gm.io.load_npz(fr.to_npz(tmp_path / "fr.npz"))
@@ -171,10 +221,15 @@ def test_frequency_response_files(tmp_path, sweep_base):
     np.testing.assert_allclose(data["rms"], fr.rms)
 
 
-@pytest.mark.parametrize("kw, fragment", [
-    (dict(direction="sideways"), "`direction`"), (dict(values=[]), "`values`"),
-    (dict(name="omega"), "`name`"), (dict(executor=object()), "`executor`"),
-])
+@pytest.mark.parametrize(
+    "kw, fragment",
+    [
+        (dict(direction="sideways"), "`direction`"),
+        (dict(values=[]), "`values`"),
+        (dict(name="omega"), "`name`"),
+        (dict(executor=object()), "`executor`"),
+    ],
+)
 def test_bifurcation_argument_errors(sweep_base, kw, fragment):
     args = dict(name="Omega", values=[1.0, 1.1], direction="up")
     args.update(kw)
@@ -185,10 +240,22 @@ def test_bifurcation_argument_errors(sweep_base, kw, fragment):
 def test_dask_local_cluster(sweep_base):
     distributed = pytest.importorskip("dask.distributed")
     values = np.linspace(0.6, 2.0, 6)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
-        b = bifurcation(sweep_base, "Omega", values, direction="independent", periods=10,
-                        transient=20, steps_per_period=64, executor=client, chunks=3)
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        b = bifurcation(
+            sweep_base,
+            "Omega",
+            values,
+            direction="independent",
+            periods=10,
+            transient=20,
+            steps_per_period=64,
+            executor=client,
+            chunks=3,
+        )
     s = gm.simulate_batch([sweep_base.with_value("Omega", v) for v in values], 10, 20, 64)
     np.testing.assert_array_equal(np.array(b.points), s.poincare_u)

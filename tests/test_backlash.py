@@ -1,8 +1,13 @@
 import numpy as np
 import pytest
 
-from gearmbs.backlash import (contact_region, dead_zone, dead_zone_branch, dead_zone_slope,
-                              make_dead_zone)
+from gearmbs.backlash import (
+    contact_region,
+    dead_zone,
+    dead_zone_branch,
+    dead_zone_slope,
+    make_dead_zone,
+)
 
 
 def test_dead_zone_matches_eq10_piecewise():

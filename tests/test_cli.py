@@ -15,8 +15,23 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_simulate_writes_figure_and_data(tmp_path, capsys):
-    rc = main(["simulate", "--Omega", "1.3", "--F0", "1.6", "--periods", "10", "--transient",
-               "20", "--steps", "64", "--out", str(tmp_path)])
+    rc = main(
+        [
+            "simulate",
+            "--Omega",
+            "1.3",
+            "--F0",
+            "1.6",
+            "--periods",
+            "10",
+            "--transient",
+            "20",
+            "--steps",
+            "64",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert rc == 0
     for name in ("simulation.png", "simulation.npz", "history.csv", "spectrum.csv"):
         assert (tmp_path / name).stat().st_size > 0
@@ -27,17 +42,34 @@ def test_simulate_writes_figure_and_data(tmp_path, capsys):
 
 
 def test_preset_gives_physical_outputs(tmp_path):
-    assert main(["simulate", "--preset", "seed_paper", "--periods", "5", "--transient", "5",
-                 "--steps", "32", "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--preset",
+                "seed_paper",
+                "--periods",
+                "5",
+                "--transient",
+                "5",
+                "--steps",
+                "32",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     arrays, _ = gm.io.load_npz(tmp_path / "simulation.npz")
     assert {"t", "q", "x", "mesh_force"} <= set(arrays)
 
 
 def test_config_file_and_flag_precedence(tmp_path):
     cfg = tmp_path / "run.toml"
-    cfg.write_text('zeta = 0.08\nOmega = 2.0\nerror = [[1.0, 0.0], [0.5, 3.14]]\n')
-    args = make_parser().parse_args(["simulate", "--config", str(cfg), "--Omega", "1.5",
-                                     "--sigma", "0.3"])
+    cfg.write_text("zeta = 0.08\nOmega = 2.0\nerror = [[1.0, 0.0], [0.5, 3.14]]\n")
+    args = make_parser().parse_args(
+        ["simulate", "--config", str(cfg), "--Omega", "1.5", "--sigma", "0.3"]
+    )
     p, phys = build_params(args)
     assert (p.zeta, p.Omega, p.sigma) == (0.08, 1.5, 0.3)
     assert p.error == ((1.0, 0.0), (0.5, 3.14))
@@ -47,17 +79,41 @@ def test_config_file_and_flag_precedence(tmp_path):
 
 
 def test_sweep_writes_files(tmp_path):
-    assert main(["sweep", "--num", "5", "--start", "0.8", "--stop", "1.2", "--periods", "5",
-                 "--transient", "10", "--steps", "64", "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "sweep",
+                "--num",
+                "5",
+                "--start",
+                "0.8",
+                "--stop",
+                "1.2",
+                "--periods",
+                "5",
+                "--transient",
+                "10",
+                "--steps",
+                "64",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     arrays, meta = gm.io.load_npz(tmp_path / "sweep_Omega_up.npz")
     assert arrays["points"].shape == (5, 6)
     assert (tmp_path / "sweep_Omega_up_bifurcation.png").exists()
 
 
-@pytest.mark.parametrize("argv, fragment", [
-    (["simulate", "--zeta", "-1"], "`zeta`"), (["simulate", "--error", "1:x"], "`--error`"),
-    (["sweep", "--param", "omega", "--num", "3"], "`name`"),
-])
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["simulate", "--zeta", "-1"], "`zeta`"),
+        (["simulate", "--error", "1:x"], "`--error`"),
+        (["sweep", "--param", "omega", "--num", "3"], "`name`"),
+    ],
+)
 def test_bad_input_exits_2_with_message(tmp_path, capsys, argv, fragment):
     assert main(argv + ["--out", str(tmp_path)]) == 2
     assert fragment in capsys.readouterr().err
@@ -80,9 +136,13 @@ def test_reproduce_writes_claims(tmp_path):
 
 @pytest.mark.parametrize("script", sorted(p.name for p in (ROOT / "examples").glob("*.py")))
 def test_example_runs(tmp_path, script):
-    proc = subprocess.run([sys.executable, str(ROOT / "examples" / script), str(tmp_path)],
-                          capture_output=True, text=True, timeout=300,
-                          env={**os.environ, "MPLBACKEND": "Agg"})
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / script), str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
     assert proc.returncode == 0, proc.stderr
     assert list(tmp_path.glob("*.png"))
 
@@ -92,9 +152,13 @@ def test_no_public_function_swallows_unknown_keywords():
     from gearmbs.reproduce import reproduction_params
 
     p = gm.DimensionlessParams(zeta=0.05, Omega=1.0, F0=0.5)
-    for call in (lambda: gm.simulate(p, period=3), lambda: gm.simulate_batch([p], steps=3),
-                 lambda: classify(p, transients=3), lambda: bifurcation(p, "Omega", [1.0], step=1),
-                 lambda: frequency_response(p, [1.0], foo=1)):
+    for call in (
+        lambda: gm.simulate(p, period=3),
+        lambda: gm.simulate_batch([p], steps=3),
+        lambda: classify(p, transients=3),
+        lambda: bifurcation(p, "Omega", [1.0], step=1),
+        lambda: frequency_response(p, [1.0], foo=1),
+    ):
         with pytest.raises(TypeError):
             call()
     with pytest.raises(gm.GearParameterError):
@@ -104,8 +168,23 @@ def test_no_public_function_swallows_unknown_keywords():
 
 
 def test_sweep_across_processes(tmp_path):
-    args = ["sweep", "--num", "4", "--start", "0.8", "--stop", "1.2", "--periods", "5",
-            "--transient", "10", "--steps", "64", "--direction", "independent"]
+    args = [
+        "sweep",
+        "--num",
+        "4",
+        "--start",
+        "0.8",
+        "--stop",
+        "1.2",
+        "--periods",
+        "5",
+        "--transient",
+        "10",
+        "--steps",
+        "64",
+        "--direction",
+        "independent",
+    ]
     assert main(args + ["--workers", "2", "--out", str(tmp_path / "par")]) == 0
     assert main(args + ["--out", str(tmp_path / "seq")]) == 0
     par, _ = gm.io.load_npz(tmp_path / "par" / "sweep_Omega_independent.npz")

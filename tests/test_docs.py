@@ -8,8 +8,15 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-MODULES = ["gearmbs.backlash", "gearmbs.excitation", "gearmbs.params", "gearmbs.sdof",
-           "gearmbs.analysis.spectrum", "gearmbs.analysis.classify", "gearmbs.mbs.model"]
+MODULES = [
+    "gearmbs.backlash",
+    "gearmbs.excitation",
+    "gearmbs.params",
+    "gearmbs.sdof",
+    "gearmbs.analysis.spectrum",
+    "gearmbs.analysis.classify",
+    "gearmbs.mbs.model",
+]
 
 
 def test_readme_python_example(tmp_path, monkeypatch):
@@ -24,7 +31,8 @@ def test_readme_python_example(tmp_path, monkeypatch):
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples(name):
     mod = importlib.import_module(name)
-    result = doctest.testmod(mod, extraglobs={"np": __import__("numpy")},
-                             optionflags=doctest.NORMALIZE_WHITESPACE)
+    result = doctest.testmod(
+        mod, extraglobs={"np": __import__("numpy")}, optionflags=doctest.NORMALIZE_WHITESPACE
+    )
     assert result.failed == 0
     assert result.attempted > 0

@@ -6,12 +6,15 @@ import math
 import exudyn as exu
 import numpy as np
 import pytest
-from exudyn.itemInterface import (LoadCoordinate, MarkerNodeCoordinate, Node1D,
-                                  ObjectRotationalMass1D)
+from exudyn.itemInterface import (
+    LoadCoordinate,
+    MarkerNodeCoordinate,
+    Node1D,
+    ObjectRotationalMass1D,
+)
 
 import gearmbs as gm
 from gearmbs.mbs import GearPairModel, add_mesh, mesh_force_expression
-
 
 
 def S(**kw):
@@ -67,18 +70,34 @@ def test_symbolic_connector_evaluates_the_shared_formula():
     m = GearPairModel(ph)
     sym = m.mesh._symbolic
     for t, x, v in ((0.0, 25e-6, 0.0), (3e-4, 21e-6, 1e-3), (7e-4, 10e-6, -2e-3)):
-        expected = mesh_force_expression(t, x, v, ph.km, ph.c, ph.b, ph.omega_e, ph.stiffness,
-                                         ph.error_mean, ph.error, math.cos, gm.backlash.make_dead_zone(min, max))
+        expected = mesh_force_expression(
+            t,
+            x,
+            v,
+            ph.km,
+            ph.c,
+            ph.b,
+            ph.omega_e,
+            ph.stiffness,
+            ph.error_mean,
+            ph.error,
+            math.cos,
+            gm.backlash.make_dead_zone(min, max),
+        )
         got = sym.Evaluate(m.mbs, t, 0, x, v, ph.km, ph.c, 0, 0, 0, 0, 0, 0, 0)
         assert got == pytest.approx(expected, rel=1e-12, abs=1e-9)
 
 
 def test_update_without_rebuilding_matches_a_fresh_model():
     ph = S(Omega=1.3)
-    new = dataclasses.replace(ph, b=2e-6, zeta=0.07, T1=300.0,
-                              stiffness=((0.25 * ph.km, 0.3),),
-                              error=((4e-6, 0.1), (0.3e-6, 3.0), (0.5e-6, 0.2))
-                              ).with_frequency_ratio(1.1)
+    new = dataclasses.replace(
+        ph,
+        b=2e-6,
+        zeta=0.07,
+        T1=300.0,
+        stiffness=((0.25 * ph.km, 0.3),),
+        error=((4e-6, 0.1), (0.3e-6, 3.0), (0.5e-6, 0.2)),
+    ).with_frequency_ratio(1.1)
     for uf in ("symbolic", "python"):
         m = GearPairModel(ph, user_function=uf)
         m.simulate(2, 0, 64)
@@ -105,10 +124,15 @@ def test_add_mesh_into_a_user_system():
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     markers, nodes = [], []
-    for inertia, angle, speed in ((ph.gear1.inertia, x0 / ph.rb1, x0_t / ph.rb1),
-                                  (ph.gear2.inertia, 0.0, 0.0)):
-        n = mbs.AddNode(Node1D(referenceCoordinates=[0.0], initialCoordinates=[angle],
-                               initialVelocities=[speed]))
+    for inertia, angle, speed in (
+        (ph.gear1.inertia, x0 / ph.rb1, x0_t / ph.rb1),
+        (ph.gear2.inertia, 0.0, 0.0),
+    ):
+        n = mbs.AddNode(
+            Node1D(
+                referenceCoordinates=[0.0], initialCoordinates=[angle], initialVelocities=[speed]
+            )
+        )
         mbs.AddObject(ObjectRotationalMass1D(nodeNumber=n, inertia=inertia))
         nodes.append(n)
         markers.append(mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=0)))
@@ -163,9 +187,13 @@ def test_generalized_alpha_is_available_and_close():
     assert np.max(np.abs(ga.u - rk.u)) / np.ptp(rk.u) < 0.05
 
 
-@pytest.mark.parametrize("kw, fragment", [
-    (dict(rotors="2d"), "`rotors`"), (dict(user_function="cpp"), "`user_function`"),
-])
+@pytest.mark.parametrize(
+    "kw, fragment",
+    [
+        (dict(rotors="2d"), "`rotors`"),
+        (dict(user_function="cpp"), "`user_function`"),
+    ],
+)
 def test_model_argument_errors(kw, fragment):
     with pytest.raises(gm.GearParameterError, match=fragment):
         GearPairModel(S(), **kw)

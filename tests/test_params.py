@@ -10,8 +10,17 @@ from gearmbs import DimensionlessParams, Gear, GearParameterError, GearPairParam
 def pair(**kw):
     g1 = Gear(z=20, module=2e-3, face_width=20e-3, inertia=1e-3)
     g2 = Gear(z=40, module=2e-3, face_width=20e-3, inertia=4e-3)
-    base = dict(gear1=g1, gear2=g2, km=2e8, zeta=0.05, b=10e-6, T1=50.0, omega_e=3000.0,
-                stiffness=((0.3 * 2e8, 0.1),), error=((2e-6, 0.0),))
+    base = dict(
+        gear1=g1,
+        gear2=g2,
+        km=2e8,
+        zeta=0.05,
+        b=10e-6,
+        T1=50.0,
+        omega_e=3000.0,
+        stiffness=((0.3 * 2e8, 0.1),),
+        error=((2e-6, 0.0),),
+    )
     base.update(kw)
     return GearPairParams(**base)
 
@@ -77,11 +86,18 @@ def test_with_value_names():
         d.with_value("omega", 1.0)
 
 
-@pytest.mark.parametrize("field, value, fragment", [
-    ("inertia", 0.0, "> 0"), ("inertia", -1.0, "> 0"), ("z", 0, "positive integer"),
-    ("z", 2.5, "positive integer"), ("module", float("nan"), "finite"),
-    ("face_width", float("inf"), "finite"), ("pressure_angle", 2.0, "pi/2"),
-])
+@pytest.mark.parametrize(
+    "field, value, fragment",
+    [
+        ("inertia", 0.0, "> 0"),
+        ("inertia", -1.0, "> 0"),
+        ("z", 0, "positive integer"),
+        ("z", 2.5, "positive integer"),
+        ("module", float("nan"), "finite"),
+        ("face_width", float("inf"), "finite"),
+        ("pressure_angle", 2.0, "pi/2"),
+    ],
+)
 def test_gear_validation(field, value, fragment):
     kw = dict(z=20, module=2e-3, face_width=0.02, inertia=1e-3)
     kw[field] = value
@@ -90,23 +106,38 @@ def test_gear_validation(field, value, fragment):
     assert field in str(exc.value) and repr(value)[:3] in str(exc.value)
 
 
-@pytest.mark.parametrize("field, value, fragment", [
-    ("km", 0.0, "> 0"), ("zeta", -0.1, ">= 0"), ("b", -1e-6, ">= 0"),
-    ("omega_e", 0.0, "> 0"), ("T1", float("nan"), "finite"), ("l", -1.0, "> 0"),
-    ("stiffness", ((2.1e8, 0.0),), "k\\(t\\) > 0"), ("gear1", "steel", "Gear"),
-])
+@pytest.mark.parametrize(
+    "field, value, fragment",
+    [
+        ("km", 0.0, "> 0"),
+        ("zeta", -0.1, ">= 0"),
+        ("b", -1e-6, ">= 0"),
+        ("omega_e", 0.0, "> 0"),
+        ("T1", float("nan"), "finite"),
+        ("l", -1.0, "> 0"),
+        ("stiffness", ((2.1e8, 0.0),), "k\\(t\\) > 0"),
+        ("gear1", "steel", "Gear"),
+    ],
+)
 def test_pair_validation(field, value, fragment):
     with pytest.raises(GearParameterError, match=fragment) as exc:
         pair(**{field: value})
     assert f"`{field}`" in str(exc.value)
 
 
-@pytest.mark.parametrize("field, value, fragment", [
-    ("zeta", -0.01, ">= 0"), ("Omega", 0.0, "> 0"), ("Omega", float("nan"), "finite"),
-    ("b", -1.0, ">= 0"), ("F0", float("inf"), "finite"),
-    ("stiffness", [(1.0, 0.0)], "sigma < 1"), ("stiffness", [(0.6, 0.0), (0.6, 3.1416)], "k\\(t\\) > 0"),
-    ("error", [(1.0, float("nan"))], "finite"),
-])
+@pytest.mark.parametrize(
+    "field, value, fragment",
+    [
+        ("zeta", -0.01, ">= 0"),
+        ("Omega", 0.0, "> 0"),
+        ("Omega", float("nan"), "finite"),
+        ("b", -1.0, ">= 0"),
+        ("F0", float("inf"), "finite"),
+        ("stiffness", [(1.0, 0.0)], "sigma < 1"),
+        ("stiffness", [(0.6, 0.0), (0.6, 3.1416)], "k\\(t\\) > 0"),
+        ("error", [(1.0, float("nan"))], "finite"),
+    ],
+)
 def test_dimensionless_validation(field, value, fragment):
     kw = dict(zeta=0.05, Omega=1.0, F0=0.1)
     kw[field] = value

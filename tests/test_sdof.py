@@ -45,8 +45,9 @@ def test_onset_of_contact_loss_where_amplitude_reaches_F0():
         # start on the linear steady orbit u = F0 + b + A cos(Omega tau - psi): from rest
         # the transient overshoots, separates and may settle on a coexisting impacting orbit
         start = (p.F0 + p.b + A * math.cos(psi), A * Omega * math.sin(psi))
-        s = gm.simulate_batch([p], periods=20, transient=50, steps_per_period=256,
-                              initial_state=start)
+        s = gm.simulate_batch(
+            [p], periods=20, transient=50, steps_per_period=256, initial_state=start
+        )
         assert (s.separations[0] > 0) == loses_contact
         if not loses_contact:
             # minimum deflection of the linear response: F0 + b - A
@@ -56,8 +57,9 @@ def test_onset_of_contact_loss_where_amplitude_reaches_F0():
 def test_rk4_observed_order_is_four():
     # contact-keeping, time-varying stiffness and three error harmonics: smooth dynamics
     p = DP(zeta=0.05, Omega=1.3, F0=30.0, b=1.0, stiffness=[(0.2, 0.0)], error=PAPER_ERROR)
-    ref = gm.simulate(p, periods=2, transient=8, steps_per_period=64, method="adaptive",
-                      rtol=1e-13, atol=1e-13)
+    ref = gm.simulate(
+        p, periods=2, transient=8, steps_per_period=64, method="adaptive", rtol=1e-13, atol=1e-13
+    )
     errs = []
     for N in (32, 64, 128):
         r = gm.simulate(p, periods=2, transient=8, steps_per_period=N)
@@ -108,7 +110,9 @@ def test_principal_parametric_resonance(sigma, unstable):
 
 def test_stability_boundary_brackets_four_zeta():
     zeta = 0.05
-    rho = [np.abs(_floquet_multipliers(zeta, s, 2.0)).max() for s in (0.9 * 4 * zeta, 1.1 * 4 * zeta)]
+    rho = [
+        np.abs(_floquet_multipliers(zeta, s, 2.0)).max() for s in (0.9 * 4 * zeta, 1.1 * 4 * zeta)
+    ]
     assert rho[0] < 1 < rho[1]
 
 
@@ -135,8 +139,13 @@ def test_continuation_from_final_state():
     p = DP(zeta=0.05, Omega=1.3, F0=0.5, b=1.0, stiffness=[(0.2, 0.0)], error=PAPER_ERROR)
     full = gm.simulate_batch([p], periods=10, transient=10, steps_per_period=64)
     first = gm.simulate_batch([p], periods=10, transient=0, steps_per_period=64)
-    second = gm.simulate_batch([p], periods=10, transient=0, steps_per_period=64,
-                               initial_state=[(first.final_u[0], first.final_du[0])])
+    second = gm.simulate_batch(
+        [p],
+        periods=10,
+        transient=0,
+        steps_per_period=64,
+        initial_state=[(first.final_u[0], first.final_du[0])],
+    )
     np.testing.assert_allclose(second.poincare_u, full.poincare_u, rtol=0, atol=1e-12)
 
 
@@ -146,8 +155,9 @@ def test_lyapunov_of_linear_damped_oscillator_is_minus_zeta():
     # O(1/tau_total); measured 0.37 / tau_total here, asserted below 1 / tau_total
     p = DP(zeta=0.04, Omega=0.7, F0=0.5, b=0.0, error=[(0.3, 0.0)])
     for periods in (200, 800):
-        s = gm.simulate_batch([p], periods=periods, transient=20, steps_per_period=128,
-                              tangent=True)
+        s = gm.simulate_batch(
+            [p], periods=periods, transient=20, steps_per_period=128, tangent=True
+        )
         assert abs(s.lyapunov[0] + 0.04) < 1.0 / (periods * p.period)
 
 
@@ -165,12 +175,17 @@ def test_physical_units(contact_params):
         gm.simulate(contact_params, periods=1, transient=0, steps_per_period=16).q
 
 
-@pytest.mark.parametrize("kw, fragment", [
-    (dict(periods=0), "`periods`"), (dict(transient=-1), "`transient`"),
-    (dict(steps_per_period=2), "`steps_per_period`"), (dict(method="euler"), "`method`"),
-    (dict(initial_state=(float("nan"), 0.0)), "`initial_state`"),
-    (dict(periods=2.5), "`periods`"),
-])
+@pytest.mark.parametrize(
+    "kw, fragment",
+    [
+        (dict(periods=0), "`periods`"),
+        (dict(transient=-1), "`transient`"),
+        (dict(steps_per_period=2), "`steps_per_period`"),
+        (dict(method="euler"), "`method`"),
+        (dict(initial_state=(float("nan"), 0.0)), "`initial_state`"),
+        (dict(periods=2.5), "`periods`"),
+    ],
+)
 def test_argument_errors(contact_params, kw, fragment):
     with pytest.raises(gm.GearParameterError, match=fragment):
         gm.simulate(contact_params, **kw)

@@ -22,8 +22,14 @@ import gearmbs as gm
 from gearmbs.analysis import classify_many
 
 ERROR = [(3.45, 0.0), (0.26, math.pi), (0.45, 0.0)]
-FIG7 = {0.8: ("periodic", 1), 1.15: ("chaotic", None), 1.85: ("periodic", 2),
-        2.35: ("quasi-periodic", None), 3.0: ("chaotic", None), 3.5: ("periodic", 1)}
+FIG7 = {
+    0.8: ("periodic", 1),
+    1.15: ("chaotic", None),
+    1.85: ("periodic", 2),
+    2.35: ("quasi-periodic", None),
+    3.0: ("chaotic", None),
+    3.5: ("periodic", 1),
+}
 FIG4 = {0.0: ("periodic", 1), 0.4: ("quasi-periodic", None), 0.6: ("chaotic", None)}
 FIG5_B = (0.25, 0.5, 1.0, 2.0, 5.0, 10.0)
 
@@ -40,8 +46,9 @@ def matches(c, claim):
 
 
 def params(zeta, F0, b, sigma, Omega):
-    return gm.DimensionlessParams(zeta=zeta, Omega=Omega, F0=F0, b=b,
-                                  stiffness=[(sigma, 0.0)] if sigma else [], error=ERROR)
+    return gm.DimensionlessParams(
+        zeta=zeta, Omega=Omega, F0=F0, b=b, stiffness=[(sigma, 0.0)] if sigma else [], error=ERROR
+    )
 
 
 def run(settings):
@@ -49,19 +56,19 @@ def run(settings):
     base = list(itertools.product(ZETAS, F0S, BS))
     # Fig. 7: all (zeta, F0, b, sigma) at the six Omega values
     fig7_sets = [(z, F, b, s) for (z, F, b) in base for s in SIGMAS]
-    plist = [params(*k, O) for k in fig7_sets for O in FIG7]
+    plist = [params(*k, w) for k in fig7_sets for w in FIG7]
     cs = classify_many(plist, **settings)
     fig7 = {}
     for i, k in enumerate(fig7_sets):
-        row = cs[i * len(FIG7):(i + 1) * len(FIG7)]
+        row = cs[i * len(FIG7) : (i + 1) * len(FIG7)]
         fig7[k] = [matches(c, cl) for c, cl in zip(row, FIG7.values())]
     # Fig. 4: sigma = 0, 0.4, 0.6 at each Omega, per (zeta, F0, b)
-    fig4_keys = [(z, F, b, O) for (z, F, b) in base for O in FIG4_OMEGAS]
-    plist = [params(z, F, b, s, O) for (z, F, b, O) in fig4_keys for s in FIG4]
+    fig4_keys = [(z, F, b, w) for (z, F, b) in base for w in FIG4_OMEGAS]
+    plist = [params(z, F, b, s, w) for (z, F, b, w) in fig4_keys for s in FIG4]
     cs = classify_many(plist, **settings)
     fig4 = {}
     for i, k in enumerate(fig4_keys):
-        row = cs[i * 3:(i + 1) * 3]
+        row = cs[i * 3 : (i + 1) * 3]
         ok = [matches(c, cl) for c, cl in zip(row, FIG4.values())]
         fig4[k] = ok
     # Fig. 5: Omega = 0.85, constant stiffness, b varied: periodic for small b, chaotic
@@ -71,7 +78,7 @@ def run(settings):
     cs = classify_many(plist, **settings)
     fig5 = {}
     for i, k in enumerate(fig5_keys):
-        kinds = [c.kind for c in cs[i * len(FIG5_B):(i + 1) * len(FIG5_B)]]
+        kinds = [c.kind for c in cs[i * len(FIG5_B) : (i + 1) * len(FIG5_B)]]
         fig5[k] = kinds
     return fig4, fig5, fig7, time.perf_counter() - t0
 
@@ -83,14 +90,25 @@ def search_fig4_quasi_periodic(settings):
     it are checked at sigma = 0 and 0.6.
     """
     keys = list(itertools.product(ZETAS, F0S, BS, np.round(np.arange(0.5, 3.51, 0.05), 2)))
-    cs = classify_many([params(z, F, b, 0.4, O) for z, F, b, O in keys], **settings)
+    cs = classify_many([params(z, F, b, 0.4, w) for z, F, b, w in keys], **settings)
     qp = [k for k, c in zip(keys, cs) if c.kind == "quasi-periodic"]
-    c0 = classify_many([params(z, F, b, 0.0, O) for z, F, b, O in qp], **settings) if qp else []
-    c6 = classify_many([params(z, F, b, 0.6, O) for z, F, b, O in qp], **settings) if qp else []
-    return dict(sets_tried=len(keys), quasi_periodic_at_sigma_0_4=[
-        dict(zeta=z, F0=F, b=b, Omega=O, sigma0=f"{a.kind} {a.period}", sigma06=f"{c.kind} {c.period}",
-             all_three=bool(matches(a, FIG4[0.0]) and matches(c, FIG4[0.6])))
-        for (z, F, b, O), a, c in zip(qp, c0, c6)])
+    c0 = classify_many([params(z, F, b, 0.0, w) for z, F, b, w in qp], **settings) if qp else []
+    c6 = classify_many([params(z, F, b, 0.6, w) for z, F, b, w in qp], **settings) if qp else []
+    return dict(
+        sets_tried=len(keys),
+        quasi_periodic_at_sigma_0_4=[
+            dict(
+                zeta=z,
+                F0=F,
+                b=b,
+                Omega=w,
+                sigma0=f"{a.kind} {a.period}",
+                sigma06=f"{c.kind} {c.period}",
+                all_three=bool(matches(a, FIG4[0.0]) and matches(c, FIG4[0.6])),
+            )
+            for (z, F, b, w), a, c in zip(qp, c0, c6)
+        ],
+    )
 
 
 def main():
@@ -102,21 +120,39 @@ def main():
     fig4, fig5, fig7, wall = run(settings)
     rows = []
     for (z, F, b, s), ok7 in fig7.items():
-        best4 = max(((sum(v), O) for (z4, F4, b4, O), v in fig4.items() if (z4, F4, b4) == (z, F, b)))
+        best4 = max(
+            ((sum(v), w) for (z4, F4, b4, w), v in fig4.items() if (z4, F4, b4) == (z, F, b))
+        )
         kinds5 = fig5[(z, F)]
         periodic_small = kinds5[0] == "periodic"
         chaotic_large = "chaotic" in kinds5
-        rows.append(dict(zeta=z, F0=F, b=b, sigma=s, fig7_claims=sum(ok7), fig7=ok7,
-                         fig4_claims=best4[0], fig4_Omega=best4[1],
-                         fig5=kinds5, fig5_claim=bool(periodic_small and chaotic_large)))
+        rows.append(
+            dict(
+                zeta=z,
+                F0=F,
+                b=b,
+                sigma=s,
+                fig7_claims=sum(ok7),
+                fig7=ok7,
+                fig4_claims=best4[0],
+                fig4_Omega=best4[1],
+                fig5=kinds5,
+                fig5_claim=bool(periodic_small and chaotic_large),
+            )
+        )
     rows.sort(key=lambda r: -(r["fig7_claims"] + r["fig4_claims"] + r["fig5_claim"]))
     fig4_qp = search_fig4_quasi_periodic(settings)
-    summary = dict(settings=settings, wall_time_s=wall, grid=dict(zeta=ZETAS, F0=F0S, b=BS,
-                   sigma=SIGMAS, fig4_Omega=FIG4_OMEGAS, fig5_b=FIG5_B), best=rows[:40],
-                   fig7_max=max(r["fig7_claims"] for r in rows),
-                   fig4_max=max(r["fig4_claims"] for r in rows),
-                   fig7_per_claim=[sum(r["fig7"][i] for r in rows) for i in range(6)],
-                   fig4_quasi_periodic_search=fig4_qp, wall_time_total_s=time.perf_counter() - t_start)
+    summary = dict(
+        settings=settings,
+        wall_time_s=wall,
+        grid=dict(zeta=ZETAS, F0=F0S, b=BS, sigma=SIGMAS, fig4_Omega=FIG4_OMEGAS, fig5_b=FIG5_B),
+        best=rows[:40],
+        fig7_max=max(r["fig7_claims"] for r in rows),
+        fig4_max=max(r["fig4_claims"] for r in rows),
+        fig7_per_claim=[sum(r["fig7"][i] for r in rows) for i in range(6)],
+        fig4_quasi_periodic_search=fig4_qp,
+        wall_time_total_s=time.perf_counter() - t_start,
+    )
     with open(args.out, "w") as fh:
         json.dump(summary, fh, indent=1, default=float)
     for r in rows[:15]:

@@ -10,7 +10,17 @@ from .lyapunov import largest_lyapunov
 from .spectrum import Spectrum, amplitude_spectrum
 
 __all__ = [
-    "Bifurcation", "Classification", "EnergyBalance", "Spectrum", "amplitude_spectrum",
-    "bifurcation", "classify", "classify_many", "detect_period", "energy_balance", "frequency_response",
-    "is_closed_curve", "largest_lyapunov",
+    "Bifurcation",
+    "Classification",
+    "EnergyBalance",
+    "Spectrum",
+    "amplitude_spectrum",
+    "bifurcation",
+    "classify",
+    "classify_many",
+    "detect_period",
+    "energy_balance",
+    "frequency_response",
+    "is_closed_curve",
+    "largest_lyapunov",
 ]

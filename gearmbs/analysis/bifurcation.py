@@ -54,28 +54,53 @@ class Bifurcation:
         """Save to ``.npz`` (points as a 2-D array, one row per value)."""
         from ..io import save_npz
 
-        arrays = dict(values=self.values, points=np.array(self.points),
-                      points_du=np.array(self.points_du), rms=self.rms,
-                      peak_to_peak=self.peak_to_peak, mean=self.mean, dte_rms=self.dte_rms,
-                      dte_peak_to_peak=self.dte_peak_to_peak, dynamic_factor=self.dynamic_factor, separations=self.separations,
-                      backside_impacts=self.backside_impacts)
+        arrays = dict(
+            values=self.values,
+            points=np.array(self.points),
+            points_du=np.array(self.points_du),
+            rms=self.rms,
+            peak_to_peak=self.peak_to_peak,
+            mean=self.mean,
+            dte_rms=self.dte_rms,
+            dte_peak_to_peak=self.dte_peak_to_peak,
+            dynamic_factor=self.dynamic_factor,
+            separations=self.separations,
+            backside_impacts=self.backside_impacts,
+        )
         if self.lyapunov is not None:
             arrays["lyapunov"] = self.lyapunov
-        return save_npz(path, arrays, name=self.name, direction=self.direction,
-                        base=self.base.to_dict(), **self.settings)
+        return save_npz(
+            path,
+            arrays,
+            name=self.name,
+            direction=self.direction,
+            base=self.base.to_dict(),
+            **self.settings,
+        )
 
     def to_csv(self, path):
         """Save the per-value summaries (not the section points) as CSV."""
         from ..io import save_csv
 
-        cols = {self.name: self.values, "rms": self.rms, "peak_to_peak": self.peak_to_peak,
-                "mean": self.mean, "dte_rms": self.dte_rms,
-                "dte_peak_to_peak": self.dte_peak_to_peak, "dynamic_factor": self.dynamic_factor,
-                "separations": self.separations, "backside_impacts": self.backside_impacts}
+        cols = {
+            self.name: self.values,
+            "rms": self.rms,
+            "peak_to_peak": self.peak_to_peak,
+            "mean": self.mean,
+            "dte_rms": self.dte_rms,
+            "dte_peak_to_peak": self.dte_peak_to_peak,
+            "dynamic_factor": self.dynamic_factor,
+            "separations": self.separations,
+            "backside_impacts": self.backside_impacts,
+        }
         if self.lyapunov is not None:
             cols["lyapunov"] = self.lyapunov
-        return save_csv(path, cols, header_comment=f"gearmbs sweep of {self.name}, "
-                        f"direction {self.direction}, base {self.base}")
+        return save_csv(
+            path,
+            cols,
+            header_comment=f"gearmbs sweep of {self.name}, "
+            f"direction {self.direction}, base {self.base}",
+        )
 
     def plot(self, **kwargs):
         """Bifurcation diagram (see :func:`gearmbs.plotting.plot_bifurcation`)."""
@@ -88,9 +113,19 @@ def _run_chunk(plist, periods, transient, steps_per_period, tangent):
     return simulate_batch(plist, periods, transient, steps_per_period, tangent=tangent)
 
 
-def bifurcation(params, name, values, direction="up", periods=100, transient=300,
-                steps_per_period=256, tangent=False, progress=False, executor=None,
-                chunks=None):
+def bifurcation(
+    params,
+    name,
+    values,
+    direction="up",
+    periods=100,
+    transient=300,
+    steps_per_period=256,
+    tangent=False,
+    progress=False,
+    executor=None,
+    chunks=None,
+):
     """Sweep parameter `name` over `values`, recording Poincare points per value.
 
     Parameters
@@ -137,19 +172,23 @@ def bifurcation(params, name, values, direction="up", periods=100, transient=300
     transient = _count("transient", transient, 0)
     N = _count("steps_per_period", steps_per_period, 4)
     if executor is not None and direction != "independent":
-        raise GearParameterError("executor", executor,
-                                 "None unless direction='independent' (continuation is sequential)")
+        raise GearParameterError(
+            "executor", executor, "None unless direction='independent' (continuation is sequential)"
+        )
     if direction == "independent":
         values_sorted = values
         plist = [p.with_value(name, v) for v in values]
         if executor is None:
-            results = [simulate_batch(plist, periods, transient, N, tangent=tangent,
-                                      progress=progress)]
+            results = [
+                simulate_batch(plist, periods, transient, N, tangent=tangent, progress=progress)
+            ]
         else:
             n = chunks or 8
             parts = [list(c) for c in np.array_split(np.arange(len(plist)), min(n, len(plist)))]
-            futures = [executor.submit(_run_chunk, [plist[i] for i in c], periods, transient,
-                                       N, tangent) for c in parts]
+            futures = [
+                executor.submit(_run_chunk, [plist[i] for i in c], periods, transient, N, tangent)
+                for c in parts
+            ]
             results = [f.result() for f in futures]
     else:
         values_sorted = np.sort(values) if direction == "up" else np.sort(values)[::-1]
@@ -161,8 +200,9 @@ def bifurcation(params, name, values, direction="up", periods=100, transient=300
 
             it = tqdm(values_sorted, desc=f"gearmbs sweep {name} {direction}")
         for v in it:
-            r = simulate_batch([p.with_value(name, v)], periods, transient, N,
-                               initial_state=state, tangent=tangent)
+            r = simulate_batch(
+                [p.with_value(name, v)], periods, transient, N, initial_state=state, tangent=tangent
+            )
             state = [(r.final_u[0], r.final_du[0])]
             results.append(r)
 
@@ -173,11 +213,19 @@ def bifurcation(params, name, values, direction="up", periods=100, transient=300
     pdu = cat("poincare_du")
     F0 = np.array([q.F0 for r in results for q in r.params])
     return Bifurcation(
-        name=name, values=values_sorted, direction=direction, base=p,
-        points=list(pu), points_du=list(pdu), rms=cat("u_std"),
-        peak_to_peak=cat("peak_to_peak"), mean=cat("u_mean"),
-        dte_rms=cat("x_std"), dte_peak_to_peak=cat("x_peak_to_peak"),
-        dynamic_factor=cat("force_max") / F0, separations=cat("separations"),
+        name=name,
+        values=values_sorted,
+        direction=direction,
+        base=p,
+        points=list(pu),
+        points_du=list(pdu),
+        rms=cat("u_std"),
+        peak_to_peak=cat("peak_to_peak"),
+        mean=cat("u_mean"),
+        dte_rms=cat("x_std"),
+        dte_peak_to_peak=cat("x_peak_to_peak"),
+        dynamic_factor=cat("force_max") / F0,
+        separations=cat("separations"),
         backside_impacts=cat("backside_impacts"),
         lyapunov=cat("lyapunov") if tangent else None,
         settings=dict(periods=periods, transient=transient, steps_per_period=N),

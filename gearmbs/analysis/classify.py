@@ -38,8 +38,9 @@ def is_closed_curve(pu, pdu, flatness=0.25, neighbours=6):
     M = len(pu)
     if M < 4 * neighbours:
         return False
-    x = np.column_stack([(pu - pu.mean()) / max(np.ptp(pu), 1e-300),
-                         (pdu - pdu.mean()) / max(np.ptp(pdu), 1e-300)])
+    x = np.column_stack(
+        [(pu - pu.mean()) / max(np.ptp(pu), 1e-300), (pdu - pdu.mean()) / max(np.ptp(pdu), 1e-300)]
+    )
     if detect_period(pu, pdu, max_period=M // 4) is not None:
         return False
     _, idx = cKDTree(x).query(x, k=neighbours + 1)
@@ -97,8 +98,16 @@ class Classification:
     params: object = None
 
 
-def classify(params, transient=300, periods=200, steps_per_period=256, initial_state=None,
-             max_period=16, rtol=1e-4, lyapunov_tol=None):
+def classify(
+    params,
+    transient=300,
+    periods=200,
+    steps_per_period=256,
+    initial_state=None,
+    max_period=16,
+    rtol=1e-4,
+    lyapunov_tol=None,
+):
     """Classify the steady response of Eq. 13 (evidence: section, exponent, contacts).
 
     Rules, in order: a Poincare section repeating with period n <= `max_period` is
@@ -136,19 +145,35 @@ def classify(params, transient=300, periods=200, steps_per_period=256, initial_s
     ('periodic', 1, 'none')
     """
     p, _ = _as_dimensionless(params)
-    return classify_many([p], transient, periods, steps_per_period,
-                         None if initial_state is None else [initial_state],
-                         max_period, rtol, lyapunov_tol)[0]
+    return classify_many(
+        [p],
+        transient,
+        periods,
+        steps_per_period,
+        None if initial_state is None else [initial_state],
+        max_period,
+        rtol,
+        lyapunov_tol,
+    )[0]
 
 
-def classify_many(params, transient=300, periods=200, steps_per_period=256,
-                  initial_state=None, max_period=16, rtol=1e-4, lyapunov_tol=None):
+def classify_many(
+    params,
+    transient=300,
+    periods=200,
+    steps_per_period=256,
+    initial_state=None,
+    max_period=16,
+    rtol=1e-4,
+    lyapunov_tol=None,
+):
     """:func:`classify` for a sequence of parameter sets, integrated as one batch."""
     plist = [_as_dimensionless(q, f"params[{i}]")[0] for i, q in enumerate(params)]
     if lyapunov_tol is not None and not lyapunov_tol > 0:
         raise GearParameterError("lyapunov_tol", lyapunov_tol, "> 0")
-    s = simulate_batch(plist, periods, transient, steps_per_period,
-                       initial_state=initial_state, tangent=True)
+    s = simulate_batch(
+        plist, periods, transient, steps_per_period, initial_state=initial_state, tangent=True
+    )
     out = []
     for i, p in enumerate(plist):
         pu, pdu = s.poincare_u[i], s.poincare_du[i]
@@ -160,15 +185,30 @@ def classify_many(params, transient=300, periods=200, steps_per_period=256,
         elif lam > tol:
             kind, why = "chaotic", f"no period <= {max_period} and exponent {lam:.3g} > {tol:.2g}"
         elif abs(lam) <= tol and is_closed_curve(pu, pdu) and _stationary(pu, pdu):
-            kind, why = "quasi-periodic", (f"exponent {lam:.3g} within +-{tol:.2g} "
-                                           "and the section fills a stationary closed curve")
+            kind, why = (
+                "quasi-periodic",
+                (
+                    f"exponent {lam:.3g} within +-{tol:.2g} "
+                    "and the section fills a stationary closed curve"
+                ),
+            )
         elif lam < -tol:
-            kind, why = "undetermined", (f"attracting (exponent {lam:.3g}) but no period <= "
-                                         f"{max_period}: a longer period, or an orbit still "
-                                         "converging (raise `transient`)")
+            kind, why = (
+                "undetermined",
+                (
+                    f"attracting (exponent {lam:.3g}) but no period <= "
+                    f"{max_period}: a longer period, or an orbit still "
+                    "converging (raise `transient`)"
+                ),
+            )
         else:
-            kind, why = "undetermined", (f"no period <= {max_period}, exponent {lam:.3g}, "
-                                         "section not a stationary closed curve")
+            kind, why = (
+                "undetermined",
+                (
+                    f"no period <= {max_period}, exponent {lam:.3g}, "
+                    "section not a stationary closed curve"
+                ),
+            )
         seps, backs = int(s.separations[i]), int(s.backside_impacts[i])
         impact = "none" if seps == 0 else ("double-sided" if backs > 0 else "single-sided")
         out.append(Classification(kind, n, lam, impact, seps, backs, pu, pdu, why, p))

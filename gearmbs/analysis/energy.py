@@ -10,7 +10,6 @@ slope 1 wherever it is non-zero), so::
 
 from dataclasses import dataclass
 
-import numpy as np
 from scipy.integrate import simpson
 
 from ..backlash import dead_zone
@@ -31,8 +30,13 @@ class EnergyBalance:
     @property
     def residual(self):
         """Dissipated minus supplied, corrected for the end-state energy change."""
-        return (self.dissipated - self.forcing_work - self.parametric_work
-                + self.kinetic_change + self.potential_change)
+        return (
+            self.dissipated
+            - self.forcing_work
+            - self.parametric_work
+            + self.kinetic_change
+            + self.potential_change
+        )
 
     @property
     def relative_residual(self):

@@ -3,8 +3,7 @@
 from ..sdof import _as_dimensionless, simulate_batch
 
 
-def largest_lyapunov(params, periods=300, transient=300, steps_per_period=256,
-                     initial_state=None):
+def largest_lyapunov(params, periods=300, transient=300, steps_per_period=256, initial_state=None):
     """Largest Lyapunov exponent per unit tau (Benettin's method on the tangent flow).
 
     The tangent equation ``w'' + 2 zeta w' + k(tau) f'(u) w = 0`` is integrated with the
@@ -19,7 +18,12 @@ def largest_lyapunov(params, periods=300, transient=300, steps_per_period=256,
         O(1 / (periods * 2 pi / Omega)) bias.
     """
     p, _ = _as_dimensionless(params)
-    s = simulate_batch([p], periods, transient, steps_per_period,
-                       initial_state=None if initial_state is None else [initial_state],
-                       tangent=True)
+    s = simulate_batch(
+        [p],
+        periods,
+        transient,
+        steps_per_period,
+        initial_state=None if initial_state is None else [initial_state],
+        tangent=True,
+    )
     return float(s.lyapunov[0])

@@ -7,5 +7,15 @@ connector between rotors of your own model), :func:`add_rotor`.
 from .connector import USER_FUNCTIONS, MeshConnector, add_mesh, mesh_force_expression
 from .model import ROTORS, SOLVERS, GearPairModel, MBSResult, Rotor, add_rotor
 
-__all__ = ["GearPairModel", "MBSResult", "MeshConnector", "ROTORS", "Rotor", "SOLVERS",
-           "USER_FUNCTIONS", "add_mesh", "add_rotor", "mesh_force_expression"]
+__all__ = [
+    "GearPairModel",
+    "MBSResult",
+    "MeshConnector",
+    "ROTORS",
+    "Rotor",
+    "SOLVERS",
+    "USER_FUNCTIONS",
+    "add_mesh",
+    "add_rotor",
+    "mesh_force_expression",
+]

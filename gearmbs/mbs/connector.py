@@ -33,8 +33,9 @@ _dead_zone_math = make_dead_zone(min, max)
 _dead_zone_symbolic = make_dead_zone(esym.min, esym.max)
 
 
-def mesh_force_expression(t, x, x_t, km, c, b, omega_e, stiffness, error_mean, error,
-                          cos, dead_zone, error_rate=None):
+def mesh_force_expression(
+    t, x, x_t, km, c, b, omega_e, stiffness, error_mean, error, cos, dead_zone, error_rate=None
+):
     """Mesh force of Eq. 1, ``k(t) f(x - e(t)) + c (x' - e'(t))``, for any number type.
 
     Parameters
@@ -96,7 +97,8 @@ class MeshConnector:
         """
         if params.rb1 != self.params.rb1 or params.rb2 != self.params.rb2:
             raise GearParameterError(
-                "params", f"base radii ({params.rb1}, {params.rb2})",
+                "params",
+                f"base radii ({params.rb1}, {params.rb2})",
                 f"the base radii the connector was built with ({self.params.rb1}, "
                 f"{self.params.rb2}); build a new model instead",
             )
@@ -113,32 +115,81 @@ class MeshConnector:
         if self.user_function == "python":
             handle = self
 
-            def python_mesh_force(mbs, t, itemNumber, displacement, velocity, stiffness,
-                                  damping, offset, velocityOffset, dynamicFrictionForce,
-                                  staticFrictionOffsetForce, exponentialDecayStatic,
-                                  viscousFrictionFactor, frictionProportionalZone):
+            def python_mesh_force(
+                mbs,
+                t,
+                itemNumber,
+                displacement,
+                velocity,
+                stiffness,
+                damping,
+                offset,
+                velocityOffset,
+                dynamicFrictionForce,
+                staticFrictionOffsetForce,
+                exponentialDecayStatic,
+                viscousFrictionFactor,
+                frictionProportionalZone,
+            ):
                 q = handle.params
-                return mesh_force_expression(t, displacement, velocity, stiffness, damping,
-                                             q.b, q.omega_e, q.stiffness, q.error_mean,
-                                             q.error, math.cos, _dead_zone_math,
-                                             handle._error_rate)
+                return mesh_force_expression(
+                    t,
+                    displacement,
+                    velocity,
+                    stiffness,
+                    damping,
+                    q.b,
+                    q.omega_e,
+                    q.stiffness,
+                    q.error_mean,
+                    q.error,
+                    math.cos,
+                    _dead_zone_math,
+                    handle._error_rate,
+                )
 
-            self.mbs.SetObjectParameter(self.object_index, "springForceUserFunction",
-                                        python_mesh_force)
+            self.mbs.SetObjectParameter(
+                self.object_index, "springForceUserFunction", python_mesh_force
+            )
             return
         rate = self._error_rate
 
-        def symbolic_mesh_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping,
-                                offset, velocityOffset, dynamicFrictionForce,
-                                staticFrictionOffsetForce, exponentialDecayStatic,
-                                viscousFrictionFactor, frictionProportionalZone):
+        def symbolic_mesh_force(
+            mbs,
+            t,
+            itemNumber,
+            displacement,
+            velocity,
+            stiffness,
+            damping,
+            offset,
+            velocityOffset,
+            dynamicFrictionForce,
+            staticFrictionOffsetForce,
+            exponentialDecayStatic,
+            viscousFrictionFactor,
+            frictionProportionalZone,
+        ):
             # the floats of p are recorded as constants of the tree
-            return mesh_force_expression(t, displacement, velocity, stiffness, damping, p.b,
-                                         p.omega_e, p.stiffness, p.error_mean, p.error,
-                                         esym.cos, _dead_zone_symbolic, rate)
+            return mesh_force_expression(
+                t,
+                displacement,
+                velocity,
+                stiffness,
+                damping,
+                p.b,
+                p.omega_e,
+                p.stiffness,
+                p.error_mean,
+                p.error,
+                esym.cos,
+                _dead_zone_symbolic,
+                rate,
+            )
 
-        sym = CreateSymbolicUserFunction(self.mbs, symbolic_mesh_force,
-                                         "springForceUserFunction", self.object_index)
+        sym = CreateSymbolicUserFunction(
+            self.mbs, symbolic_mesh_force, "springForceUserFunction", self.object_index
+        )
         self.mbs.SetObjectParameter(self.object_index, "springForceUserFunction", sym)
         self._symbolic = sym  # exudyn evaluates it for as long as the system lives
 
@@ -167,8 +218,13 @@ def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic"):
     """
     if user_function not in USER_FUNCTIONS:
         raise GearParameterError("user_function", user_function, f"one of {USER_FUNCTIONS}")
-    obj = mbs.AddObject(ObjectConnectorCoordinateSpringDamperExt(
-        markerNumbers=[marker_gear2, marker_gear1], factor0=params.rb2, factor1=params.rb1,
-        stiffness=params.km, damping=params.c,
-    ))
+    obj = mbs.AddObject(
+        ObjectConnectorCoordinateSpringDamperExt(
+            markerNumbers=[marker_gear2, marker_gear1],
+            factor0=params.rb2,
+            factor1=params.rb1,
+            stiffness=params.km,
+            damping=params.c,
+        )
+    )
     return MeshConnector(mbs, obj, user_function, params)

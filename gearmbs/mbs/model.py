@@ -7,8 +7,16 @@ from dataclasses import dataclass, field
 import exudyn as exu
 import numpy as np
 from exudyn.itemInterface import (
-    CoordinateConstraint, LoadCoordinate, MarkerNodeCoordinate, Node1D, NodePointGround,
-    NodeRigidBodyRxyz, ObjectGround, ObjectRigidBody, ObjectRotationalMass1D, SensorNode,
+    CoordinateConstraint,
+    LoadCoordinate,
+    MarkerNodeCoordinate,
+    Node1D,
+    NodePointGround,
+    NodeRigidBodyRxyz,
+    ObjectGround,
+    ObjectRigidBody,
+    ObjectRotationalMass1D,
+    SensorNode,
 )
 
 from ..backlash import dead_zone
@@ -19,8 +27,10 @@ from ..sdof import _count, static_deflection
 from .connector import add_mesh, mesh_force_expression
 
 ROTORS = ("1d", "3d")
-SOLVERS = {"rk4": exu.DynamicSolverType.RK44,
-           "generalized-alpha": exu.DynamicSolverType.GeneralizedAlpha}
+SOLVERS = {
+    "rk4": exu.DynamicSolverType.RK44,
+    "generalized-alpha": exu.DynamicSolverType.GeneralizedAlpha,
+}
 
 
 @dataclass
@@ -43,18 +53,27 @@ def add_rotor(mbs, inertia, kind="1d", angle=0.0, speed=0.0, ground_marker=None)
     whose marker is the unwrapped rotation angle.
     """
     if kind == "1d":
-        node = mbs.AddNode(Node1D(referenceCoordinates=[0.0], initialCoordinates=[angle],
-                                  initialVelocities=[speed]))
+        node = mbs.AddNode(
+            Node1D(
+                referenceCoordinates=[0.0], initialCoordinates=[angle], initialVelocities=[speed]
+            )
+        )
         body = mbs.AddObject(ObjectRotationalMass1D(nodeNumber=node, inertia=inertia))
         coordinate = 0
     elif kind == "3d":
-        node = mbs.AddNode(NodeRigidBodyRxyz(
-            referenceCoordinates=[0.0] * 6, initialCoordinates=[0, 0, 0, 0, 0, angle],
-            initialVelocities=[0, 0, 0, 0, 0, speed]))
+        node = mbs.AddNode(
+            NodeRigidBodyRxyz(
+                referenceCoordinates=[0.0] * 6,
+                initialCoordinates=[0, 0, 0, 0, 0, angle],
+                initialVelocities=[0, 0, 0, 0, 0, speed],
+            )
+        )
         # transverse inertia of a thin disc; only the polar one enters the pure-torsion model
-        body = mbs.AddObject(ObjectRigidBody(
-            nodeNumber=node, mass=1.0,
-            inertia=[inertia / 2, inertia / 2, inertia, 0, 0, 0]))
+        body = mbs.AddObject(
+            ObjectRigidBody(
+                nodeNumber=node, mass=1.0, inertia=[inertia / 2, inertia / 2, inertia, 0, 0, 0]
+            )
+        )
         coordinate = 5
         for i in range(5):
             mk = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=i))
@@ -123,8 +142,20 @@ class MBSResult:
     @property
     def mesh_force(self):
         p = self.params
-        return mesh_force_expression(self.t, self.x, self.x_t, p.km, p.c, p.b, p.omega_e,
-                                     p.stiffness, p.error_mean, p.error, np.cos, dead_zone)
+        return mesh_force_expression(
+            self.t,
+            self.x,
+            self.x_t,
+            p.km,
+            p.c,
+            p.b,
+            p.omega_e,
+            p.stiffness,
+            p.error_mean,
+            p.error,
+            np.cos,
+            dead_zone,
+        )
 
     @property
     def tau(self):
@@ -193,9 +224,13 @@ class GearPairModel:
         self.mesh = add_mesh(mbs, self.rotor1.marker, self.rotor2.marker, params, user_function)
         out = exu.OutputVariableType
         self._sensors = [
-            mbs.AddSensor(SensorNode(nodeNumber=r.node, outputVariableType=v,
-                                     storeInternal=True, writeToFile=False))
-            for r in (self.rotor1, self.rotor2) for v in (out.Coordinates, out.Coordinates_t)
+            mbs.AddSensor(
+                SensorNode(
+                    nodeNumber=r.node, outputVariableType=v, storeInternal=True, writeToFile=False
+                )
+            )
+            for r in (self.rotor1, self.rotor2)
+            for v in (out.Coordinates, out.Coordinates_t)
         ]
         self.params = params
         mbs.Assemble()
@@ -204,9 +239,12 @@ class GearPairModel:
         """Change parameter values between runs without rebuilding (see
         :meth:`MeshConnector.update` for what must stay fixed)."""
         if (params.gear1.inertia, params.gear2.inertia) != (
-                self.params.gear1.inertia, self.params.gear2.inertia):
-            raise GearParameterError("params", "different inertias",
-                                     "the inertias the model was built with")
+            self.params.gear1.inertia,
+            self.params.gear2.inertia,
+        ):
+            raise GearParameterError(
+                "params", "different inertias", "the inertias the model was built with"
+            )
         self.mesh.update(params)
         self.mbs.SetLoadParameter(self.load1, "load", params.T1)
         self.mbs.SetLoadParameter(self.load2, "load", -params.T2)
@@ -234,8 +272,16 @@ class GearPairModel:
         # initial values take effect only after Assemble (exudyn 1.13)
         self.mbs.Assemble()
 
-    def simulate(self, periods=100, transient=300, steps_per_period=100, solver="rk4",
-                 initial_state=None, initial_angles=None, initial_speeds=None):
+    def simulate(
+        self,
+        periods=100,
+        transient=300,
+        steps_per_period=100,
+        solver="rk4",
+        initial_state=None,
+        initial_angles=None,
+        initial_speeds=None,
+    ):
         """Run the model and return the recorded part after `transient` mesh periods.
 
         Parameters
@@ -265,8 +311,11 @@ class GearPairModel:
         d = p.dimensionless()
         if initial_angles is not None or initial_speeds is not None:
             if initial_state is not None:
-                raise GearParameterError("initial_state", initial_state,
-                                         "None when initial_angles/initial_speeds are given")
+                raise GearParameterError(
+                    "initial_state",
+                    initial_state,
+                    "None when initial_angles/initial_speeds are given",
+                )
             for name, v in (("initial_angles", initial_angles), ("initial_speeds", initial_speeds)):
                 if v is None or len(v) != 2 or not all(math.isfinite(float(a)) for a in v):
                     raise GearParameterError(name, v, "two finite numbers (gear 1, gear 2)")
@@ -301,13 +350,23 @@ class GearPairModel:
         data = [self.mbs.GetSensorStoredData(s) for s in self._sensors]
         t = data[0][:, 0]
         if not ok or t.size != steps + 1:
-            raise DivergenceError(d, float(t[-1] * p.omega0) if t.size else 0.0,
-                                  hint=f"exudyn SolveDynamic returned {ok} after {t.size} "
-                                       f"of {steps + 1} samples")
+            raise DivergenceError(
+                d,
+                float(t[-1] * p.omega0) if t.size else 0.0,
+                hint=f"exudyn SolveDynamic returned {ok} after {t.size} of {steps + 1} samples",
+            )
         col = 1 + self.rotor1.coordinate
         sl = slice(transient * N, None)
-        res = MBSResult(p, t[sl], data[0][sl, col], data[2][sl, col], data[1][sl, col],
-                        data[3][sl, col], N, wall)
+        res = MBSResult(
+            p,
+            t[sl],
+            data[0][sl, col],
+            data[2][sl, col],
+            data[1][sl, col],
+            data[3][sl, col],
+            N,
+            wall,
+        )
         if not np.all(np.isfinite(res.x)):
             raise DivergenceError(d, float(res.tau[np.argmin(np.isfinite(res.x))]))
         return res
