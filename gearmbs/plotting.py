@@ -38,6 +38,9 @@ def plot_result(result, kind="overview", periods_shown=20, title=None, spectrum=
     """
     from .analysis.spectrum import amplitude_spectrum
 
+    kinds = ("overview", "time", "spectrum", "phase")
+    if kind not in kinds:
+        raise ValueError(f"`kind` = {kind!r} is not allowed: one of {kinds}.")
     plt = _plt()
     panels = ("time", "spectrum", "phase") if kind == "overview" else (kind,)
     fig, axes = plt.subplots(
@@ -67,8 +70,6 @@ def plot_result(result, kind="overview", periods_shown=20, title=None, spectrum=
             ax.set_ylabel(r"$\dot u$")
             ax.set_title("phase portrait")
             ax.legend(loc="upper right", fontsize=7)
-        else:
-            raise ValueError(f"`kind` = {kind!r} is not allowed: overview, time, spectrum, phase.")
     if title:
         fig.suptitle(title)
     return fig

@@ -224,3 +224,25 @@ def test_two_models_keep_their_own_symbolic_parameters():
     np.testing.assert_array_equal(first.theta1, again.theta1)
     ref = GearPairModel(S(Omega=1.1, b=5e-6, zeta=0.1), user_function="python").simulate(3, 0, 64)
     np.testing.assert_allclose(other.u, ref.u, rtol=0, atol=1e-8 * np.ptp(ref.u))
+
+
+def test_result_plot_and_file(tmp_path):
+    res = GearPairModel(S(Omega=1.3)).simulate(4, 4, 64)
+    fig = res.plot()
+    assert len(fig.axes) == 3
+    arrays, meta = gm.io.load_npz(res.to_npz(tmp_path / "run.npz"))
+    np.testing.assert_array_equal(arrays["mesh_force"], res.mesh_force)
+    assert meta["physical"]["gear1"]["z"] == 62
+    with pytest.raises(ValueError, match="`kind`"):
+        res.plot(kind="bode")
+
+
+def test_exudyn_is_imported_only_in_gearmbs_mbs():
+    import pathlib
+
+    root = pathlib.Path(gm.__file__).parent
+    for path in root.rglob("*.py"):
+        if path.parent.name == "mbs":
+            continue
+        text = path.read_text()
+        assert "import exudyn" not in text and "from exudyn" not in text, path

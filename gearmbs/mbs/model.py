@@ -174,6 +174,24 @@ class MBSResult:
         N = self.steps_per_period
         return self.u[::N].copy(), self.du[::N].copy()
 
+    def plot(self, kind="overview", **kwargs):
+        """Time history, spectrum and phase portrait of u (:func:`gearmbs.plotting.plot_result`)."""
+        from ..plotting import plot_result
+
+        return plot_result(self, kind=kind, **kwargs)
+
+    def to_npz(self, path):
+        """Save the histories (physical and dimensionless) and the parameters to ``.npz``."""
+        from ..io import save_npz
+
+        names = ("t", "theta1", "theta2", "omega1", "omega2", "x", "q", "mesh_force", "tau", "u")
+        return save_npz(
+            path,
+            {n: getattr(self, n) for n in names},
+            physical=self.params,
+            steps_per_period=self.steps_per_period,
+        )
+
 
 class GearPairModel:
     """Two rigid rotors coupled by the nonlinear mesh connector, in exudyn (Eq. 1).
