@@ -99,7 +99,11 @@ def _add_param_flags(ap):
     g = ap.add_argument_group(
         "parameters (dimensionless, Eq. 13; flags override --config/--preset)"
     )
-    g.add_argument("--preset", help="physical preset (seed_paper: Tables 1-2 of the paper)")
+    g.add_argument(
+        "--preset",
+        help="physical preset (seed_paper: Tables 1-2 of the paper); its outputs include "
+        "physical units unless other parameter flags change the dimensionless set",
+    )
     g.add_argument(
         "--config",
         help="TOML file with any of zeta, Omega, F0, b, sigma, "
