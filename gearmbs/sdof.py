@@ -154,9 +154,15 @@ class BatchResult:
 
     @property
     def dynamic_factor(self):
-        """Peak mesh force over the static force ``F0``."""
-        F0 = np.array([p.F0 for p in self.params])
-        return self.force_max / F0
+        """Peak mesh force over the static force ``F0``; NaN where ``F0 = 0`` (no static load)."""
+        return dynamic_factor(self.force_max, np.array([p.F0 for p in self.params]))
+
+
+def dynamic_factor(force_max, F0):
+    """Peak over static mesh force; NaN (by definition, not by failure) where ``F0 = 0``."""
+    F0 = np.asarray(F0, dtype=float)
+    safe = np.where(F0 != 0, F0, 1.0)
+    return np.where(F0 != 0, np.asarray(force_max) / safe, np.nan)
 
 
 def simulate_batch(
@@ -245,49 +251,22 @@ def simulate_batch(
     stats = np.empty((B, _kernel.N_STATS))
     fail = np.full(B, -1, dtype=np.int64)
 
-    if progress and B > 1:
+    # contiguous chunks: the kernel writes into views of the output arrays
+    n_chunks = min(B, 20) if progress and B > 1 else 1
+    edges = np.linspace(0, B, n_chunks + 1).round().astype(int)
+    bar = None
+    if n_chunks > 1:
         from tqdm.auto import tqdm
 
-        chunks = np.array_split(np.arange(B), min(B, 20))
         bar = tqdm(total=B, desc="gearmbs rk4", unit="set")
-    else:
-        chunks = [np.arange(B)]
-        bar = None
-    for idx in chunks:
-
-        def sub(a):
-            return np.ascontiguousarray(a[idx])
-
-        cu, cdu = u0[idx].copy(), du0[idx].copy()
-        ctu, ctdu = traj_u[idx], traj_du[idx]
-        cpu, cpdu = poinc_u[idx], poinc_du[idx]
-        cst, cfail = stats[idx], fail[idx]
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        c = slice(lo, hi)
         _kernel.rk4_batch(
-            cu,
-            cdu,
-            sub(zeta),
-            sub(b),
-            sub(h),
-            sub(ktab),
-            sub(gtab),
-            sub(etab),
-            n_skip,
-            n_rec,
-            N,
-            tangent,
-            ctu,
-            ctdu,
-            cpu,
-            cpdu,
-            cst,
-            cfail,
-        )
-        u0[idx], du0[idx] = cu, cdu
-        traj_u[idx], traj_du[idx] = ctu, ctdu
-        poinc_u[idx], poinc_du[idx] = cpu, cpdu
-        stats[idx], fail[idx] = cst, cfail
+            u0[c], du0[c], zeta[c], b[c], h[c], ktab[c], gtab[c], etab[c], n_skip, n_rec, N,
+            tangent, traj_u[c], traj_du[c], poinc_u[c], poinc_du[c], stats[c], fail[c],
+        )  # fmt: skip
         if bar is not None:
-            bar.update(len(cu))
+            bar.update(hi - lo)
     if bar is not None:
         bar.close()
 

@@ -205,3 +205,19 @@ def test_divergence_raises_with_set_and_time():
         gm.simulate(p, periods=200, transient=0, steps_per_period=4)
     assert exc.value.params == p and exc.value.tau > 0
     assert "steps_per_period" in str(exc.value)
+
+
+def test_progress_chunks_give_the_same_results():
+    base = DP(zeta=0.05, Omega=1.0, F0=0.5, b=1.0, stiffness=[(0.3, 0.0)], error=PAPER_ERROR)
+    ps = [base.with_value("Omega", w) for w in np.linspace(0.6, 2.0, 25)]
+    a = gm.simulate_batch(ps, periods=5, transient=10, steps_per_period=64)
+    b = gm.simulate_batch(ps, periods=5, transient=10, steps_per_period=64, progress=True)
+    np.testing.assert_array_equal(a.poincare_u, b.poincare_u)
+    np.testing.assert_array_equal(a.final_du, b.final_du)
+
+
+def test_dynamic_factor_is_nan_only_without_static_load():
+    ps = [DP(zeta=0.05, Omega=2.0, F0=F0, error=[(0.1, 0.0)]) for F0 in (0.0, 1.0)]
+    s = gm.simulate_batch(ps, periods=5, transient=10, steps_per_period=64)
+    assert np.isnan(s.dynamic_factor[0])
+    assert s.dynamic_factor[1] == pytest.approx(s.force_max[1] / 1.0)

@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import GearParameterError
-from ..sdof import _as_dimensionless, _count, simulate_batch
+from ..sdof import _as_dimensionless, _count, dynamic_factor, simulate_batch
 
 DIRECTIONS = ("up", "down", "independent")
 
@@ -28,7 +28,7 @@ class Bifurcation:
         RMS (about the mean) and peak-to-peak of the dynamic transmission error
         ``x = u + e`` (Eq. 2, dimensionless).
     dynamic_factor : ndarray
-        Peak mesh force over the static force F0.
+        Peak mesh force over the static force F0 (NaN where F0 = 0).
     separations, backside_impacts : ndarray
     lyapunov : ndarray or None
     """
@@ -224,7 +224,7 @@ def bifurcation(
         mean=cat("u_mean"),
         dte_rms=cat("x_std"),
         dte_peak_to_peak=cat("x_peak_to_peak"),
-        dynamic_factor=cat("force_max") / F0,
+        dynamic_factor=dynamic_factor(cat("force_max"), F0),
         separations=cat("separations"),
         backside_impacts=cat("backside_impacts"),
         lyapunov=cat("lyapunov") if tangent else None,
