@@ -113,85 +113,35 @@ class MeshConnector:
         if self.user_function == "none":
             return
         if self.user_function == "python":
-            handle = self
+            # reads the handle's current values at every call, so update() needs no re-install
+            function = _user_function(lambda: (self.params, self._error_rate), math.cos,
+                                      _dead_zone_math)  # fmt: skip
+        else:
+            # recorded once: the floats of p become constants of the expression tree
+            rate = self._error_rate
+            recorded = _user_function(lambda: (p, rate), esym.cos, _dead_zone_symbolic)
+            function = CreateSymbolicUserFunction(self.mbs, recorded, "springForceUserFunction",
+                                                  self.object_index)  # fmt: skip
+            self._symbolic = function  # exudyn evaluates it for as long as the system lives
+        self.mbs.SetObjectParameter(self.object_index, "springForceUserFunction", function)
 
-            def python_mesh_force(
-                mbs,
-                t,
-                itemNumber,
-                displacement,
-                velocity,
-                stiffness,
-                damping,
-                offset,
-                velocityOffset,
-                dynamicFrictionForce,
-                staticFrictionOffsetForce,
-                exponentialDecayStatic,
-                viscousFrictionFactor,
-                frictionProportionalZone,
-            ):
-                q = handle.params
-                return mesh_force_expression(
-                    t,
-                    displacement,
-                    velocity,
-                    stiffness,
-                    damping,
-                    q.b,
-                    q.omega_e,
-                    q.stiffness,
-                    q.error_mean,
-                    q.error,
-                    math.cos,
-                    _dead_zone_math,
-                    handle._error_rate,
-                )
 
-            self.mbs.SetObjectParameter(
-                self.object_index, "springForceUserFunction", python_mesh_force
-            )
-            return
-        rate = self._error_rate
+def _user_function(values, cos, dead_zone):
+    """exudyn's 14-argument spring-force user function around :func:`mesh_force_expression`.
 
-        def symbolic_mesh_force(
-            mbs,
-            t,
-            itemNumber,
-            displacement,
-            velocity,
-            stiffness,
-            damping,
-            offset,
-            velocityOffset,
-            dynamicFrictionForce,
-            staticFrictionOffsetForce,
-            exponentialDecayStatic,
-            viscousFrictionFactor,
-            frictionProportionalZone,
-        ):
-            # the floats of p are recorded as constants of the tree
-            return mesh_force_expression(
-                t,
-                displacement,
-                velocity,
-                stiffness,
-                damping,
-                p.b,
-                p.omega_e,
-                p.stiffness,
-                p.error_mean,
-                p.error,
-                esym.cos,
-                _dead_zone_symbolic,
-                rate,
-            )
+    ``values()`` returns ``(params, error_rate)``.
+    """
 
-        sym = CreateSymbolicUserFunction(
-            self.mbs, symbolic_mesh_force, "springForceUserFunction", self.object_index
-        )
-        self.mbs.SetObjectParameter(self.object_index, "springForceUserFunction", sym)
-        self._symbolic = sym  # exudyn evaluates it for as long as the system lives
+    def mesh_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset,
+                   velocityOffset, dynamicFrictionForce, staticFrictionOffsetForce,
+                   exponentialDecayStatic, viscousFrictionFactor,
+                   frictionProportionalZone):  # fmt: skip
+        p, rate = values()
+        return mesh_force_expression(t, displacement, velocity, stiffness, damping, p.b,
+                                     p.omega_e, p.stiffness, p.error_mean, p.error, cos,
+                                     dead_zone, rate)  # fmt: skip
+
+    return mesh_force
 
 
 def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic"):
