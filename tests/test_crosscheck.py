@@ -13,3 +13,17 @@ def test_validation_case(case):
     if not case.chaotic:
         assert max(res.errors_rk4.values()) <= TOL_RK4
         assert res.invariants["exudyn vs adaptive"] <= TOL_ADAPTIVE
+
+
+def test_suite_writes_report(tmp_path, monkeypatch):
+    import gearmbs.crosscheck as cc
+
+    monkeypatch.setattr(
+        cc, "cases", lambda quick=False: [c for c in cases(quick=True) if c.name == "contact"]
+    )
+    results = cc.run_suite(tmp_path, quick=True, log=lambda *a: None)
+    assert [r.name for r in results] == ["contact"] and results[0].passed
+    report = (tmp_path / "report.md").read_text()
+    assert "| contact | periodic |" in report and "| pass |" in report
+    assert (tmp_path / "contact.png").stat().st_size > 0
+    assert (tmp_path / "results.json").exists()
