@@ -294,7 +294,7 @@ class GearPairModel:
         self,
         periods=100,
         transient=300,
-        steps_per_period=100,
+        steps_per_period=256,
         solver="rk4",
         initial_state=None,
         initial_angles=None,
@@ -307,7 +307,7 @@ class GearPairModel:
         periods, transient : int
             Mesh periods recorded, and integrated first and discarded.
         steps_per_period : int
-            Fixed time steps per mesh period ``2 pi / omega_e``.
+            Fixed time steps per mesh period ``2 pi / omega_e`` (default as the SDOF solver).
         solver : {"rk4", "generalized-alpha"}
             Explicit RK44 (default) or implicit generalized-alpha.
         initial_state : None or (u0, du0)
