@@ -90,9 +90,10 @@ def derivative_harmonics(harmonics, omega, order=1):
 def error_forcing_harmonics(error, Omega):
     """Right-hand-side harmonics of Eq. 13, ``Omega^2 sum j^2 e_bj cos(j Omega tau + theta_j)``.
 
-    This is ``-e''(tau)`` of the dimensionless error (Eq. 6 divided by ``m_e l omega_0^2``).
+    This is ``-e''(tau)`` of the dimensionless error (Eq. 6 divided by ``m_e l omega_0^2``):
+    the second-derivative harmonics with the sign turned back into the phase.
     """
-    return tuple((amp * (j * Omega) ** 2, ph) for j, (amp, ph) in enumerate(error, start=1))
+    return tuple((a, ph - math.pi) for a, ph in derivative_harmonics(error, Omega, order=2))
 
 
 def series_minimum(harmonics, mean, n=4096):

@@ -105,7 +105,7 @@ def fig4(out, Omega=0.8):
         | {"tau": runs[0].tau},
         params=[p.to_dict() for p in ps],
     )
-    rms = [float(np.sqrt(np.mean((r.u - r.u.mean()) ** 2))) for r in runs]
+    rms = [float(r.summary.u_std[0]) for r in runs]
     expected = [("periodic", 1), ("quasi-periodic", None), ("chaotic", None)]
     words = ["harmonic (period-1)", "quasi-periodic", "chaotic"]
     claims = [
@@ -215,7 +215,7 @@ def fig6(out, errors=(3.45, 6.5), omegas=None):
         c.to_npz(out / f"fig6_e{e:g}.npz")
         c.to_csv(out / f"fig6_e{e:g}.csv")
     at = [simulate(reproduction_params(Omega=0.85, e_1=e), **SHOW) for e in errors]
-    rms = [float(np.sqrt(np.mean((r.u - r.u.mean()) ** 2))) for r in at]
+    rms = [float(r.summary.u_std[0]) for r in at]
     frac = float(np.mean(curves[1].rms > curves[0].rms))
     return [
         Claim(

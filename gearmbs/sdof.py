@@ -22,6 +22,7 @@ from . import _kernel
 from .backlash import contact_region, dead_zone, dead_zone_branch
 from .errors import DivergenceError, GearParameterError
 from .excitation import error_forcing_harmonics, fourier_series
+from .mesh import mesh_force_expression
 from .params import DimensionlessParams, GearPairParams
 
 METHODS = ("rk4", "adaptive")
@@ -352,7 +353,9 @@ class SDOFResult:
     @property
     def force(self):
         """Dimensionless mesh force ``k(tau) f(u) + 2 zeta u'`` (units of ``k_m l``)."""
-        return self.k * dead_zone(self.u, self.params.b) + 2 * self.params.zeta * self.du
+        p = self.params
+        return mesh_force_expression(self.tau, self.u, self.du, 1.0, 2 * p.zeta, p.b, p.Omega,
+                                     p.stiffness, 0.0, (), np.cos, dead_zone)  # fmt: skip
 
     @property
     def region(self):

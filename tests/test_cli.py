@@ -78,29 +78,11 @@ def test_config_file_and_flag_precedence(tmp_path):
     assert build_params(args)[0].error[1][1] == pytest.approx(np.pi)
 
 
+SWEEP = "sweep --num 5 --start 0.8 --stop 1.2 --periods 5 --transient 10 --steps 64".split()
+
+
 def test_sweep_writes_files(tmp_path):
-    assert (
-        main(
-            [
-                "sweep",
-                "--num",
-                "5",
-                "--start",
-                "0.8",
-                "--stop",
-                "1.2",
-                "--periods",
-                "5",
-                "--transient",
-                "10",
-                "--steps",
-                "64",
-                "--out",
-                str(tmp_path),
-            ]
-        )
-        == 0
-    )
+    assert main(SWEEP + ["--out", str(tmp_path)]) == 0
     arrays, meta = gm.io.load_npz(tmp_path / "sweep_Omega_up.npz")
     assert arrays["points"].shape == (5, 6)
     assert (tmp_path / "sweep_Omega_up_bifurcation.png").exists()
@@ -168,23 +150,7 @@ def test_no_public_function_swallows_unknown_keywords():
 
 
 def test_sweep_across_processes(tmp_path):
-    args = [
-        "sweep",
-        "--num",
-        "4",
-        "--start",
-        "0.8",
-        "--stop",
-        "1.2",
-        "--periods",
-        "5",
-        "--transient",
-        "10",
-        "--steps",
-        "64",
-        "--direction",
-        "independent",
-    ]
+    args = SWEEP + ["--direction", "independent"]
     assert main(args + ["--workers", "2", "--out", str(tmp_path / "par")]) == 0
     assert main(args + ["--out", str(tmp_path / "seq")]) == 0
     par, _ = gm.io.load_npz(tmp_path / "par" / "sweep_Omega_independent.npz")

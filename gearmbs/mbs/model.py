@@ -24,7 +24,8 @@ from ..errors import DivergenceError, GearParameterError
 from ..excitation import derivative_harmonics, fourier_series
 from ..params import GearPairParams
 from ..sdof import _count, static_deflection
-from .connector import add_mesh, mesh_force_expression
+from ..mesh import mesh_force_expression
+from .connector import add_mesh
 
 ROTORS = ("1d", "3d")
 SOLVERS = {
