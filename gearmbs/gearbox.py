@@ -1,0 +1,703 @@
+"""A geared rotor-bearing system described by data: shafts, gears, bearings, meshes.
+
+The description only: frozen dataclasses read from a dict or TOML file, validated with
+errors that name the key (unknown keys get a suggestion). It imports neither exudyn nor
+numba; :mod:`gearmbs.lateral` assembles its matrices and :mod:`gearmbs.mbs.gearbox`
+builds it into exudyn.
+
+Conventions (see ``shared/notes/lateral-torsional.md``): SI units, angles in degrees in
+the description (radians inside), every shaft along +z, transverse plane (x, y), all
+rotation angles about +z. The input carrier turns counter-clockwise; each mesh reverses
+the sense. Line of centres of a mesh at ``orientation`` from +x, from the driving to the
+driven gear. Harmonic phases are in radians, as in the rest of the package.
+
+TOML layout (more keys may be added, none of these renamed)::
+
+    [[shafts]]    name, length, outer_diameter, inner_diameter, elements, E, G, density
+    [[gears]]     name, shaft, position, teeth, pitch_diameter | module, pressure_angle,
+                  mass, polar_inertia, diametral_inertia, face_width
+    [[bearings]]  name, shaft + position | gear, kxx, kyy, kxy, kyx, cxx, cyy, cxy, cyx,
+                  clearance, kzz
+    [[meshes]]    name, driving, driven, stiffness, stiffness_harmonics, damping_ratio,
+                  backlash, error_mean, error, orientation, flanks, phase, centre_distance
+    [operation]   input, input_torque, input_speed, load, load_torque, drive,
+                  controller_stiffness, controller_damping
+"""
+
+import dataclasses
+import difflib
+import math
+from dataclasses import dataclass, field
+
+from .errors import GearParameterError
+from .excitation import as_harmonics, series_minimum
+
+FLANKS = ("single", "two")
+PHASES = ("angle", "time")
+DRIVES = ("torque", "speed")
+
+
+def _num(key, value, minimum=None, strict=False):
+    if isinstance(value, bool):
+        raise GearParameterError(key, value, "a number")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise GearParameterError(key, value, "a number") from None
+    if not math.isfinite(v):
+        raise GearParameterError(key, value, "a finite number")
+    if minimum is not None and (v <= minimum if strict else v < minimum):
+        raise GearParameterError(key, value, f"{'>' if strict else '>='} {minimum:g}")
+    return v
+
+
+def _set(obj, name, value):
+    object.__setattr__(obj, name, value)
+
+
+@dataclass(frozen=True)
+class Shaft:
+    """A circular shaft along +z, discretised into Timoshenko beam elements.
+
+    Parameters
+    ----------
+    name : str
+    length, outer_diameter : float
+        Length and outer diameter (m).
+    inner_diameter : float
+        Bore (m), 0 for a solid shaft.
+    elements : int
+        Number of beam elements between the stations that gears and bearings define
+        (the mesh is refined to put a node at every gear and bearing position).
+    E, G, density : float
+        Young's and shear modulus (Pa), density (kg/m^3). ``G`` defaults to
+        ``E / (2 (1 + 0.3))``.
+    """
+
+    name: str
+    length: float
+    outer_diameter: float
+    inner_diameter: float = 0.0
+    elements: int = 8
+    E: float = 2.1e11
+    G: float = None
+    density: float = 7850.0
+
+    def __post_init__(self):
+        key = f"shafts[{self.name}]"
+        _set(self, "length", _num(f"{key}.length", self.length, 0.0, strict=True))
+        _set(self, "outer_diameter",
+             _num(f"{key}.outer_diameter", self.outer_diameter, 0.0, strict=True))  # fmt: skip
+        di = _num(f"{key}.inner_diameter", self.inner_diameter, 0.0)
+        if di >= self.outer_diameter:
+            raise GearParameterError(f"{key}.inner_diameter", di,
+                                     f"< outer_diameter = {self.outer_diameter}")  # fmt: skip
+        _set(self, "inner_diameter", di)
+        if isinstance(self.elements, bool) or int(self.elements) != self.elements:
+            raise GearParameterError(f"{key}.elements", self.elements, "a positive integer")
+        if self.elements < 1:
+            raise GearParameterError(f"{key}.elements", self.elements, "a positive integer")
+        _set(self, "elements", int(self.elements))
+        _set(self, "E", _num(f"{key}.E", self.E, 0.0, strict=True))
+        G = self.E / 2.6 if self.G is None else self.G
+        _set(self, "G", _num(f"{key}.G", G, 0.0, strict=True))
+        _set(self, "density", _num(f"{key}.density", self.density, 0.0, strict=True))
+
+
+@dataclass(frozen=True)
+class GearSpec:
+    """A spur gear: a rigid disc on a shaft node, or carried directly by its bearings.
+
+    Parameters
+    ----------
+    name : str
+    teeth : int
+    pitch_diameter : float
+        Pitch diameter (m); or give ``module`` (m) and it is ``module * teeth``.
+    pressure_angle : float
+        Degrees (default 20).
+    mass, polar_inertia : float
+        kg and kg m^2.
+    diametral_inertia : float
+        Inertia about a diameter (kg m^2); default half the polar one (thin disc).
+    shaft, position : str, float
+        Carrying shaft and axial position on it (m from its start); ``shaft=None``: the
+        gear is carried directly by the bearings that name it.
+    face_width : float, optional
+        Face width (m), informative.
+    """
+
+    name: str
+    teeth: int
+    mass: float
+    polar_inertia: float
+    pitch_diameter: float = None
+    module: float = None
+    pressure_angle: float = 20.0
+    diametral_inertia: float = None
+    shaft: str = None
+    position: float = None
+    face_width: float = None
+
+    def __post_init__(self):
+        key = f"gears[{self.name}]"
+        t = self.teeth
+        if isinstance(t, bool) or not float(t).is_integer() or t < 1:
+            raise GearParameterError(f"{key}.teeth", t, "a positive integer")
+        _set(self, "teeth", int(t))
+        if self.pitch_diameter is None and self.module is None:
+            raise GearParameterError(f"{key}.pitch_diameter", None,
+                                     "a diameter in m (or give `module`)")  # fmt: skip
+        if self.module is not None:
+            _set(self, "module", _num(f"{key}.module", self.module, 0.0, strict=True))
+            d = self.module * self.teeth
+            if self.pitch_diameter is not None and not math.isclose(
+                self.pitch_diameter, d, rel_tol=1e-9
+            ):
+                raise GearParameterError(f"{key}.pitch_diameter", self.pitch_diameter,
+                                         f"module * teeth = {d:g} when both are given")  # fmt: skip
+            _set(self, "pitch_diameter", d)
+        _set(self, "pitch_diameter",
+             _num(f"{key}.pitch_diameter", self.pitch_diameter, 0.0, strict=True))  # fmt: skip
+        a = _num(f"{key}.pressure_angle", self.pressure_angle)
+        if not 0.0 < a < 90.0:
+            raise GearParameterError(f"{key}.pressure_angle", a, "in (0, 90) degrees")
+        _set(self, "pressure_angle", a)
+        _set(self, "mass", _num(f"{key}.mass", self.mass, 0.0, strict=True))
+        _set(self, "polar_inertia",
+             _num(f"{key}.polar_inertia", self.polar_inertia, 0.0, strict=True))  # fmt: skip
+        di = self.polar_inertia / 2.0 if self.diametral_inertia is None else self.diametral_inertia
+        _set(self, "diametral_inertia", _num(f"{key}.diametral_inertia", di, 0.0, strict=True))
+        if self.shaft is not None:
+            if self.position is None:
+                raise GearParameterError(f"{key}.position", None,
+                                         f"an axial position (m) on shaft {self.shaft!r}")  # fmt: skip
+            _set(self, "position", _num(f"{key}.position", self.position))
+        if self.face_width is not None:
+            _set(self, "face_width", _num(f"{key}.face_width", self.face_width, 0.0, strict=True))
+
+    @property
+    def pitch_radius(self):
+        """m."""
+        return self.pitch_diameter / 2.0
+
+    @property
+    def base_radius(self):
+        """``r cos(alpha)`` (m)."""
+        return self.pitch_radius * math.cos(math.radians(self.pressure_angle))
+
+
+@dataclass(frozen=True)
+class BearingSpec:
+    """A linear bearing to ground, with an optional radial clearance (a dead zone).
+
+    Stiffness ``[[kxx, kxy], [kyx, kyy]]`` (N/m) and damping likewise (N s/m) act on the
+    carrier's (x, y) at the bearing; with ``clearance > 0`` (m, radial) they act on the
+    deflection beyond the clearance circle only. ``kzz`` (N/m, default 0) holds the shaft
+    axially (a thrust bearing); shafts with no ``kzz`` anywhere are held axially at their
+    first bearing. Located by ``shaft`` + ``position`` or by ``gear``.
+    """
+
+    name: str
+    kxx: float
+    kyy: float
+    kxy: float = 0.0
+    kyx: float = 0.0
+    cxx: float = 0.0
+    cyy: float = 0.0
+    cxy: float = 0.0
+    cyx: float = 0.0
+    clearance: float = 0.0
+    kzz: float = 0.0
+    shaft: str = None
+    position: float = None
+    gear: str = None
+
+    def __post_init__(self):
+        key = f"bearings[{self.name}]"
+        for n in ("kxx", "kyy", "cxx", "cyy", "clearance", "kzz"):
+            _set(self, n, _num(f"{key}.{n}", getattr(self, n), 0.0))
+        for n in ("kxy", "kyx", "cxy", "cyx"):
+            _set(self, n, _num(f"{key}.{n}", getattr(self, n)))
+        if (self.shaft is None) == (self.gear is None):
+            raise GearParameterError(f"{key}.shaft", self.shaft,
+                                     "exactly one of `shaft` (with `position`) or `gear`")  # fmt: skip
+        if self.shaft is not None:
+            if self.position is None:
+                raise GearParameterError(f"{key}.position", None,
+                                         f"an axial position (m) on shaft {self.shaft!r}")  # fmt: skip
+            _set(self, "position", _num(f"{key}.position", self.position))
+
+    @property
+    def K(self):
+        """2x2 stiffness (N/m), rows (x, y)."""
+        return ((self.kxx, self.kxy), (self.kyx, self.kyy))
+
+    @property
+    def C(self):
+        """2x2 damping (N s/m)."""
+        return ((self.cxx, self.cxy), (self.cyx, self.cyy))
+
+
+@dataclass(frozen=True)
+class MeshSpec:
+    """A spur mesh between a driving and a driven gear.
+
+    Parameters
+    ----------
+    driving, driven : str
+        Gear names.
+    stiffness : float
+        Mean mesh stiffness km (N/m).
+    stiffness_harmonics : sequence of (k_n, phi_n)
+        N/m, rad: ``k = km + sum k_n cos(n phi_m + phi_n)``.
+    damping_ratio : float
+        zeta of the mesh mode, ``c = 2 zeta sqrt(km me)`` (Eq. 9 as the torsional pair).
+    backlash : float
+        Half backlash along the line of action (m).
+    error_mean, error : float, sequence of (e_j, theta_j)
+        Static transmission error (m; m, rad), Eq. 8.
+    orientation : float
+        Line of centres from +x (degrees), driving to driven gear.
+    flanks : {"single", "two"}
+        One line of action with the symmetric dead zone, or drive and coast lines.
+    phase : {"angle", "time"}
+        Mesh phase from the driving gear's rotation (``z1 |theta1|``) or ``omega_e t``.
+    centre_distance : float, optional
+        Checked against the pitch radii (m).
+    """
+
+    name: str
+    driving: str
+    driven: str
+    stiffness: float
+    stiffness_harmonics: tuple = ()
+    damping_ratio: float = 0.0
+    backlash: float = 0.0
+    error_mean: float = 0.0
+    error: tuple = ()
+    orientation: float = 0.0
+    flanks: str = "single"
+    phase: str = "angle"
+    centre_distance: float = None
+
+    def __post_init__(self):
+        key = f"meshes[{self.name}]"
+        _set(self, "stiffness", _num(f"{key}.stiffness", self.stiffness, 0.0, strict=True))
+        h = as_harmonics(self.stiffness_harmonics, f"{key}.stiffness_harmonics")
+        kmin = series_minimum(h, self.stiffness)
+        if kmin <= 0:
+            raise GearParameterError(f"{key}.stiffness_harmonics", h,
+                                     f"harmonics keeping k > 0 (minimum {kmin:.4g} N/m)")  # fmt: skip
+        _set(self, "stiffness_harmonics", h)
+        _set(self, "damping_ratio", _num(f"{key}.damping_ratio", self.damping_ratio, 0.0))
+        _set(self, "backlash", _num(f"{key}.backlash", self.backlash, 0.0))
+        _set(self, "error_mean", _num(f"{key}.error_mean", self.error_mean))
+        _set(self, "error", as_harmonics(self.error, f"{key}.error"))
+        _set(self, "orientation", _num(f"{key}.orientation", self.orientation))
+        if self.flanks not in FLANKS:
+            raise GearParameterError(f"{key}.flanks", self.flanks, f"one of {FLANKS}")
+        if self.phase not in PHASES:
+            raise GearParameterError(f"{key}.phase", self.phase, f"one of {PHASES}")
+        if self.driving == self.driven:
+            raise GearParameterError(f"{key}.driven", self.driven, "a gear other than `driving`")
+
+
+@dataclass(frozen=True)
+class Operation:
+    """How the gearbox is driven and loaded.
+
+    Parameters
+    ----------
+    input, load : str, optional
+        Gear (or shaft, with ``input_position``/``load_position`` in m) where the input
+        and load torques act; default the first mesh's driving gear and the last mesh's
+        driven gear.
+    input_torque : float
+        N m, in the input's running sense.
+    input_speed : float
+        Nominal input speed (rad/s, > 0); the mesh frequencies follow from it.
+    load_torque : float, optional
+        N m opposing the load's rotation; default the torque that balances the input
+        through the tooth ratios.
+    drive : {"torque", "speed"}
+        Input torque, or a prescribed input speed held by a stiff speed controller
+        ``T = input_torque + kc (Omega t - theta) + cc (Omega - omega)`` (a torsional
+        spring-damper to a reference turning at `input_speed`; explicit RK4 cannot
+        prescribe a coordinate).
+    controller_stiffness, controller_damping : float, optional
+        kc (N m/rad) and cc (N m s/rad); default: a controller mode 0.3 times the lowest
+        mesh frequency estimate and critically damped about the input inertia.
+    """
+
+    input_speed: float
+    input_torque: float = 0.0
+    load_torque: float = None
+    input: str = None
+    input_position: float = None
+    load: str = None
+    load_position: float = None
+    drive: str = "torque"
+    controller_stiffness: float = None
+    controller_damping: float = None
+
+    def __post_init__(self):
+        _set(self, "input_speed",
+             _num("operation.input_speed", self.input_speed, 0.0, strict=True))  # fmt: skip
+        _set(self, "input_torque", _num("operation.input_torque", self.input_torque))
+        if self.load_torque is not None:
+            _set(self, "load_torque", _num("operation.load_torque", self.load_torque))
+        if self.drive not in DRIVES:
+            raise GearParameterError("operation.drive", self.drive, f"one of {DRIVES}")
+        for n in ("controller_stiffness", "controller_damping"):
+            if getattr(self, n) is not None:
+                _set(self, n, _num(f"operation.{n}", getattr(self, n), 0.0))
+
+
+_TABLES = {
+    "shafts": Shaft,
+    "gears": GearSpec,
+    "bearings": BearingSpec,
+    "meshes": MeshSpec,
+}
+_ALIASES = {"z": "teeth", "center_distance": "centre_distance"}
+
+
+def _build(cls, table, entry, index):
+    where = f"{table}[{index}]"
+    if not isinstance(entry, dict):
+        raise GearParameterError(where, entry, "a table of keys")
+    entry = {_ALIASES.get(k, k): v for k, v in entry.items()}
+    names = [f.name for f in dataclasses.fields(cls)]
+    for k in entry:
+        if k not in names:
+            near = difflib.get_close_matches(k, names, n=1)
+            hint = f"; did you mean {near[0]!r}?" if near else ""
+            raise GearParameterError(f"{where}.{k}", entry[k], f"a known key ({', '.join(names)}){hint}")
+    if "name" in names and "name" not in entry:
+        entry["name"] = f"{table[:-1]}{index + 1}"
+    required = [
+        f.name for f in dataclasses.fields(cls)
+        if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+    ]  # fmt: skip
+    for r in required:
+        if r not in entry:
+            raise GearParameterError(f"{where}.{r}", None, "a value (required key)")
+    for k in ("stiffness_harmonics", "error"):
+        if k in entry and cls is MeshSpec:
+            entry[k] = tuple(tuple(h) for h in entry[k])
+    return cls(**entry)
+
+
+@dataclass(frozen=True)
+class GearboxConfig:
+    """A validated gearbox description (see the module docstring for the keys).
+
+    Build with :meth:`from_dict` or :meth:`from_toml`; :meth:`to_dict` gives the dict
+    back. Derived quantities used by every model live here: the carrier of each gear,
+    the running sense and nominal speed of each carrier, the drive-side line of action
+    and the equivalent mass of each mesh.
+    """
+
+    shafts: tuple
+    gears: tuple
+    bearings: tuple
+    meshes: tuple
+    operation: Operation
+    _sense: dict = field(default=None, repr=False, compare=False)
+
+    @classmethod
+    def from_dict(cls, config):
+        """Validate a dict laid out as the TOML file (SI units, angles in degrees)."""
+        if isinstance(config, GearboxConfig):
+            return config
+        if not isinstance(config, dict):
+            raise GearParameterError("config", type(config).__name__, "a dict or GearboxConfig")
+        known = list(_TABLES) + ["operation"]
+        for k in config:
+            if k not in known:
+                near = difflib.get_close_matches(k, known, n=1)
+                hint = f"; did you mean {near[0]!r}?" if near else ""
+                raise GearParameterError(k, "...", f"one of the tables {known}{hint}")
+        tables = {}
+        for t, c in _TABLES.items():
+            entries = config.get(t, [])
+            if not isinstance(entries, (list, tuple)):
+                raise GearParameterError(t, entries, "an array of tables ([[...]] in TOML)")
+            tables[t] = tuple(_build(c, t, e, i) for i, e in enumerate(entries))
+        if "operation" not in config:
+            raise GearParameterError("operation", None, "an [operation] table with input_speed")
+        op = _build(Operation, "operation", config["operation"], 0)
+        return cls(**tables, operation=op)
+
+    @classmethod
+    def from_toml(cls, path):
+        """Read and validate a TOML file."""
+        try:
+            import tomllib
+        except ModuleNotFoundError:  # Python 3.10
+            import tomli as tomllib
+        with open(path, "rb") as fh:
+            return cls.from_dict(tomllib.load(fh))
+
+    def to_dict(self):
+        """The description as a plain dict (TOML layout)."""
+        def clean(obj):
+            return {k: v for k, v in dataclasses.asdict(obj).items() if v is not None}
+
+        return {
+            "shafts": [clean(s) for s in self.shafts],
+            "gears": [clean(g) for g in self.gears],
+            "bearings": [clean(b) for b in self.bearings],
+            "meshes": [clean(m) for m in self.meshes],
+            "operation": clean(self.operation),
+        }
+
+    def __post_init__(self):
+        if not self.gears:
+            raise GearParameterError("gears", [], "at least one gear")
+        for t in ("shafts", "gears", "bearings", "meshes"):
+            names = [o.name for o in getattr(self, t)]
+            dup = sorted({n for n in names if names.count(n) > 1})
+            if dup:
+                raise GearParameterError(f"{t}.name", dup[0], "a name used once")
+        shafts = {s.name: s for s in self.shafts}
+        gears = {g.name: g for g in self.gears}
+        for g in self.gears:
+            if g.shaft is None:
+                continue
+            if g.shaft not in shafts:
+                raise GearParameterError(f"gears[{g.name}].shaft", g.shaft,
+                                         f"one of the shafts {sorted(shafts)}")  # fmt: skip
+            L = shafts[g.shaft].length
+            if not 0.0 <= g.position <= L:
+                raise GearParameterError(f"gears[{g.name}].position", g.position,
+                                         f"on shaft {g.shaft!r}, in [0, {L:g}] m")  # fmt: skip
+        for b in self.bearings:
+            key = f"bearings[{b.name}]"
+            if b.gear is not None:
+                if b.gear not in gears:
+                    raise GearParameterError(f"{key}.gear", b.gear, f"one of the gears {sorted(gears)}")
+                if gears[b.gear].shaft is not None:
+                    raise GearParameterError(f"{key}.gear", b.gear,
+                                             "a gear without a shaft (locate bearings of shafts "
+                                             "by `shaft` and `position`)")  # fmt: skip
+            else:
+                if b.shaft not in shafts:
+                    raise GearParameterError(f"{key}.shaft", b.shaft,
+                                             f"one of the shafts {sorted(shafts)}")  # fmt: skip
+                L = shafts[b.shaft].length
+                if not 0.0 <= b.position <= L:
+                    raise GearParameterError(f"{key}.position", b.position,
+                                             f"on shaft {b.shaft!r}, in [0, {L:g}] m")  # fmt: skip
+        for g in self.gears:
+            if g.shaft is None and not any(b.gear == g.name for b in self.bearings):
+                raise GearParameterError(f"gears[{g.name}].shaft", None,
+                                         "a shaft, or at least one bearing naming this gear")  # fmt: skip
+        for s in self.shafts:
+            if not any(b.shaft == s.name for b in self.bearings):
+                raise GearParameterError(f"shafts[{s.name}]", s.name,
+                                         "a shaft carried by at least one bearing")  # fmt: skip
+        for m in self.meshes:
+            key = f"meshes[{m.name}]"
+            for role in ("driving", "driven"):
+                if getattr(m, role) not in gears:
+                    raise GearParameterError(f"{key}.{role}", getattr(m, role),
+                                             f"one of the gears {sorted(gears)}")  # fmt: skip
+            g1, g2 = gears[m.driving], gears[m.driven]
+            if g1.shaft is not None and g1.shaft == g2.shaft:
+                raise GearParameterError(f"{key}.driven", m.driven,
+                                         f"a gear on another shaft than {m.driving!r} "
+                                         f"(both are on {g1.shaft!r})")  # fmt: skip
+            if not math.isclose(g1.pressure_angle, g2.pressure_angle, rel_tol=1e-12):
+                raise GearParameterError(f"{key}.driven", m.driven,
+                                         f"a gear with the pressure angle of {m.driving!r} "
+                                         f"({g1.pressure_angle} deg)")  # fmt: skip
+            a = g1.pitch_radius + g2.pitch_radius
+            if m.centre_distance is not None and not math.isclose(
+                m.centre_distance, a, rel_tol=1e-6
+            ):
+                raise GearParameterError(f"{key}.centre_distance", m.centre_distance,
+                                         f"the sum of the pitch radii, {a:.6g} m "
+                                         "(profile-shifted pairs are not modelled)")  # fmt: skip
+        self._carriers_and_senses()
+        op = self.operation
+        for role in ("input", "load"):
+            name = getattr(op, role)
+            if name is not None and name not in gears and name not in shafts:
+                raise GearParameterError(f"operation.{role}", name,
+                                         f"a gear or shaft name ({sorted(gears) + sorted(shafts)})")  # fmt: skip
+            if name in shafts:
+                pos = getattr(op, f"{role}_position")
+                L = shafts[name].length
+                if pos is None or not 0.0 <= pos <= L:
+                    raise GearParameterError(f"operation.{role}_position", pos,
+                                             f"a position on shaft {name!r} in [0, {L:g}] m")  # fmt: skip
+
+    # ---- derived quantities ------------------------------------------------------------
+
+    def gear(self, name):
+        """The :class:`GearSpec` called `name`."""
+        for g in self.gears:
+            if g.name == name:
+                return g
+        raise GearParameterError("gear", name, f"one of {[g.name for g in self.gears]}")
+
+    def shaft(self, name):
+        """The :class:`Shaft` called `name`."""
+        for s in self.shafts:
+            if s.name == name:
+                return s
+        raise GearParameterError("shaft", name, f"one of {[s.name for s in self.shafts]}")
+
+    def carrier(self, gear_name):
+        """The carrier of a gear: its shaft's name, or the gear's own name."""
+        g = self.gear(gear_name)
+        return g.shaft if g.shaft is not None else g.name
+
+    @property
+    def carriers(self):
+        """Carrier names: shafts first, then gears carried by their bearings."""
+        return tuple(s.name for s in self.shafts) + tuple(
+            g.name for g in self.gears if g.shaft is None
+        )
+
+    def _carriers_and_senses(self):
+        # running sense +1 (counter-clockwise) / -1 and speed ratio of each carrier
+        if self._sense is not None:
+            return self._sense
+        carriers = self.carriers
+        start = self.input_carrier if self.meshes else carriers[0]
+        sense = {start: (1, 1.0)}
+        frontier = [start]
+        while frontier:
+            c = frontier.pop()
+            s, ratio = sense[c]
+            for m in self.meshes:
+                a, b = self.carrier(m.driving), self.carrier(m.driven)
+                za, zb = self.gear(m.driving).teeth, self.gear(m.driven).teeth
+                for this, other, zt, zo in ((a, b, za, zb), (b, a, zb, za)):
+                    if this != c:
+                        continue
+                    new = (-s, ratio * zt / zo)
+                    if other in sense:
+                        if sense[other][0] != new[0] or not math.isclose(sense[other][1], new[1]):
+                            raise GearParameterError(f"meshes[{m.name}]", m.name,
+                                                     "a gear train without a closed loop of "
+                                                     "inconsistent ratios or senses")  # fmt: skip
+                    else:
+                        sense[other] = new
+                        frontier.append(other)
+        missing = [c for c in carriers if c not in sense]
+        if missing:
+            raise GearParameterError("meshes", missing[0],
+                                     f"every shaft or gear connected to the input by meshes "
+                                     f"({missing[0]!r} is not)")  # fmt: skip
+        object.__setattr__(self, "_sense", sense)
+        return sense
+
+    @property
+    def input_carrier(self):
+        op = self.operation
+        if op.input is not None:
+            return op.input if op.input in self.carriers else self.carrier(op.input)
+        return self.carrier(self.meshes[0].driving)
+
+    def sense(self, carrier):
+        """+1 if `carrier` turns counter-clockwise about +z in operation, -1 otherwise."""
+        return self._carriers_and_senses()[carrier][0]
+
+    def speed(self, carrier):
+        """Nominal signed angular speed of a carrier about +z (rad/s)."""
+        s, ratio = self._carriers_and_senses()[carrier]
+        return s * ratio * self.operation.input_speed
+
+    def mesh_geometry(self, mesh):
+        """Drive-side line of action and signs of one mesh.
+
+        Returns ``(n, s, rb1, rb2)``: the unit vector n (x, y) from driving to driven
+        gear along which the driving flank pushes, the driving gear's running sense s, and
+        the base radii, such that the drive-flank deflection is
+        ``delta = n.(u1 - u2) + s (rb1 theta1 + rb2 theta2)``. For ``s = +1`` this is
+        ``n = (sin(alpha - psi), cos(alpha - psi))`` of the notes; ``s = -1`` mirrors it
+        about the line of centres.
+        """
+        m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
+        g1, g2 = self.gear(m.driving), self.gear(m.driven)
+        s = self.sense(self.carrier(m.driving))
+        alpha = math.radians(g1.pressure_angle)
+        psi = math.radians(m.orientation)
+        lx, ly = math.sin(alpha), s * math.cos(alpha)
+        n = (math.cos(psi) * lx - math.sin(psi) * ly, math.sin(psi) * lx + math.cos(psi) * ly)
+        return n, s, g1.base_radius, g2.base_radius
+
+    def mesh(self, name):
+        """The :class:`MeshSpec` called `name`."""
+        for m in self.meshes:
+            if m.name == name:
+                return m
+        raise GearParameterError("mesh", name, f"one of {[m.name for m in self.meshes]}")
+
+    def mesh_frequency(self, mesh):
+        """Nominal mesh frequency ``z1 |Omega_1|`` (rad/s)."""
+        m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
+        return self.gear(m.driving).teeth * abs(self.speed(self.carrier(m.driving)))
+
+    def equivalent_mass(self, mesh):
+        """``me = (rb1^2/I1 + rb2^2/I2)^-1`` of the two gears' polar inertias (kg), Eq. 4."""
+        m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
+        g1, g2 = self.gear(m.driving), self.gear(m.driven)
+        return 1.0 / (g1.base_radius**2 / g1.polar_inertia + g2.base_radius**2 / g2.polar_inertia)
+
+    def mesh_damping(self, mesh):
+        """``c = 2 zeta sqrt(km me)`` (N s/m), as :attr:`GearPairParams.c`."""
+        m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
+        return 2.0 * m.damping_ratio * math.sqrt(m.stiffness * self.equivalent_mass(m))
+
+    @property
+    def load_torque(self):
+        """Load torque (N m): given, or the one balancing the input through the meshes."""
+        op = self.operation
+        if op.load_torque is not None:
+            return op.load_torque
+        return op.input_torque * self.speed(self.input_carrier) / self.speed(self.load_carrier)
+
+    @property
+    def load_carrier(self):
+        op = self.operation
+        if op.load is not None:
+            return op.load if op.load in self.carriers else self.carrier(op.load)
+        return self.carrier(self.meshes[-1].driven) if self.meshes else self.carriers[-1]
+
+
+def lumped_pair_config(params, bearings, orientation=0.0, flanks="single", phase="time",
+                       masses=None):  # fmt: skip
+    """A :class:`GearboxConfig` of the torsional pair `params` with its gears on bearings.
+
+    Parameters
+    ----------
+    params : GearPairParams
+        The pair (inertias, base radii, mesh, torque, mesh frequency).
+    bearings : (dict, dict)
+        Keys of :class:`BearingSpec` for gear 1 and gear 2 (kxx, kyy, ...).
+    orientation : float
+        Line of centres (degrees).
+    masses : (float, float), optional
+        Gear masses (kg); default solid steel discs of pitch diameter and face width.
+    """
+    gears = []
+    for i, g in enumerate((params.gear1, params.gear2), start=1):
+        m = masses[i - 1] if masses is not None else (
+            7850.0 * math.pi * g.pitch_radius**2 * g.face_width)  # fmt: skip
+        gears.append(dict(name=f"gear{i}", teeth=g.z, module=g.module, mass=m,
+                          pressure_angle=math.degrees(g.pressure_angle),
+                          polar_inertia=g.inertia, face_width=g.face_width))  # fmt: skip
+    return GearboxConfig.from_dict(dict(
+        gears=gears,
+        bearings=[dict(name=f"bearing{i}", gear=f"gear{i}", **bearings[i - 1]) for i in (1, 2)],
+        meshes=[dict(name="mesh", driving="gear1", driven="gear2", stiffness=params.km,
+                     stiffness_harmonics=params.stiffness, damping_ratio=params.zeta,
+                     backlash=params.b, error_mean=params.error_mean, error=params.error,
+                     orientation=orientation, flanks=flanks, phase=phase)],
+        operation=dict(input_speed=params.input_speed, input_torque=params.T1),
+    ))  # fmt: skip
