@@ -207,15 +207,18 @@ def assemble(config):
     bearings = []
     for b in config.bearings:
         i = gear_node[b.gear] if b.gear else _node_at(nodes, b.shaft, b.position)
+        if b.rigid:
+            locked += [6 * i, 6 * i + 1]
+            continue
         bearings.append((b, i))
         xy = [6 * i, 6 * i + 1]
         K[np.ix_(xy, xy)] += np.array(b.K)
         C[np.ix_(xy, xy)] += np.array(b.C)
         K[6 * i + 2, 6 * i + 2] += b.kzz
     for s in config.shafts:
-        mine = [(b, i) for b, i in bearings if b.shaft == s.name]
-        if not any(b.kzz > 0 for b, _ in mine):
-            locked.append(6 * mine[0][1] + 2)
+        mine = [b for b in config.bearings if b.shaft == s.name]
+        if not any(b.kzz > 0 for b in mine):
+            locked.append(6 * _node_at(nodes, s.name, mine[0].position) + 2)
     meshes = []
     for m in config.meshes:
         (nx, ny), sense, rb1, rb2 = config.mesh_geometry(m)

@@ -75,3 +75,29 @@ def dead_zone_branch(x, b, region):
     equals :func:`dead_zone`, which the tests check.
     """
     return abs(region) * (x - region * b)
+
+
+def make_flank_contact(maximum):
+    """Return ``g(x, b) = max(x - b, 0)``, the contact of one flank (two-flank mesh model).
+
+    The symmetric dead zone is ``f(x) = g(x) - g(-x)``: a mesh with a drive and a coast
+    line of action applies ``k g(q_d)`` on the one and ``k g(q_c)`` on the other, which in
+    pure torsion (``q_c = -q_d``) is exactly Eq. 10.
+    """
+
+    def g(x, b):
+        return maximum(x - b, 0.0)
+
+    return g
+
+
+def make_radial_dead_zone(sqrt, maximum):
+    """Return ``h(x, y, c)``: the part ``s (x, y)`` of a journal deflection beyond a radial
+    clearance `c`, with ``s = max(r - c, 0) / r`` (a bearing clearance, the second dead
+    zone of geared rotor-bearing models). Returns the scale s (0 inside the clearance)."""
+
+    def h(x, y, c):
+        r = sqrt(x * x + y * y)
+        return maximum(r - c, 0.0) / r if r > c else 0.0
+
+    return h

@@ -195,7 +195,9 @@ class BearingSpec:
     carrier's (x, y) at the bearing; with ``clearance > 0`` (m, radial) they act on the
     deflection beyond the clearance circle only. ``kzz`` (N/m, default 0) holds the shaft
     axially (a thrust bearing); shafts with no ``kzz`` anywhere are held axially at their
-    first bearing. Located by ``shaft`` + ``position`` or by ``gear``.
+    first bearing. ``rigid = true`` holds (x, y) there instead (the rigid-bearing limit;
+    the stiffness keys are then ignored). Located by ``shaft`` + ``position`` or by
+    ``gear``.
     """
 
     name: str
@@ -209,6 +211,7 @@ class BearingSpec:
     cyx: float = 0.0
     clearance: float = 0.0
     kzz: float = 0.0
+    rigid: bool = False
     shaft: str = None
     position: float = None
     gear: str = None
@@ -219,6 +222,8 @@ class BearingSpec:
             _set(self, n, _num(f"{key}.{n}", getattr(self, n), 0.0))
         for n in ("kxy", "kyx", "cxy", "cyx"):
             _set(self, n, _num(f"{key}.{n}", getattr(self, n)))
+        if not isinstance(self.rigid, bool):
+            raise GearParameterError(f"{key}.rigid", self.rigid, "true or false")
         if (self.shaft is None) == (self.gear is None):
             raise GearParameterError(f"{key}.shaft", self.shaft,
                                      "exactly one of `shaft` (with `position`) or `gear`")  # fmt: skip
@@ -660,7 +665,7 @@ class GearboxConfig:
         op = self.operation
         if op.load_torque is not None:
             return op.load_torque
-        return op.input_torque * self.speed(self.input_carrier) / self.speed(self.load_carrier)
+        return op.input_torque * abs(self.speed(self.input_carrier) / self.speed(self.load_carrier))
 
     @property
     def load_carrier(self):

@@ -8,7 +8,19 @@ In the variables of Eq. 13 (``km = 1``, ``c = 2 zeta``, ``omega_e = Omega``, no 
 harmonics, x = u) the same expression is the dimensionless mesh force.
 """
 
+import numpy as np
+
 from .excitation import derivative_harmonics, fourier_series
+
+
+def step_python(x):
+    """1.0 for x >= 0, else 0.0 (floats; numba compiles it too)."""
+    return 1.0 if x >= 0 else 0.0
+
+
+def step_numpy(x):
+    """1.0 where x >= 0, else 0.0 (arrays)."""
+    return (np.asarray(x) >= 0) * 1.0
 
 
 def mesh_force_expression(
@@ -33,10 +45,58 @@ def mesh_force_expression(
         precomputed to keep that work out of every call (and powers out of a symbolic
         expression tree).
     """
-    phase = omega_e * t
     if error_rate is None:
         error_rate = derivative_harmonics(error, omega_e)
+    return mesh_force_at_phase(omega_e * t, x, x_t, km, c, b, stiffness, error_mean, error,
+                               error_rate, cos, dead_zone)  # fmt: skip
+
+
+def mesh_force_at_phase(phase, x, x_t, km, c, b, stiffness, error_mean, error, error_slope, cos,
+                        dead_zone, phase_rate=None):  # fmt: skip
+    """The mesh force at a given mesh phase: k, e, e' from the series, then :func:`contact_force`.
+
+    ``phase`` is ``omega_e t`` (time phase) or ``z1 theta1`` (angle phase). `error_slope`
+    holds the harmonics of de/dt (time phase, `phase_rate` None) or of de/dphase, which
+    are multiplied by `phase_rate` (dphase/dt).
+    """
     k = fourier_series(phase, stiffness, km, cos)
     e = fourier_series(phase, error, error_mean, cos)
-    e_t = fourier_series(phase, error_rate, 0.0, cos)
-    return k * dead_zone(x - e, b) + c * (x_t - e_t)
+    e_t = fourier_series(phase, error_slope, 0.0, cos)
+    if phase_rate is not None:
+        e_t = phase_rate * e_t
+    return make_contact_force(dead_zone)(k, e, e_t, x, x_t, c, b)
+
+
+def make_contact_force(dead_zone):
+    """Return ``F(k, e, e_t, x, x_t, c, b) = k f(x - e) + c (x_t - e_t)`` for a dead zone f.
+
+    The one combination of stiffness, dead zone, error and damping (Eq. 1 and Eq. 6); the
+    compiled lateral-torsional kernel compiles this same function with numba.
+    """
+
+    def contact_force(k, e, e_t, x, x_t, c, b):
+        return k * dead_zone(x - e, b) + c * (x_t - e_t)
+
+    return contact_force
+
+
+def make_two_flank_forces(flank_contact, step):
+    """Return the drive- and coast-flank forces of a two-flank mesh, ``(F_d, F_c)``.
+
+    ``q_d = delta - e`` and ``q_c = delta_c + e`` are the deflections of the two lines of
+    action (in pure torsion ``q_c = -q_d``); ``F_d = k g(q_d) + w c q_d'``,
+    ``F_c = k g(q_c) + (1 - w) c q_c'`` with g the flank contact and ``w = 1`` on the drive
+    side of the gap (``step(q_d - q_c)``, 1 for a non-negative argument), so the damping acts as in the one-line model (the
+    paper's damper, active in the gap too) and ``F_d - F_c`` equals the one-line force in
+    pure torsion.
+    """
+
+    def two_flank_forces(k, e, e_t, qd, qd_t, qc, qc_t, c, b):
+        q1 = qd - e
+        q2 = qc + e
+        w = step(q1 - q2)
+        fd = k * flank_contact(q1, b) + w * c * (qd_t - e_t)
+        fc = k * flank_contact(q2, b) + (1.0 - w) * c * (qc_t + e_t)
+        return fd, fc
+
+    return two_flank_forces

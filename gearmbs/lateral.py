@@ -1,0 +1,435 @@
+"""Lateral-torsional gear systems: closed forms and the standalone compiled RK4 solver.
+
+The standalone reference for the exudyn gearbox model, as :mod:`gearmbs.sdof` is for the
+torsional pair: the linear matrices of :func:`gearmbs.assembly.assemble` (bearings,
+shafts, discs, gyroscopics at the running speed) plus the nonlinear meshes (k, dead zone,
+e, damping, one or two flanks, phase from time or from the gear angle) and bearing
+clearances, integrated by the compiled batched kernel of :mod:`gearmbs._lateral_kernel`.
+
+The lumped pair (gears on bearing springs, 6 DOF) also has closed forms:
+:func:`lumped_pair_matrices` and the secular equation :func:`secular_equation`.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .assembly import DOF_NAMES, assemble
+from .backlash import dead_zone, make_flank_contact
+from .errors import DivergenceError, GearParameterError
+from .excitation import derivative_harmonics, fourier_series
+from .gearbox import GearboxConfig
+from .mesh import make_contact_force, make_two_flank_forces, step_numpy
+
+TABLE_POINTS = 2048
+
+_contact_np = make_contact_force(dead_zone)
+_two_np = make_two_flank_forces(make_flank_contact(np.maximum), step_numpy)
+
+
+def lumped_pair_matrices(m1, m2, I1, I2, rb1, rb2, km, bearings, alpha, psi):
+    """M, K of the lumped pair, q = [x1, y1, theta1, x2, y2, theta2] (closed form).
+
+    ``K = K_bearings + km v v^T`` with ``v = [nx, ny, rb1, -nx, -ny, rb2]``,
+    ``n = (sin(alpha - psi), cos(alpha - psi))`` (radians); `bearings` is
+    ``((k1xx, k1xy, k1yx, k1yy), (k2xx, k2xy, k2yx, k2yy))``.
+    """
+    n = (math.sin(alpha - psi), math.cos(alpha - psi))
+    v = np.array([n[0], n[1], rb1, -n[0], -n[1], rb2])
+    M = np.diag([m1, m1, I1, m2, m2, I2])
+    K = km * np.outer(v, v)
+    for g, (kxx, kxy, kyx, kyy) in enumerate(bearings):
+        K[3 * g:3 * g + 2, 3 * g:3 * g + 2] += [[kxx, kxy], [kyx, kyy]]
+    return M, K
+
+
+def secular_equation(lam, m1, m2, me, km, k1, k2, alpha, psi):
+    """Residual of the secular equation of the lumped pair on diagonal bearings.
+
+    ``1/km - 1/(lam me) + sum_i [nx^2/(kix - lam mi) + ny^2/(kiy - lam mi)]`` with
+    ``lam = omega^2``, ``k_i = (kix, kiy)``; its roots are the coupled natural frequencies
+    (matrix-determinant lemma on ``det(K_b - lam M + km v v^T)``).
+    """
+    nx, ny = math.sin(alpha - psi), math.cos(alpha - psi)
+    s = 0.0
+    for (kx, ky), m in ((k1, m1), (k2, m2)):
+        s += nx * nx / (kx - lam * m) + ny * ny / (ky - lam * m)
+    return 1.0 / km - 1.0 / (lam * me) + s
+
+
+def secular_roots(m1, m2, me, km, k1, k2, alpha, psi):
+    """All roots omega^2 of :func:`secular_equation` (rad^2/s^2), by bracketing between poles."""
+    from scipy.optimize import brentq
+
+    poles = sorted({k1[0] / m1, k1[1] / m1, k2[0] / m2, k2[1] / m2})
+    edges = [0.0] + poles + [10.0 * (km / me + km / m1 + km / m2 + max(poles))]
+    roots = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        lo, hi = a + 1e-12 * (b - a) + (1e-9 if a == 0 else 0), b - 1e-12 * (b - a)
+
+        def g(lam):
+            return secular_equation(lam, m1, m2, me, km, k1, k2, alpha, psi)
+
+        if g(lo) * g(hi) < 0:
+            roots.append(brentq(g, lo, hi, xtol=1e-14 * hi, rtol=4e-16, maxiter=500))
+    return np.array(roots)
+
+
+@dataclass
+class GearboxResult:
+    """Recorded part of a gearbox run (standalone solver or exudyn model).
+
+    Built from full coordinate histories; every quantity follows from them with the
+    package's single formulas. Arrays over meshes are squeezed for a single mesh.
+
+    Attributes
+    ----------
+    t : ndarray
+        Time (s).
+    coordinates, velocities : ndarray
+        (samples, 6 * nodes) histories of all node coordinates (locked ones zero).
+    """
+
+    assembly: object
+    t: np.ndarray
+    coordinates: np.ndarray
+    velocities: np.ndarray
+    steps_per_period: int
+    theta_ref: np.ndarray
+    l: float = 1e-6
+    wall_time: float = field(default=float("nan"))
+    lyapunov: float = float("nan")
+
+    def _squeeze(self, a):
+        return a[0] if a.shape[0] == 1 else a
+
+    def _phases(self):
+        a, cfg = self.assembly, self.assembly.config
+        out = []
+        for k, (mv, m) in enumerate(zip(a.meshes, cfg.meshes)):
+            if m.phase == "angle":
+                ph = mv.teeth * mv.phase_sign * (self.coordinates[:, mv.phase_dof] - self.theta_ref[k])
+                rate = mv.teeth * mv.phase_sign * self.velocities[:, mv.phase_dof]
+            else:
+                w = cfg.mesh_frequency(m)
+                ph, rate = w * self.t, np.full_like(self.t, w)
+            out.append((ph, rate))
+        return out
+
+    @property
+    def delta(self):
+        """Drive-flank mesh deflection ``v.q`` (m), per mesh."""
+        return self._squeeze(np.array([self.coordinates @ mv.v for mv in self.assembly.meshes]))
+
+    x = delta
+
+    @property
+    def e(self):
+        """Static transmission error at each mesh's phase (m)."""
+        cfg = self.assembly.config
+        return self._squeeze(np.array([fourier_series(ph, m.error, m.error_mean)
+                                       for (ph, _), m in zip(self._phases(), cfg.meshes)]))  # fmt: skip
+
+    @property
+    def q(self):
+        """``delta - e`` (m), the q of Eq. 6 along the line of action."""
+        return self.delta - self.e
+
+    @property
+    def mesh_force(self):
+        """Mesh force along the line of action (N): the one-line force, or ``F_d - F_c``."""
+        a, cfg = self.assembly, self.assembly.config
+        out = []
+        for (ph, rate), mv, m in zip(self._phases(), a.meshes, cfg.meshes):
+            k = fourier_series(ph, m.stiffness_harmonics, m.stiffness)
+            e = fourier_series(ph, m.error, m.error_mean)
+            e_t = rate * fourier_series(ph, derivative_harmonics(m.error, 1.0))
+            d, dd = self.coordinates @ mv.v, self.velocities @ mv.v
+            if m.flanks == "two":
+                dc, ddc = self.coordinates @ mv.vc, self.velocities @ mv.vc
+                fd, fc = _two_np(k, e, e_t, d, dd, dc, ddc, mv.c, m.backlash)
+                out.append(fd - fc)
+            else:
+                out.append(_contact_np(k, e, e_t, d, dd, mv.c, m.backlash))
+        return self._squeeze(np.array(out))
+
+    @property
+    def omega0(self):
+        mv = self.assembly.meshes[0]
+        return math.sqrt(mv.km / mv.me)
+
+    @property
+    def tau(self):
+        """``omega0 t`` with omega0 = sqrt(km/me) of the first mesh."""
+        return self.t * self.omega0
+
+    @property
+    def u(self):
+        """``q / l`` (dimensionless, Eq. 13)."""
+        return self.q / self.l
+
+    def _node_xy(self, i, rates=False):
+        src = self.velocities if rates else self.coordinates
+        return src[:, [6 * i, 6 * i + 1]]
+
+    @property
+    def gear_displacements(self):
+        """{gear: (samples, 2) centre displacement (x, y) (m)}."""
+        return {g: self._node_xy(i) for g, i in self.assembly.gear_node.items()}
+
+    @property
+    def theta(self):
+        """{gear: rotation angle about +z (rad)}."""
+        return {g: self.coordinates[:, 6 * i + 5] for g, i in self.assembly.gear_node.items()}
+
+    @property
+    def omega(self):
+        """{gear: angular speed about +z (rad/s)}."""
+        return {g: self.velocities[:, 6 * i + 5] for g, i in self.assembly.gear_node.items()}
+
+    @property
+    def bearing_forces(self):
+        """{bearing: (samples, 2) force (Fx, Fy) the journal puts on the housing (N)}.
+
+        ``K u + C u'``; with a clearance, K acts on the deflection beyond it.
+        """
+        out = {}
+        for b, i in self.assembly.bearings:
+            u, ud = self._node_xy(i), self._node_xy(i, True)
+            if b.clearance > 0:
+                r = np.hypot(u[:, 0], u[:, 1])
+                s = np.where(r > b.clearance, (r - b.clearance) / np.where(r > 0, r, 1.0), 0.0)
+                u = u * s[:, None]
+            out[b.name] = u @ np.array(b.K).T + ud @ np.array(b.C).T
+        return out
+
+    def poincare(self):
+        """``(u, du/dtau)`` of the first mesh once per mesh period."""
+        N = self.steps_per_period
+        u = np.atleast_2d(self.u)[0]
+        du = np.gradient(u, self.tau)
+        return u[::N].copy(), du[::N].copy()
+
+    def coordinate(self, node, name):
+        """History of coordinate `name` (``"ux"``..``"rz"``) of node index `node`."""
+        return self.coordinates[:, 6 * node + DOF_NAMES.index(name)]
+
+    def to_npz(self, path):
+        """Save t, coordinates, delta, mesh force and the gearbox description to ``.npz``."""
+        from .io import save_npz
+
+        arrays = {"t": self.t, "coordinates": self.coordinates, "velocities": self.velocities,
+                  "delta": np.atleast_2d(self.delta), "mesh_force": np.atleast_2d(self.mesh_force)}  # fmt: skip
+        for name, f in self.bearing_forces.items():
+            arrays[f"bearing_force_{name}"] = f
+        return save_npz(path, arrays, gearbox=self.assembly.config.to_dict(),
+                        steps_per_period=self.steps_per_period)  # fmt: skip
+
+    def plot(self, **kwargs):
+        """DTE history, spectrum over mesh orders and bearing forces
+        (:func:`gearmbs.plotting.plot_gearbox_result`)."""
+        from .plotting import plot_gearbox_result
+
+        return plot_gearbox_result(self, **kwargs)
+
+
+def excitation_tables(mesh, points=TABLE_POINTS):
+    """Periodic tables over one mesh cycle: k - km, dk/dphase, e, de/dphase, d2e/dphase2."""
+    ph = np.linspace(0.0, 2 * np.pi, points, endpoint=False)
+    kh, eh = mesh.stiffness_harmonics, mesh.error
+    return (fourier_series(ph, kh, 0.0), fourier_series(ph, derivative_harmonics(kh, 1.0)),
+            fourier_series(ph, eh, mesh.error_mean), fourier_series(ph, derivative_harmonics(eh, 1.0)),
+            fourier_series(ph, derivative_harmonics(eh, 1.0, order=2)))  # fmt: skip
+
+
+def initial_state(assembly, speed_scale=1.0, preload=True):
+    """Full coordinates and velocities at the start: static preload, nominal spin."""
+    q = assembly.static_state() if preload else np.zeros(assembly.n)
+    v = np.zeros(assembly.n)
+    for nd in assembly.nodes:
+        v[6 * nd.index + 5] = speed_scale * assembly.config.speed(nd.carrier)
+    return q, v
+
+
+def _controller(assembly):
+    """(kc, cc, dof) of the input speed controller, or zeros for a torque drive."""
+    cfg = assembly.config
+    op = cfg.operation
+    if op.drive != "speed":
+        return 0.0, 0.0, assembly.input_dof
+    Iin = assembly.M[assembly.input_dof, assembly.input_dof]
+    mv = assembly.meshes[0] if assembly.meshes else None
+    w_ref = 0.3 * math.sqrt(mv.km / mv.me) if mv else 100.0
+    kc = op.controller_stiffness if op.controller_stiffness is not None else Iin * w_ref**2
+    cc = op.controller_damping if op.controller_damping is not None else 2 * math.sqrt(kc * Iin)
+    return kc, cc, assembly.input_dof
+
+
+def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
+                           steps_per_period=256, record="delta", lyapunov=False,
+                           preload=True):  # fmt: skip
+    """Integrate the gearbox at several input speeds in parallel (compiled RK4).
+
+    Parameters
+    ----------
+    config : dict, GearboxConfig or Assembly
+    speeds : array_like, optional
+        Input speeds (rad/s); default the nominal one. Mesh frequencies, gyroscopics,
+        initial spin and the time step (`steps_per_period` per period of the first mesh)
+        follow each speed; torques stay as configured.
+    record : {"delta", "state", "none"}
+        Mesh deflections and forces at every step, or also every coordinate (memory:
+        samples x 12 x free coordinates per member), or Poincare sections only.
+    lyapunov : bool
+        Largest Lyapunov exponent (1/s) from a companion trajectory.
+
+    Returns
+    -------
+    LateralBatch
+    """
+    a = config if hasattr(config, "meshes") and hasattr(config, "M") else assemble(config)
+    cfg = a.config
+    if not a.meshes:
+        raise GearParameterError("config.meshes", [], "at least one mesh")
+    for name, v, lo in (("periods", periods, 1), ("transient", transient, 0),
+                        ("steps_per_period", steps_per_period, 4)):  # fmt: skip
+        if isinstance(v, bool) or int(v) != v or v < lo:
+            raise GearParameterError(name, v, f"an integer >= {lo}")
+    if record not in ("delta", "state", "none"):
+        raise GearParameterError("record", record, "one of 'delta', 'state', 'none'")
+    nominal = cfg.operation.input_speed
+    speeds = np.atleast_1d(np.asarray([nominal] if speeds is None else speeds, float))
+    if speeds.ndim != 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
+        raise GearParameterError("speeds", speeds, "positive finite input speeds (rad/s)")
+    free = a.free
+    n = len(free)
+    B = len(speeds)
+    N = int(steps_per_period)
+    Mr = a.reduced(a.M)
+    Minv = np.linalg.inv(Mr)
+    # meshes and clearance bearings are evaluated nonlinearly in the kernel
+    Klin = a.K.copy()
+    Clin = a.C.copy()
+    for mv in a.meshes:
+        Klin -= mv.km * np.outer(mv.v, mv.v)
+        Clin -= mv.c * np.outer(mv.v, mv.v)
+    brg = [(b, i) for b, i in a.bearings if b.clearance > 0]
+    for b, i in brg:
+        xy = [6 * i, 6 * i + 1]
+        Klin[np.ix_(xy, xy)] -= np.array(b.K)
+        Clin[np.ix_(xy, xy)] -= np.array(b.C)
+    pos = {g: k for k, g in enumerate(free)}
+    brg_idx = np.array([[pos[6 * i], pos[6 * i + 1]] for _, i in brg], np.int64).reshape(-1, 2)
+    brg_K = np.array([b.K for b, _ in brg], float).reshape(-1, 2, 2)
+    brg_C = np.array([b.C for b, _ in brg], float).reshape(-1, 2, 2)
+    brg_c = np.array([b.clearance for b, _ in brg], float)
+    Kr = a.reduced(Klin)
+    D = np.empty((B, n, n))
+    f = np.empty((B, n))
+    q0 = np.empty((B, n))
+    v0 = np.empty((B, n))
+    h = np.empty(B)
+    nm = len(a.meshes)
+    omega_e = np.empty((B, nm))
+    theta_ref = np.empty((B, nm))
+    ctrl = np.zeros((B, 5))
+    kc, cc, cdof = _controller(a)
+    s_in = cfg.sense(cfg.input_carrier)
+    for k, s in enumerate(speeds):
+        scale = s / nominal
+        D[k] = a.reduced(Clin + a.gyroscopic(scale))
+        f[k] = a.reduced(a.f)
+        qf, vf = initial_state(a, scale, preload)
+        q0[k], v0[k] = qf[free], vf[free]
+        for m, mm in enumerate(cfg.meshes):
+            omega_e[k, m] = scale * cfg.mesh_frequency(mm)
+            theta_ref[k, m] = qf[a.meshes[m].phase_dof]
+        h[k] = 2 * math.pi / omega_e[k, 0] / N
+        if kc or cc:
+            ctrl[k] = (kc, cc, s_in * s, qf[cdof], pos[cdof])
+    V = np.array([mv.v[free] for mv in a.meshes])
+    Vc = np.array([mv.vc[free] for mv in a.meshes])
+    tabs = [excitation_tables(m) for m in cfg.meshes]
+    ktab, kdtab, etab, edtab, eddtab = (np.array([t[j] for t in tabs]) for j in range(5))
+    n_skip, n_rec = int(transient) * N, int(periods) * N
+    rec_idx = np.arange(n, dtype=np.int64)
+    S = n_rec + 1
+    traj = np.empty((B, S if record == "state" else 0, 2 * n))
+    dl = np.empty((B, nm, S if record != "none" else 0))
+    fr = np.empty_like(dl)
+    poinc = np.empty((B, int(periods) + 1, 2 * n))
+    lyap = np.full(B, np.nan)
+    fail = np.full(B, -1, np.int64)
+    from . import _lateral_kernel as kern
+
+    kern.rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, Kr, D, f, V, Vc,
+                           np.array([mv.km for mv in a.meshes]), np.array([mv.c for mv in a.meshes]),
+                           np.array([m.backlash for m in cfg.meshes]),
+                           np.array([m.flanks == "two" for m in cfg.meshes]),
+                           np.array([m.phase == "angle" for m in cfg.meshes]),
+                           np.array([pos[mv.phase_dof] for mv in a.meshes], np.int64),
+                           np.array([mv.phase_sign for mv in a.meshes], float),
+                           np.array([mv.teeth for mv in a.meshes], float), theta_ref, omega_e,
+                           ktab, kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl,
+                           rec_idx, traj, dl, fr, poinc, 1e-9 if lyapunov else 0.0, lyap, fail)  # fmt: skip
+    return LateralBatch(a, speeds, h, N, n_skip, traj, dl, fr, poinc, lyap, fail, theta_ref)
+
+
+@dataclass
+class LateralBatch:
+    """Results of :func:`simulate_lateral_batch`, one row per input speed.
+
+    ``delta`` and ``mesh_force`` are (speeds, meshes, samples); ``poincare_state`` the free
+    state once per mesh period; ``lyapunov`` in 1/s; ``failed`` the first non-finite step
+    (-1 if none).
+    """
+
+    assembly: object
+    speeds: np.ndarray
+    h: np.ndarray
+    steps_per_period: int
+    n_skip: int
+    state: np.ndarray
+    delta: np.ndarray
+    mesh_force: np.ndarray
+    poincare_state: np.ndarray
+    lyapunov: np.ndarray
+    failed: np.ndarray
+    theta_ref: np.ndarray
+
+    def peak_to_peak(self, mesh=0):
+        """Peak-to-peak of the mesh deflection per speed (m)."""
+        d = self.delta[:, mesh, :]
+        return d.max(axis=1) - d.min(axis=1)
+
+    def rms(self, mesh=0):
+        """RMS of the mesh deflection about its mean per speed (m)."""
+        return self.delta[:, mesh, :].std(axis=1)
+
+    def result(self, k=0):
+        """Member k as a :class:`GearboxResult` (needs ``record="state"``)."""
+        if self.state.shape[1] == 0:
+            raise GearParameterError("record", "delta", "'state' to rebuild full results")
+        if self.failed[k] >= 0:
+            raise DivergenceError(self.assembly.config, float(self.failed[k] * self.h[k]),
+                                  hint="the lateral-torsional state became non-finite")  # fmt: skip
+        a = self.assembly
+        free = a.free
+        S = self.state.shape[1]
+        Q = np.zeros((S, a.n))
+        Qd = np.zeros((S, a.n))
+        n = len(free)
+        Q[:, free] = self.state[k, :, :n]
+        Qd[:, free] = self.state[k, :, n:]
+        t = (self.n_skip + np.arange(S)) * self.h[k]
+        return GearboxResult(a, t, Q, Qd, self.steps_per_period, self.theta_ref[k],
+                             lyapunov=float(self.lyapunov[k]))  # fmt: skip
+
+
+def simulate_lateral(config, periods=100, transient=300, steps_per_period=256, lyapunov=False,
+                     preload=True):  # fmt: skip
+    """One run of the standalone lateral-torsional solver; returns a :class:`GearboxResult`."""
+    b = simulate_lateral_batch(config, None, periods, transient, steps_per_period, "state",
+                               lyapunov, preload)  # fmt: skip
+    return b.result(0)
