@@ -20,7 +20,7 @@ from .backlash import dead_zone, make_flank_contact
 from .errors import DivergenceError, GearParameterError
 from .excitation import derivative_harmonics, fourier_series
 from .gearbox import GearboxConfig
-from .mesh import make_contact_force, make_two_flank_forces, step_numpy
+from .mesh import make_contact_force, make_two_flank_forces, mesh_excitation, step_numpy
 
 TABLE_POINTS = 2048
 
@@ -142,9 +142,9 @@ class GearboxResult:
         a, cfg = self.assembly, self.assembly.config
         out = []
         for (ph, rate), mv, m in zip(self._phases(), a.meshes, cfg.meshes):
-            k = fourier_series(ph, m.stiffness_harmonics, m.stiffness)
-            e = fourier_series(ph, m.error, m.error_mean)
-            e_t = rate * fourier_series(ph, derivative_harmonics(m.error, 1.0))
+            k, e, e_t = mesh_excitation(ph, m.stiffness, m.stiffness_harmonics, m.error_mean,
+                                        m.error, derivative_harmonics(m.error, 1.0), np.cos,
+                                        rate)  # fmt: skip
             d, dd = self.coordinates @ mv.v, self.velocities @ mv.v
             if m.flanks == "two":
                 dc, ddc = self.coordinates @ mv.vc, self.velocities @ mv.vc

@@ -59,12 +59,23 @@ def mesh_force_at_phase(phase, x, x_t, km, c, b, stiffness, error_mean, error, e
     holds the harmonics of de/dt (time phase, `phase_rate` None) or of de/dphase, which
     are multiplied by `phase_rate` (dphase/dt).
     """
+    k, e, e_t = mesh_excitation(phase, km, stiffness, error_mean, error, error_slope, cos,
+                                phase_rate)  # fmt: skip
+    return make_contact_force(dead_zone)(k, e, e_t, x, x_t, c, b)
+
+
+def mesh_excitation(phase, km, stiffness, error_mean, error, error_slope, cos, phase_rate=None):
+    """``(k, e, e_t)`` at a mesh phase: the stiffness and error series and the error rate.
+
+    `error_slope` as in :func:`mesh_force_at_phase` (de/dt harmonics, or de/dphase
+    harmonics times `phase_rate`).
+    """
     k = fourier_series(phase, stiffness, km, cos)
     e = fourier_series(phase, error, error_mean, cos)
     e_t = fourier_series(phase, error_slope, 0.0, cos)
     if phase_rate is not None:
         e_t = phase_rate * e_t
-    return make_contact_force(dead_zone)(k, e, e_t, x, x_t, c, b)
+    return k, e, e_t
 
 
 def make_contact_force(dead_zone):

@@ -7,8 +7,24 @@ connector between rotors of your own model), :func:`add_rotor`.
 from ..mesh import mesh_force_expression
 from .connector import USER_FUNCTIONS, MeshConnector, add_mesh
 from .model import ROTORS, SOLVERS, GearPairModel, MBSResult, Rotor, add_rotor
+from .gearbox import (
+    MESHES,
+    GearboxModel,
+    add_bearing,
+    add_gear_body,
+    add_lateral_mesh,
+    add_shaft,
+    carrier_positions,
+)
 
 __all__ = [
+    "GearboxModel",
+    "MESHES",
+    "add_bearing",
+    "add_gear_body",
+    "add_lateral_mesh",
+    "add_shaft",
+    "carrier_positions",
     "GearPairModel",
     "MBSResult",
     "MeshConnector",

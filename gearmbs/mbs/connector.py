@@ -114,7 +114,7 @@ def _user_function(values, cos, dead_zone):
     return mesh_force
 
 
-def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic"):
+def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic", driven_sense=1):
     """Add the nonlinear gear mesh of Eq. 1 between two rotation coordinates.
 
     Parameters
@@ -130,18 +130,24 @@ def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic"):
         Symbolic (C++-evaluated, fast) or plain Python user function; ``"none"`` leaves
         exudyn's built-in *linear* spring-damper (constant k_m and c, no backlash, no
         error excitation): a linear reference and the benchmarks' speed baseline.
+    driven_sense : {1, -1}
+        1 if gear 2's marked coordinate is its angle in its own running sense (Eq. 1);
+        -1 if it is the physical angle about the same axis as gear 1's (gear 2 then turns
+        negatively, as on real parallel shafts).
 
     Returns
     -------
     MeshConnector
         Keep it referenced while the system lives (it owns the symbolic expression).
     """
+    if driven_sense not in (1, -1):
+        raise GearParameterError("driven_sense", driven_sense, "+1 or -1")
     if user_function not in USER_FUNCTIONS:
         raise GearParameterError("user_function", user_function, f"one of {USER_FUNCTIONS}")
     obj = mbs.AddObject(
         ObjectConnectorCoordinateSpringDamperExt(
             markerNumbers=[marker_gear2, marker_gear1],
-            factor0=params.rb2,
+            factor0=driven_sense * params.rb2,
             factor1=params.rb1,
             stiffness=params.km,
             damping=params.c,

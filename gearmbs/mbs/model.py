@@ -42,17 +42,24 @@ class Rotor:
     body: object
     marker: object
     coordinate: int
+    sense: int = 1
 
 
-def add_rotor(mbs, inertia, kind="1d", angle=0.0, speed=0.0, ground_marker=None):
+def add_rotor(mbs, inertia, kind="1d", angle=0.0, speed=0.0, ground_marker=None, sense=1,
+              mass=1.0):  # fmt: skip
     """Add a rigid gear rotor turning about its axis (z for ``"3d"``).
 
     ``"1d"``: ``Node1D`` + ``ObjectRotationalMass1D``. ``"3d"``: ``NodeRigidBodyRxyz`` +
     ``ObjectRigidBody`` with the five other coordinates locked to `ground_marker`'s
     coordinate by ``CoordinateConstraint`` (RK44 eliminates these by fixing them at 0),
-    ready for shafts and bearings to replace the locks. Returns a :class:`Rotor`
-    whose marker is the unwrapped rotation angle.
+    ready for shafts and bearings to replace the locks (:mod:`gearmbs.mbs.gearbox` builds
+    gears on bearings and shafts). A ``"3d"`` rotor turns physically in its running
+    `sense` about +z (``-1``: clockwise, as the driven gear of a pair); `angle` and `speed`
+    are given in that running sense and `mass` (kg) is the body's mass. Returns a
+    :class:`Rotor` whose marker is the unwrapped rotation angle about +z.
     """
+    if sense not in (1, -1):
+        raise GearParameterError("sense", sense, "+1 or -1")
     if kind == "1d":
         node = mbs.AddNode(
             Node1D(
@@ -65,14 +72,14 @@ def add_rotor(mbs, inertia, kind="1d", angle=0.0, speed=0.0, ground_marker=None)
         node = mbs.AddNode(
             NodeRigidBodyRxyz(
                 referenceCoordinates=[0.0] * 6,
-                initialCoordinates=[0, 0, 0, 0, 0, angle],
-                initialVelocities=[0, 0, 0, 0, 0, speed],
+                initialCoordinates=[0, 0, 0, 0, 0, sense * angle],
+                initialVelocities=[0, 0, 0, 0, 0, sense * speed],
             )
         )
         # transverse inertia of a thin disc; only the polar one enters the pure-torsion model
         body = mbs.AddObject(
             ObjectRigidBody(
-                nodeNumber=node, mass=1.0, inertia=[inertia / 2, inertia / 2, inertia, 0, 0, 0]
+                nodeNumber=node, mass=mass, inertia=[inertia / 2, inertia / 2, inertia, 0, 0, 0]
             )
         )
         coordinate = 5
@@ -82,7 +89,7 @@ def add_rotor(mbs, inertia, kind="1d", angle=0.0, speed=0.0, ground_marker=None)
     else:
         raise GearParameterError("rotors", kind, f"one of {ROTORS}")
     marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=coordinate))
-    return Rotor(node, body, marker, coordinate)
+    return Rotor(node, body, marker, coordinate, sense if kind == "3d" else 1)
 
 
 @dataclass
@@ -236,11 +243,20 @@ class GearPairModel:
             gnode = mbs.AddNode(NodePointGround())
             mbs.AddObject(ObjectGround())
             ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=gnode, coordinate=0))
-        self.rotor1 = add_rotor(mbs, params.gear1.inertia, rotors, ground_marker=ground)
-        self.rotor2 = add_rotor(mbs, params.gear2.inertia, rotors, ground_marker=ground)
+        # "3d": solid-disc masses, gear 2 physically clockwise (its angle about +z is
+        # minus its running angle), so the mesh and load act on it with that sign
+        masses = [7850.0 * math.pi * g.pitch_radius**2 * g.face_width
+                  for g in (params.gear1, params.gear2)]  # fmt: skip
+        self.rotor1 = add_rotor(mbs, params.gear1.inertia, rotors, ground_marker=ground,
+                                mass=masses[0])  # fmt: skip
+        self.rotor2 = add_rotor(mbs, params.gear2.inertia, rotors, ground_marker=ground,
+                                sense=-1, mass=masses[1])  # fmt: skip
+        s2 = self.rotor2.sense
         self.load1 = mbs.AddLoad(LoadCoordinate(markerNumber=self.rotor1.marker, load=params.T1))
-        self.load2 = mbs.AddLoad(LoadCoordinate(markerNumber=self.rotor2.marker, load=-params.T2))
-        self.mesh = add_mesh(mbs, self.rotor1.marker, self.rotor2.marker, params, user_function)
+        self.load2 = mbs.AddLoad(LoadCoordinate(markerNumber=self.rotor2.marker,
+                                                load=-s2 * params.T2))  # fmt: skip
+        self.mesh = add_mesh(mbs, self.rotor1.marker, self.rotor2.marker, params, user_function,
+                             driven_sense=s2)  # fmt: skip
         out = exu.OutputVariableType
         self._sensors = [
             mbs.AddSensor(
@@ -266,7 +282,7 @@ class GearPairModel:
             )
         self.mesh.update(params)
         self.mbs.SetLoadParameter(self.load1, "load", params.T1)
-        self.mbs.SetLoadParameter(self.load2, "load", -params.T2)
+        self.mbs.SetLoadParameter(self.load2, "load", -self.rotor2.sense * params.T2)
         self.params = params
 
     def initial_rotor_state(self, u0, du0):
@@ -284,8 +300,8 @@ class GearPairModel:
             n = 1 if rotor.coordinate == 0 else 6
             ang = [0.0] * n
             spd = [0.0] * n
-            ang[rotor.coordinate] = angle
-            spd[rotor.coordinate] = speed
+            ang[rotor.coordinate] = rotor.sense * angle
+            spd[rotor.coordinate] = rotor.sense * speed
             self.mbs.SetNodeParameter(rotor.node, "initialCoordinates", ang)
             self.mbs.SetNodeParameter(rotor.node, "initialVelocities", spd)
         # initial values take effect only after Assemble (exudyn 1.13)
@@ -380,9 +396,9 @@ class GearPairModel:
             p,
             t[sl],
             data[0][sl, col],
-            data[2][sl, col],
+            self.rotor2.sense * data[2][sl, col],
             data[1][sl, col],
-            data[3][sl, col],
+            self.rotor2.sense * data[3][sl, col],
             N,
             wall,
         )
