@@ -7,7 +7,7 @@ its physical parameters (:class:`GearPairParams`), the exudyn two-rotor model
 
 __version__ = "0.1.0"
 
-from . import io, presets  # noqa: F401  (gm.io, gm.presets)
+from . import assembly, beam, gearbox, io, lateral, presets  # noqa: F401  (gm.io, gm.presets, ...)
 from .backlash import dead_zone
 from .errors import DivergenceError, GearParameterError
 from .excitation import fourier_series

@@ -111,7 +111,7 @@ def _accel(t, q, v, acc, i, Minv, K, D, f, V, Vc, km, cm, bm, two, angle, pdof, 
 def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, K, D, f, V, Vc, km, cm, bm, two,
                       angle, pdof, psign, teeth, theta_ref, omega_e, ktab, kdtab, etab, edtab,
                       eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx, traj, delta_rec,
-                      force_rec, poinc, lyap_d0, lyap, fail):  # fmt: skip
+                      force_rec, poinc, lyap_d0, P, lyap, fail):  # fmt: skip
     """Integrate B systems; see :func:`gearmbs.lateral.simulate_lateral_batch`.
 
     Records from step `n_skip` on, `n_rec` steps: the coordinates `rec_idx` (and their
@@ -120,7 +120,9 @@ def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, K, D, f, V, Vc, km, cm,
     non-zero, and the full state once per mesh period into ``poinc``. With
     ``lyap_d0 > 0`` a companion trajectory started `lyap_d0` away (along the first mesh
     deflection) gives the largest Lyapunov exponent per unit time (Benettin's method,
-    renormalised every period) in ``lyap``.
+    renormalised every period) in ``lyap``; the separation is measured after the
+    projector `P` removes its rigid-body (free rotation) part, which neither grows nor
+    decays.
     """
     B = q0.shape[0]
     n = q0.shape[1]
@@ -179,15 +181,25 @@ def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, K, D, f, V, Vc, km, cm,
                         poinc[i, kk, a] = q[a]
                         poinc[i, kk, n + a] = v[a]
             if use_l and step % N == 0 and step > 0:
+                dq = np.empty(n)
+                dv = np.empty(n)
+                for a in range(n):
+                    sq = 0.0
+                    sv = 0.0
+                    for b in range(n):
+                        sq += P[a, b] * (ql[b] - q[b])
+                        sv += P[a, b] * (vl[b] - v[b])
+                    dq[a] = sq
+                    dv[a] = sv
                 dist = 0.0
                 for a in range(n):
-                    dist += (ql[a] - q[a]) ** 2
+                    dist += dq[a] * dq[a]
                 dist = math.sqrt(dist)
                 if j > 0:
                     logsum += math.log(dist / lyap_d0)
                 for a in range(n):
-                    ql[a] = q[a] + (ql[a] - q[a]) * lyap_d0 / dist
-                    vl[a] = v[a] + (vl[a] - v[a]) * lyap_d0 / dist
+                    ql[a] = q[a] + dq[a] * lyap_d0 / dist
+                    vl[a] = v[a] + dv[a] * lyap_d0 / dist
             if step == n_skip + n_rec:
                 break
             ok = True

@@ -310,19 +310,41 @@ def mode_kinds(M, shapes, n_nodes, threshold=0.95):
     return kinds, fr
 
 
-def modes_from_matrices(M, K, free, n_nodes, rigid_tol=1e-6):
-    """Undamped modes of ``(K, M)`` on the `free` coordinates, rigid modes removed.
+def rigid_mode_count(K, tol=1e-10):
+    """Number of rigid-body modes: the null-space dimension of K (singular values below
+    `tol` times the largest). A threshold on omega^2 relative to the largest would fail
+    for the wide spectra of FE shafts (light stations push omega_max up by decades)."""
+    sv = np.linalg.svd(K, compute_uv=False)
+    return int(np.sum(sv < tol * sv.max()))
 
-    A mode is rigid if ``omega^2 < rigid_tol^2 * max(omega^2)``.
-    """
+
+def modes_from_matrices(M, K, free, n_nodes):
+    """Undamped modes of ``(K, M)`` on the `free` coordinates, rigid modes removed."""
     Mr, Kr = M[np.ix_(free, free)], K[np.ix_(free, free)]
     w2, vec = sla.eigh(Kr, Mr)
-    keep = w2 > rigid_tol**2 * w2.max()
-    w = np.sqrt(w2[keep])
-    shapes = np.zeros((M.shape[0], keep.sum()))
-    shapes[free] = vec[:, keep]
+    r = rigid_mode_count(Kr)
+    w = np.sqrt(np.abs(w2[r:]))
+    shapes = np.zeros((M.shape[0], len(w)))
+    shapes[free] = vec[:, r:]
     kinds, fr = mode_kinds(M, shapes, n_nodes)
     return Modes(w, shapes, kinds, fr)
+
+
+def state_space_modes(M, K, D):
+    """Complex modes of ``M q'' + D q' + K q = 0``: eigenvalues with positive imaginary
+    part, ascending, rigid-body pairs (2 per null vector of K) removed, and the
+    displacement parts of their eigenvectors."""
+    m = M.shape[0]
+    A = np.block([[np.zeros((m, m)), np.eye(m)],
+                  [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])  # fmt: skip
+    lam, vec = np.linalg.eig(A)
+    r = rigid_mode_count(K)
+    order = np.argsort(np.abs(lam))
+    lam, vec = lam[order[2 * r:]], vec[:m, order[2 * r:]]
+    keep = lam.imag > 0
+    lam, vec = lam[keep], vec[:, keep]
+    order = np.argsort(lam.imag)
+    return lam[order], vec[:, order]
 
 
 def modes(assembly, speed=0.0):
@@ -395,17 +417,10 @@ def campbell(assembly, speeds, damped=False):
     Kr = assembly.reduced(assembly.K)
     Cr = assembly.reduced(assembly.C) if damped else np.zeros_like(Mr)
     nominal = assembly.config.operation.input_speed
-    m = len(free)
     rows_f, rows_d, rows_w = [], [], []
     for s in speeds:
         Gr = assembly.reduced(assembly.gyroscopic(s / nominal))
-        A = np.block([[np.zeros((m, m)), np.eye(m)],
-                      [-np.linalg.solve(Mr, Kr), -np.linalg.solve(Mr, Cr + Gr)]])  # fmt: skip
-        lam, vec = np.linalg.eig(A)
-        keep = (lam.imag > 1e-6 * np.abs(lam).max())
-        lam, vec = lam[keep], vec[:m, keep]
-        order = np.argsort(lam.imag)
-        lam, vec = lam[order], vec[:, order]
+        lam, vec = state_space_modes(Mr, Kr, Cr + Gr)
         full = np.zeros((assembly.n, vec.shape[1]), complex)
         full[free] = vec
         rows_f.append(lam.imag)

@@ -606,7 +606,7 @@ class GearboxConfig:
         op = self.operation
         if op.input is not None:
             return op.input if op.input in self.carriers else self.carrier(op.input)
-        return self.carrier(self.meshes[0].driving)
+        return self.carrier(self.meshes[0].driving) if self.meshes else self.carriers[0]
 
     def sense(self, carrier):
         """+1 if `carrier` turns counter-clockwise about +z in operation, -1 otherwise."""

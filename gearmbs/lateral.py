@@ -72,7 +72,7 @@ def secular_roots(m1, m2, me, km, k1, k2, alpha, psi):
             return secular_equation(lam, m1, m2, me, km, k1, k2, alpha, psi)
 
         if g(lo) * g(hi) < 0:
-            roots.append(brentq(g, lo, hi, xtol=1e-14 * hi, rtol=4e-16, maxiter=500))
+            roots.append(brentq(g, lo, hi, xtol=1e-14 * hi, rtol=1e-15, maxiter=500))
     return np.array(roots)
 
 
@@ -266,6 +266,40 @@ def _controller(assembly):
     return kc, cc, assembly.input_dof
 
 
+def _rigid_projector(M, K):
+    """``I - R (R^T M R)^-1 R^T M``: removes the rigid-body modes R (null space of K)."""
+    from .assembly import rigid_mode_count
+
+    r = rigid_mode_count(K)
+    if r == 0:
+        return np.eye(M.shape[0])
+    _, _, vt = np.linalg.svd(K)
+    R = vt[-r:].T
+    return np.eye(M.shape[0]) - R @ np.linalg.solve(R.T @ M @ R, R.T @ M)
+
+
+def max_frequency(assembly):
+    """Highest natural frequency (rad/s) of the linear system: it sets the explicit RK4
+    step limit ``h omega_max < 2.78``."""
+    import scipy.linalg as sla
+
+    w2 = sla.eigh(assembly.reduced(assembly.K), assembly.reduced(assembly.M), eigvals_only=True)
+    return float(np.sqrt(w2.max()))
+
+
+def check_rk4_step(assembly, steps_per_period, speed_scale=1.0):
+    """Raise a clear error when RK4 would be unstable at this step (see :func:`max_frequency`)."""
+    w = max_frequency(assembly)
+    T = 2 * math.pi / (speed_scale * assembly.config.mesh_frequency(assembly.config.meshes[0]))
+    need = math.ceil(T * w / 2.5)
+    if steps_per_period < need:
+        raise GearParameterError(
+            "steps_per_period", steps_per_period,
+            f">= {need} for a stable explicit RK4 step: the highest natural frequency is "
+            f"{w / (2 * math.pi):.4g} Hz (stiff bearings, or short shaft elements: their axial "
+            "and torsional modes); raise steps_per_period or use fewer/longer elements")  # fmt: skip
+
+
 def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
                            steps_per_period=256, record="delta", lyapunov=False,
                            preload=True):  # fmt: skip
@@ -306,6 +340,7 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     n = len(free)
     B = len(speeds)
     N = int(steps_per_period)
+    check_rk4_step(a, N, speeds.max() / nominal)
     Mr = a.reduced(a.M)
     Minv = np.linalg.inv(Mr)
     # meshes and clearance bearings are evaluated nonlinearly in the kernel
@@ -372,7 +407,8 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
                            np.array([mv.phase_sign for mv in a.meshes], float),
                            np.array([mv.teeth for mv in a.meshes], float), theta_ref, omega_e,
                            ktab, kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl,
-                           rec_idx, traj, dl, fr, poinc, 1e-9 if lyapunov else 0.0, lyap, fail)  # fmt: skip
+                           rec_idx, traj, dl, fr, poinc, 1e-9 if lyapunov else 0.0,
+                           _rigid_projector(Mr, a.reduced(a.K)), lyap, fail)  # fmt: skip
     return LateralBatch(a, speeds, h, N, n_skip, traj, dl, fr, poinc, lyap, fail, theta_ref)
 
 

@@ -5,7 +5,7 @@ Nothing here imports matplotlib; see :mod:`gearmbs.plotting` for figures.
 
 from .bifurcation import Bifurcation, bifurcation, frequency_response
 from .classify import Classification, classify, classify_many, detect_period, is_closed_curve
-from .energy import EnergyBalance, energy_balance
+from .energy import EnergyBalance, GearboxEnergyBalance, energy_balance, gearbox_energy_balance
 from .lyapunov import largest_lyapunov
 from .spectrum import Spectrum, amplitude_spectrum
 
@@ -13,6 +13,7 @@ __all__ = [
     "Bifurcation",
     "Classification",
     "EnergyBalance",
+    "GearboxEnergyBalance",
     "Spectrum",
     "amplitude_spectrum",
     "bifurcation",
@@ -20,6 +21,7 @@ __all__ = [
     "classify_many",
     "detect_period",
     "energy_balance",
+    "gearbox_energy_balance",
     "frequency_response",
     "is_closed_curve",
     "largest_lyapunov",

@@ -10,6 +10,7 @@ slope 1 wherever it is non-zero), so::
 
 from dataclasses import dataclass
 
+import numpy as np
 from scipy.integrate import simpson
 
 from ..backlash import dead_zone
@@ -71,3 +72,78 @@ def energy_balance(params, tau, u, du):
         kinetic_change=0.5 * (du[-1] ** 2 - du[0] ** 2),
         potential_change=0.5 * (k[-1] * f[-1] ** 2 - k[0] * f[0] ** 2),
     )
+
+
+@dataclass
+class GearboxEnergyBalance:
+    """Power terms of a gearbox run integrated over the window (J).
+
+    ``supplied``: work of the input and load torques (and the speed controller, if any,
+    is part of the input) ; ``dissipated``: bearing and mesh dampers;
+    ``excitation_work``: work of the moving transmission error on the mesh,
+    ``-oint k f(q) e' dt``; ``parametric_work``: ``oint k' f(q)^2 / 2 dt`` of the varying
+    stiffness; ``energy_change``: kinetic plus potential energy at the end minus start.
+    """
+
+    supplied: float
+    dissipated: float
+    excitation_work: float
+    parametric_work: float
+    energy_change: float
+
+    @property
+    def residual(self):
+        return (self.supplied + self.excitation_work + self.parametric_work - self.dissipated
+                - self.energy_change)  # fmt: skip
+
+    @property
+    def relative_residual(self):
+        return abs(self.residual) / max(abs(self.dissipated), 1e-300)
+
+
+def gearbox_energy_balance(result):
+    """Energy balance of a one-flank gearbox run (:class:`gearmbs.lateral.GearboxResult`).
+
+    From the equations of motion ``M q'' + C q' + K q = f - sum F v`` with
+    ``F = k f(delta - e) + c (delta' - e')`` and ``V_mesh = k f^2 / 2``::
+
+        d/dt (T + V) = f.q' - q'^T C_lin q' - c (delta' - e') delta' - k f e' + k' f^2 / 2
+
+    (``C_lin`` without the mesh dampers; gyroscopic terms do no work). On a periodic orbit
+    the energy change vanishes and the residual measures integration and quadrature error.
+    Torque drives only (no speed controller, no bearing clearance).
+    """
+    from ..lateral import GearboxResult  # noqa: F401  (type of `result`)
+
+    res = result
+    a = res.assembly
+    cfg = a.config
+    if cfg.operation.drive != "torque" or any(m.flanks != "single" for m in cfg.meshes):
+        raise ValueError("gearbox_energy_balance: torque drive and single-flank meshes only")
+    if any(b.clearance > 0 for b, _ in a.bearings):
+        raise ValueError("gearbox_energy_balance: bearings without clearance only")
+    t, Q, V = res.t, res.coordinates, res.velocities
+    supplied = simpson(V @ a.f, x=t)
+    Clin = a.C.copy()
+    Klin = a.K.copy()
+    for mv in a.meshes:
+        Clin -= mv.c * np.outer(mv.v, mv.v)
+        Klin -= mv.km * np.outer(mv.v, mv.v)
+    dissipated = simpson(np.einsum("ij,jk,ik->i", V, Clin, V), x=t)
+    exc = par = 0.0
+    Vm = np.zeros_like(t)
+    for k_, ((ph, rate), mv, m) in enumerate(zip(res._phases(), a.meshes, cfg.meshes)):
+        kk = fourier_series(ph, m.stiffness_harmonics, m.stiffness)
+        k_t = rate * fourier_series(ph, derivative_harmonics(m.stiffness_harmonics, 1.0))
+        e = fourier_series(ph, m.error, m.error_mean)
+        e_t = rate * fourier_series(ph, derivative_harmonics(m.error, 1.0))
+        d, dd = Q @ mv.v, V @ mv.v
+        f = dead_zone(d - e, m.backlash)
+        dissipated += simpson(mv.c * (dd - e_t) * dd, x=t)
+        exc -= simpson(kk * f * e_t, x=t)
+        par += simpson(k_t * f**2 / 2, x=t)
+        Vm += kk * f**2 / 2
+    kin = 0.5 * np.einsum("ij,jk,ik->i", V, a.M, V)
+    pot = 0.5 * np.einsum("ij,jk,ik->i", Q, Klin, Q) + Vm
+    return GearboxEnergyBalance(supplied, dissipated, exc, par,
+                                (kin[-1] + pot[-1]) - (kin[0] + pot[0]))  # fmt: skip

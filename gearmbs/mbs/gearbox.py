@@ -37,13 +37,14 @@ from exudyn.itemInterface import (
     SensorNode,
 )
 
-from ..assembly import Modes, assemble, mode_kinds, whirl_direction, Campbell
+from ..assembly import (Campbell, Modes, assemble, mode_kinds, modes_from_matrices,
+                        state_space_modes, whirl_direction)
 from ..backlash import make_dead_zone, make_flank_contact, make_radial_dead_zone
 from ..beam import disc_matrices, timoshenko_element
 from ..errors import DivergenceError, GearParameterError
 from ..excitation import derivative_harmonics
 from ..gearbox import GearboxConfig
-from ..lateral import GearboxResult, _controller, initial_state
+from ..lateral import GearboxResult, _controller, check_rk4_step, initial_state
 from ..mesh import make_two_flank_forces, mesh_excitation, mesh_force_at_phase, step_python
 
 MESHES = ("python", "linear")
@@ -105,13 +106,15 @@ def add_gear_body(mbs, gear, node=None, position=(0.0, 0.0, 0.0), spin=0.0, init
     return GearBody(node, body)
 
 
-def add_shaft(mbs, shaft, stations, position=(0.0, 0.0), spin=0.0, initial=None):
+def add_shaft(mbs, shaft, stations, position=(0.0, 0.0), spin=0.0, initial=None, held=()):
     """Add a flexible shaft: nodes at the axial `stations` (m) and its FE matrices.
 
     Returns ``(nodes, generic_object)``. The spin `spin` (rad/s) multiplies the element
     gyroscopic matrix in the damping matrix (exact for small deflections of an
     axisymmetric shaft at that speed). `initial` is an (stations, 6) array of initial
-    coordinates.
+    coordinates. `held` lists the shaft's coordinates (``6 * station + i``) that
+    constraints hold at zero: their couplings are removed from the matrices, as exudyn
+    1.13's RK44 would otherwise let the reaction forces on them leak into the motion.
     """
     nodes = []
     for k, z in enumerate(stations):
@@ -130,6 +133,12 @@ def add_shaft(mbs, shaft, stations, position=(0.0, 0.0), spin=0.0, initial=None)
         M[sl, sl] += Me
         K[sl, sl] += Ke
         G[sl, sl] += Ge
+    for i in held:
+        for X in (M, K, G):
+            d = X[i, i]
+            X[i, :] = 0.0
+            X[:, i] = 0.0
+            X[i, i] = d if X is M else 0.0
     obj = mbs.AddObject(ObjectGenericODE2(nodeNumbers=nodes, massMatrix=exu.MatrixContainer(M),
                                           stiffnessMatrix=exu.MatrixContainer(K),
                                           dampingMatrix=exu.MatrixContainer(spin * G)))  # fmt: skip
@@ -173,7 +182,8 @@ def add_bearing(mbs, node, bearing, ground_marker=None):
                                            forceUserFunction=force))  # fmt: skip
 
 
-def add_lateral_mesh(mbs, node1, node2, config, mesh, user_function="python", theta_ref=0.0):
+def add_lateral_mesh(mbs, node1, node2, config, mesh, user_function="python", theta_ref=0.0,
+                     held=()):  # fmt: skip
     """Add the lateral-torsional mesh between two gear nodes (``NodeRigidBodyRxyz``).
 
     ``delta = n.(u1 - u2) + s (rb1 theta1 + rb2 theta2)`` along the drive-side line of
@@ -188,6 +198,10 @@ def add_lateral_mesh(mbs, node1, node2, config, mesh, user_function="python", th
     user_function : {"python", "linear"}
         ``"linear"``: ``km v v^T`` and ``c v v^T`` with the drive-contact offset
         ``km (e_m + b) v`` as a constant force (no k(t), e(t) or backlash).
+    held : sequence of int
+        Local coordinates (0-11 over the two nodes) held at zero by constraints: the mesh
+        puts no force on them (exudyn 1.13's RK44 lets forces on coordinates it eliminates
+        leak into the motion; see the tests).
     """
     if user_function not in MESHES:
         raise GearParameterError("user_function", user_function, f"one of {MESHES}")
@@ -200,6 +214,8 @@ def add_lateral_mesh(mbs, node1, node2, config, mesh, user_function="python", th
     ncx, ncy = 2 * dot * ex - nx, 2 * dot * ey - ny
     v = [nx, ny, 0, 0, 0, s * rb1, -nx, -ny, 0, 0, 0, s * rb2]
     vc = [ncx, ncy, 0, 0, 0, -s * rb1, -ncx, -ncy, 0, 0, 0, -s * rb2]
+    for i in held:
+        v[i] = vc[i] = 0.0
     km, c, b = m.stiffness, config.mesh_damping(m), m.backlash
     zero = exu.MatrixContainer(np.zeros((12, 12)))
     if user_function == "linear":
@@ -312,8 +328,9 @@ class GearboxModel:
             idx = [nd.index for nd in a.nodes if nd.carrier == s.name]
             stations = [a.nodes[i].z for i in idx]
             w = v0[6 * idx[0] + 5]
+            held = [6 * k + c for k, i in enumerate(idx) for c in range(6) if 6 * i + c in a.locked]
             nodes, obj, G = add_shaft(mbs, s, stations, pos[s.name], w,
-                                      initial=[q0[6 * i:6 * i + 6] for i in idx])  # fmt: skip
+                                      initial=[q0[6 * i:6 * i + 6] for i in idx], held=held)  # fmt: skip
             for i, nd in zip(idx, nodes):
                 self.nodes[i] = nd
             self.shaft_objects[s.name] = obj
@@ -345,8 +362,10 @@ class GearboxModel:
             i1, i2 = mv.nodes
             ref = q0[mv.phase_dof]
             self._theta_ref.append(ref)
+            held = [6 * j + c for j, node in enumerate((i1, i2)) for c in range(6)
+                    if 6 * node + c in a.locked]  # fmt: skip
             self.mesh_objects[mspec.name] = add_lateral_mesh(
-                mbs, self.nodes[i1], self.nodes[i2], cfg, mspec, mesh or self.mesh_kind, ref)
+                mbs, self.nodes[i1], self.nodes[i2], cfg, mspec, mesh or self.mesh_kind, ref, held)
         op = cfg.operation
         s_in, s_out = cfg.sense(cfg.input_carrier), cfg.sense(cfg.load_carrier)
         mk_in = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.nodes[a.input_dof // 6], coordinate=5))
@@ -416,22 +435,15 @@ class GearboxModel:
         M, K, D = self.linearized(speed)
         a = self.assembly
         f = a.free
-        if speed == 0.0:
-            import scipy.linalg as sla
-
-            w2, vec = sla.eigh(K, M)
-            keep = w2 > 1e-12 * w2.max()
-            shapes = np.zeros((a.n, keep.sum()))
-            shapes[f] = vec[:, keep]
-            Mfull = np.zeros((a.n, a.n))
-            Mfull[np.ix_(f, f)] = M
-            kinds, fr = mode_kinds(Mfull, shapes, len(a.nodes))
-            return Modes(np.sqrt(w2[keep]), shapes, kinds, fr)
-        lam, vec = _state_space_eig(M, K, D)
-        shapes = np.zeros((a.n, len(lam)))
-        shapes[f] = vec.real
         Mfull = np.zeros((a.n, a.n))
         Mfull[np.ix_(f, f)] = M
+        if speed == 0.0:
+            Kfull = np.zeros((a.n, a.n))
+            Kfull[np.ix_(f, f)] = K
+            return modes_from_matrices(Mfull, Kfull, f, len(a.nodes))
+        lam, vec = state_space_modes(M, K, D)
+        shapes = np.zeros((a.n, len(lam)))
+        shapes[f] = vec.real
         kinds, fr = mode_kinds(Mfull, shapes, len(a.nodes))
         return Modes(lam.imag, shapes, kinds, fr)
 
@@ -443,7 +455,7 @@ class GearboxModel:
         rows = []
         for s in speeds:
             M, K, D = self.linearized(s, damped)
-            lam, vec = _state_space_eig(M, K, D)
+            lam, vec = state_space_modes(M, K, D)
             full = np.zeros((a.n, vec.shape[1]), complex)
             full[a.free] = vec
             rows.append((lam.imag, -lam.real / np.abs(lam),
@@ -467,6 +479,7 @@ class GearboxModel:
         if not self.config.meshes:
             raise GearParameterError("config.meshes", [], "at least one mesh")
         N = int(steps_per_period)
+        check_rk4_step(self.assembly, N)
         T = 2 * math.pi / self.config.mesh_frequency(self.config.meshes[0])
         steps = (int(transient) + int(periods)) * N
         ss = exu.SimulationSettings()
@@ -507,17 +520,6 @@ class GearboxModel:
         if not np.all(np.isfinite(res.coordinates)):
             raise DivergenceError(self.config, float(res.t[-1]), hint="non-finite coordinates")
         return res
-
-
-def _state_space_eig(M, K, D):
-    m = M.shape[0]
-    A = np.block([[np.zeros((m, m)), np.eye(m)],
-                  [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])  # fmt: skip
-    lam, vec = np.linalg.eig(A)
-    keep = lam.imag > 1e-6 * np.abs(lam).max()
-    lam, vec = lam[keep], vec[:m, keep]
-    order = np.argsort(lam.imag)
-    return lam[order], vec[:, order]
 
 
 def _node_of(a, carrier, z):
