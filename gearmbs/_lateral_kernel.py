@@ -46,15 +46,19 @@ def _hermite(tab, dtab, phase):
 @numba.njit(cache=True)
 def _accel(t, q, v, acc, i, Minv, K, D, f, V, Vc, km, cm, bm, two, angle, pdof, psign, teeth,
            theta_ref, omega_e, ktab, kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c,
-           ctrl, forces):  # fmt: skip
-    """Accelerations of member i at (t, q, v); mesh forces written to `forces`."""
+           ctrl, forces, MV, MVc):  # fmt: skip
+    """Accelerations of member i at (t, q, v); mesh forces written to `forces`.
+
+    The linear part arrives premultiplied by the inverse mass matrix (``K``, ``D``, ``f``
+    are ``M^-1 K``, ``M^-1 D``, ``M^-1 f``; ``MV`` and ``MVc`` hold ``M^-1 v`` of each
+    mesh line), so each stage costs two matrix-vector products.
+    """
     n = q.shape[0]
-    rhs = np.empty(n)
     for a in range(n):
         s = f[i, a]
         for b in range(n):
             s -= K[a, b] * q[b] + D[i, a, b] * v[b]
-        rhs[a] = s
+        acc[a] = s
     for m in range(V.shape[0]):
         if angle[m]:
             phase = teeth[m] * psign[m] * (q[pdof[m]] - theta_ref[i, m])
@@ -79,12 +83,12 @@ def _accel(t, q, v, acc, i, Minv, K, D, f, V, Vc, km, cm, bm, two, angle, pdof, 
                 ddc += Vc[m, a] * v[a]
             fd, fc = _two(k, e, e_t, d, dd, dc, ddc, cm[m], bm[m])
             for a in range(n):
-                rhs[a] -= fd * V[m, a] + fc * Vc[m, a]
+                acc[a] -= fd * MV[m, a] + fc * MVc[m, a]
             forces[m] = fd - fc
         else:
             F = _contact(k, e, e_t, d, dd, cm[m], bm[m])
             for a in range(n):
-                rhs[a] -= F * V[m, a]
+                acc[a] -= F * MV[m, a]
             forces[m] = F
     for j in range(brg_idx.shape[0]):
         ix = brg_idx[j, 0]
@@ -93,25 +97,22 @@ def _accel(t, q, v, acc, i, Minv, K, D, f, V, Vc, km, cm, bm, two, angle, pdof, 
         y = q[iy]
         r = math.sqrt(x * x + y * y)
         sc = max(r - brg_c[j], 0.0) / r if r > brg_c[j] else 0.0
-        ex = sc * x
-        ey = sc * y
-        rhs[ix] -= brg_K[j, 0, 0] * ex + brg_K[j, 0, 1] * ey + brg_C[j, 0, 0] * v[ix] + brg_C[j, 0, 1] * v[iy]
-        rhs[iy] -= brg_K[j, 1, 0] * ex + brg_K[j, 1, 1] * ey + brg_C[j, 1, 0] * v[ix] + brg_C[j, 1, 1] * v[iy]
+        fx = brg_K[j, 0, 0] * sc * x + brg_K[j, 0, 1] * sc * y + brg_C[j, 0, 0] * v[ix] + brg_C[j, 0, 1] * v[iy]
+        fy = brg_K[j, 1, 0] * sc * x + brg_K[j, 1, 1] * sc * y + brg_C[j, 1, 0] * v[ix] + brg_C[j, 1, 1] * v[iy]
+        for a in range(n):
+            acc[a] -= Minv[a, ix] * fx + Minv[a, iy] * fy
     if ctrl[i, 0] != 0.0 or ctrl[i, 1] != 0.0:
         dof = int(ctrl[i, 4])
-        rhs[dof] += ctrl[i, 0] * (ctrl[i, 2] * t + ctrl[i, 3] - q[dof]) + ctrl[i, 1] * (ctrl[i, 2] - v[dof])
-    for a in range(n):
-        s = 0.0
-        for b in range(n):
-            s += Minv[a, b] * rhs[b]
-        acc[a] = s
+        T = ctrl[i, 0] * (ctrl[i, 2] * t + ctrl[i, 3] - q[dof]) + ctrl[i, 1] * (ctrl[i, 2] - v[dof])
+        for a in range(n):
+            acc[a] += Minv[a, dof] * T
 
 
 @numba.njit(cache=True, parallel=True)
 def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, K, D, f, V, Vc, km, cm, bm, two,
                       angle, pdof, psign, teeth, theta_ref, omega_e, ktab, kdtab, etab, edtab,
                       eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx, traj, delta_rec,
-                      force_rec, poinc, lyap_d0, P, lyap, fail):  # fmt: skip
+                      force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc):  # fmt: skip
     """Integrate B systems; see :func:`gearmbs.lateral.simulate_lateral_batch`.
 
     Records from step `n_skip` on, `n_rec` steps: the coordinates `rec_idx` (and their
@@ -163,7 +164,7 @@ def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, K, D, f, V, Vc, km, cm,
                 if rec or recd:
                     _accel(t, q, v, k1v, i, Minv, K, D, f, V, Vc, km, cm, bm, two, angle, pdof,
                            psign, teeth, theta_ref, omega_e, ktab, kdtab, etab, edtab, eddtab,
-                           brg_idx, brg_K, brg_C, brg_c, ctrl, forces)  # fmt: skip
+                           brg_idx, brg_K, brg_C, brg_c, ctrl, forces, MV, MVc)  # fmt: skip
                 if rec:
                     for r in range(rec_idx.shape[0]):
                         traj[i, j, r] = q[rec_idx[r]]
@@ -214,7 +215,7 @@ def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, K, D, f, V, Vc, km, cm,
                 vv = v if tr == 0 else vl
                 _accel(t, qq, vv, k1v, i, Minv, K, D, f, V, Vc, km, cm, bm, two, angle, pdof,
                        psign, teeth, theta_ref, omega_e, ktab, kdtab, etab, edtab, eddtab,
-                       brg_idx, brg_K, brg_C, brg_c, ctrl, forces)  # fmt: skip
+                       brg_idx, brg_K, brg_C, brg_c, ctrl, forces, MV, MVc)  # fmt: skip
                 for a in range(n):
                     k1q[a] = vv[a]
                     qs[a] = qq[a] + 0.5 * hh * vv[a]
@@ -222,21 +223,21 @@ def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, K, D, f, V, Vc, km, cm,
                     v2[a] = vs[a]
                 _accel(t + 0.5 * hh, qs, vs, k2v, i, Minv, K, D, f, V, Vc, km, cm, bm, two,
                        angle, pdof, psign, teeth, theta_ref, omega_e, ktab, kdtab, etab, edtab,
-                       eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, forces)  # fmt: skip
+                       eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, forces, MV, MVc)  # fmt: skip
                 for a in range(n):
                     qs[a] = qq[a] + 0.5 * hh * v2[a]
                     vs[a] = vv[a] + 0.5 * hh * k2v[a]
                     v3[a] = vs[a]
                 _accel(t + 0.5 * hh, qs, vs, k3v, i, Minv, K, D, f, V, Vc, km, cm, bm, two,
                        angle, pdof, psign, teeth, theta_ref, omega_e, ktab, kdtab, etab, edtab,
-                       eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, forces)  # fmt: skip
+                       eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, forces, MV, MVc)  # fmt: skip
                 for a in range(n):
                     qs[a] = qq[a] + hh * v3[a]
                     vs[a] = vv[a] + hh * k3v[a]
                     v4[a] = vs[a]
                 _accel(t + hh, qs, vs, k4v, i, Minv, K, D, f, V, Vc, km, cm, bm, two, angle,
                        pdof, psign, teeth, theta_ref, omega_e, ktab, kdtab, etab, edtab, eddtab,
-                       brg_idx, brg_K, brg_C, brg_c, ctrl, forces)  # fmt: skip
+                       brg_idx, brg_K, brg_C, brg_c, ctrl, forces, MV, MVc)  # fmt: skip
                 for a in range(n):
                     qq[a] += hh / 6.0 * (k1q[a] + 2.0 * v2[a] + 2.0 * v3[a] + v4[a])
                     vv[a] += hh / 6.0 * (k1v[a] + 2.0 * k2v[a] + 2.0 * k3v[a] + k4v[a])

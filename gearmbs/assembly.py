@@ -377,7 +377,7 @@ class Campbell:
     damping: np.ndarray
     whirl: np.ndarray
 
-    def plot(self, ax=None, orders=(), mesh_teeth=None):
+    def plot(self, ax=None, orders=()):
         """Campbell diagram (:func:`gearmbs.plotting.plot_campbell`)."""
         from .plotting import plot_campbell
 

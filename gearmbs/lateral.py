@@ -340,7 +340,8 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     n = len(free)
     B = len(speeds)
     N = int(steps_per_period)
-    check_rk4_step(a, N, speeds.max() / nominal)
+    # the slowest member has the longest step
+    check_rk4_step(a, N, speeds.min() / nominal)
     Mr = a.reduced(a.M)
     Minv = np.linalg.inv(Mr)
     # meshes and clearance bearings are evaluated nonlinearly in the kernel
@@ -398,7 +399,11 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     fail = np.full(B, -1, np.int64)
     from . import _lateral_kernel as kern
 
-    kern.rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, Kr, D, f, V, Vc,
+    # the kernel takes the linear part premultiplied by M^-1
+    MK = Minv @ Kr
+    MD = np.einsum("ab,kbc->kac", Minv, D)
+    Mf = f @ Minv.T
+    kern.rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, MK, MD, Mf, V, Vc,
                            np.array([mv.km for mv in a.meshes]), np.array([mv.c for mv in a.meshes]),
                            np.array([m.backlash for m in cfg.meshes]),
                            np.array([m.flanks == "two" for m in cfg.meshes]),
@@ -408,7 +413,8 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
                            np.array([mv.teeth for mv in a.meshes], float), theta_ref, omega_e,
                            ktab, kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl,
                            rec_idx, traj, dl, fr, poinc, 1e-9 if lyapunov else 0.0,
-                           _rigid_projector(Mr, a.reduced(a.K)), lyap, fail)  # fmt: skip
+                           _rigid_projector(Mr, a.reduced(a.K)), lyap, fail, V @ Minv.T,
+                           Vc @ Minv.T)  # fmt: skip
     return LateralBatch(a, speeds, h, N, n_skip, traj, dl, fr, poinc, lyap, fail, theta_ref)
 
 

@@ -151,3 +151,69 @@ def plot_phase_portraits(results, labels, ncols=3, title=None):
     if title:
         fig.suptitle(title)
     return fig
+
+
+def plot_campbell(campbell, ax=None, orders=(), max_modes=12, title=None):
+    """Campbell diagram: damped natural frequencies (Hz) against input speed (rpm).
+
+    Forward whirl solid, backward dashed, no lateral motion dotted. `orders` is a
+    sequence of ``(label, factor)``: excitation lines ``f = factor * speed`` (e.g. the
+    mesh frequency, ``factor = z1``, or the 1x running speed).
+    """
+    plt = _plt()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7, 5))
+    else:
+        fig = ax.figure
+    rpm = campbell.speeds * 60 / (2 * np.pi)
+    styles = {"forward": "-", "backward": "--", "none": ":"}
+    n = min(max_modes, campbell.frequencies.shape[1])
+    for j in range(n):
+        f = campbell.frequencies[:, j] / (2 * np.pi)
+        w = campbell.whirl[:, j]
+        for kind, ls in styles.items():
+            sel = w == kind
+            if np.any(sel):
+                ax.plot(rpm[sel], f[sel], ls, color=f"C{j % 10}", marker=".", ms=3)
+    fmax = campbell.frequencies[:, :n].max() / (2 * np.pi)
+    for label, factor in orders:
+        ax.plot(rpm, factor * campbell.speeds / (2 * np.pi), "k-", lw=0.8, alpha=0.6)
+        ax.annotate(label, (rpm[-1], min(factor * campbell.speeds[-1] / (2 * np.pi), fmax)),
+                    fontsize=8, ha="right", va="bottom")  # fmt: skip
+    ax.set_ylim(0, 1.05 * fmax)
+    ax.set_xlabel("input speed (rpm)")
+    ax.set_ylabel("natural frequency (Hz)")
+    ax.set_title(title or "Campbell diagram (solid: forward, dashed: backward whirl)")
+    return fig, ax
+
+
+def plot_gearbox_result(result, periods_shown=10, orders=8, title=None):
+    """DTE history and the spectra of the DTE and the bearing forces over mesh orders."""
+    from .analysis.spectrum import signal_spectrum
+
+    plt = _plt()
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    N = result.steps_per_period
+    d = np.atleast_2d(result.delta)
+    n = min(d.shape[1], periods_shown * N + 1)
+    names = [m.name for m in result.assembly.config.meshes]
+    for k, name in enumerate(names):
+        axes[0].plot(result.t[:n] * 1e3, (d[k, :n] - d[k].mean()) * 1e6, label=name)
+        sp = signal_spectrum(d[k], N)
+        sel = sp.order <= orders
+        axes[1].plot(sp.order[sel], sp.amplitude[sel] * 1e6, label=name)
+    axes[0].set_xlabel("t (ms)")
+    axes[0].set_ylabel("DTE about its mean (um)")
+    axes[1].set_xlabel("order (multiples of the first mesh frequency)")
+    axes[1].set_ylabel("DTE amplitude (um)")
+    for name, F in result.bearing_forces.items():
+        sp = signal_spectrum(np.hypot(F[:, 0], F[:, 1]), N)
+        sel = sp.order <= orders
+        axes[2].semilogy(sp.order[sel][1:], sp.amplitude[sel][1:], label=name)
+    axes[2].set_xlabel("order")
+    axes[2].set_ylabel("|bearing force| amplitude (N)")
+    for ax in axes:
+        ax.legend(fontsize=8)
+    fig.suptitle(title or "gearbox response")
+    fig.tight_layout()
+    return fig, axes

@@ -7,7 +7,7 @@ from .bifurcation import Bifurcation, bifurcation, frequency_response
 from .classify import Classification, classify, classify_many, detect_period, is_closed_curve
 from .energy import EnergyBalance, GearboxEnergyBalance, energy_balance, gearbox_energy_balance
 from .lyapunov import largest_lyapunov
-from .spectrum import Spectrum, amplitude_spectrum
+from .spectrum import Spectrum, amplitude_spectrum, signal_spectrum
 
 __all__ = [
     "Bifurcation",
@@ -25,4 +25,5 @@ __all__ = [
     "frequency_response",
     "is_closed_curve",
     "largest_lyapunov",
+    "signal_spectrum",
 ]

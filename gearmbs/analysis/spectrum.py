@@ -58,10 +58,18 @@ def amplitude_spectrum(result, signal="u", window="hann"):
     >>> round(amplitude_spectrum(r).peak()[0], 6)
     1.0
     """
+    return signal_spectrum(getattr(result, signal), result.steps_per_period, window)
+
+
+def signal_spectrum(y, steps_per_period, window="hann"):
+    """Amplitude spectrum of a signal sampled `steps_per_period` times per mesh period
+    (see :func:`amplitude_spectrum`; e.g. a bearing-force component of a gearbox run)."""
     if window not in ("hann", "rect"):
         raise GearParameterError("window", window, "'hann' or 'rect'")
-    y = np.asarray(getattr(result, signal), dtype=float)
-    N = result.steps_per_period
+    y = np.asarray(y, dtype=float)
+    N = steps_per_period
+    if y.ndim != 1:
+        raise GearParameterError("signal", f"shape {y.shape}", "a 1-D signal (one mesh, one component)")
     n = (y.size - 1) // N * N  # drop the closing sample: whole periods only
     if n < N:
         raise GearParameterError("result", f"{y.size} samples", f"at least one period of {N}")

@@ -497,11 +497,12 @@ class GearboxModel:
         t0 = time.perf_counter()
         # the Python user functions allocate their return lists: exudyn's per-run
         # "memory allocations" warning says so and nothing else
-        exu.SuppressWarnings(True)
+        before = exu.config.suppressWarnings
+        exu.config.suppressWarnings = True
         try:
             ok = self.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.RK44)
         finally:
-            exu.SuppressWarnings(False)
+            exu.config.suppressWarnings = before
         wall = time.perf_counter() - t0
         a = self.assembly
         first = self.mbs.GetSensorStoredData(self._sensors[0][0])
