@@ -496,13 +496,13 @@ class GearboxModel:
         self.mbs.Assemble()
         t0 = time.perf_counter()
         # the Python user functions allocate their return lists: exudyn's per-run
-        # "memory allocations" warning says so and nothing else
-        before = exu.config.suppressWarnings
-        exu.config.suppressWarnings = True
+        # "memory allocations" warning says so and nothing else (failures are detected
+        # from the return value and the sample count below)
+        exu.SetWriteToConsole(False)
         try:
             ok = self.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.RK44)
         finally:
-            exu.config.suppressWarnings = before
+            exu.SetWriteToConsole(True)
         wall = time.perf_counter() - t0
         a = self.assembly
         first = self.mbs.GetSensorStoredData(self._sensors[0][0])
