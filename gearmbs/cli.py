@@ -1,4 +1,4 @@
-"""Command line: ``gearmbs simulate | sweep | validate | reproduce``.
+"""Command line: ``gearmbs simulate | sweep | validate | reproduce | gearbox``.
 
 Parameters come from a preset (``--preset seed_paper``, physical), a TOML file
 (``--config``) and flags, in that order of precedence (flags win). Every command writes
@@ -240,6 +240,54 @@ def cmd_reproduce(args):
     return 0
 
 
+def cmd_gearbox(args):
+    import numpy as np
+
+    import gearmbs as gm
+    from gearmbs.assembly import campbell
+    from gearmbs.gearbox import GearboxConfig
+    from gearmbs.io import save_csv
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = GearboxConfig.from_toml(args.config)
+    if args.action == "modes":
+        m = gm.mbs.GearboxModel(cfg, mesh="linear")
+        md = m.modes()
+        (out / "modes.txt").write_text(md.table() + "\n")
+        save_csv(out / "modes.csv", {"omega_rad_s": md.omega, "f_hz": md.frequency_hz,
+                                     "lateral": md.fractions[:, 0], "axial": md.fractions[:, 1],
+                                     "torsional": md.fractions[:, 2]},
+                 "kinds: " + " ".join(md.kind))  # fmt: skip
+        print(md.table())
+    elif args.action == "campbell":
+        top = args.max_speed or 2.5 * cfg.operation.input_speed
+        speeds = np.linspace(0.0, top, args.num)
+        cb = campbell(gm.assembly.assemble(cfg), speeds)
+        z1 = cfg.gear(cfg.meshes[0].driving).teeth if cfg.meshes else 1
+        fig, _ = cb.plot(orders=[("1x", 1.0), (f"mesh ({z1}x)", float(z1))])
+        fig.savefig(out / "campbell.png", dpi=120)
+        cols = {"speed_rad_s": speeds}
+        for j in range(cb.frequencies.shape[1]):
+            cols[f"mode{j + 1}_hz"] = cb.frequencies[:, j] / (2 * np.pi)
+        save_csv(out / "campbell.csv", cols, "whirl per mode at the top speed: "
+                 + " ".join(cb.whirl[-1]))  # fmt: skip
+        print(f"campbell.png and campbell.csv in {out}/")
+    else:
+        m = gm.mbs.GearboxModel(cfg)
+        res = m.simulate(periods=args.periods, transient=args.transient,
+                         steps_per_period=args.steps_per_period)  # fmt: skip
+        res.to_npz(out / "gearbox.npz")
+        fig, _ = res.plot()
+        fig.savefig(out / "gearbox.png", dpi=120)
+        d = np.atleast_2d(res.delta)
+        for mesh, row in zip(cfg.meshes, d):
+            print(f"{mesh.name}: DTE mean {row.mean() * 1e6:.4g} um, "
+                  f"peak-to-peak {np.ptp(row) * 1e6:.4g} um")  # fmt: skip
+        print(f"gearbox.npz and gearbox.png in {out}/ ({res.wall_time:.2f} s in exudyn)")
+    return 0
+
+
 def make_parser():
     ap = argparse.ArgumentParser(
         prog="gearmbs",
@@ -288,6 +336,19 @@ def make_parser():
     )
     r.add_argument("--out", default="gearmbs-output", help="output folder (default gearmbs-output)")
     r.set_defaults(func=cmd_reproduce)
+    g = sub.add_parser("gearbox", help="geared rotor-bearing system from a TOML description "
+                       "(shafts, gears, bearings, meshes): modes, Campbell diagram, simulation")  # fmt: skip
+    g.add_argument("config", help="TOML file (see examples/gearbox_two_shafts.toml)")
+    g.add_argument("action", choices=["modes", "campbell", "simulate"])
+    g.add_argument("--out", default="gearmbs-gearbox", help="output folder")
+    g.add_argument("--periods", type=int, default=50, help="simulate: recorded mesh periods")
+    g.add_argument("--transient", type=int, default=50, help="simulate: discarded mesh periods")
+    g.add_argument("--steps-per-period", type=int, default=256, dest="steps_per_period",
+                   help="simulate: RK4 steps per period of the first mesh")  # fmt: skip
+    g.add_argument("--max-speed", type=float, default=None, dest="max_speed",
+                   help="campbell: top input speed (rad/s), default 2.5x the nominal")  # fmt: skip
+    g.add_argument("--num", type=int, default=41, help="campbell: number of speeds")
+    g.set_defaults(func=cmd_gearbox)
     return ap
 
 
