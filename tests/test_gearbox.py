@@ -264,7 +264,7 @@ def test_lumped_pair_modes_four_ways(psi):
                                   math.radians(20), math.radians(psi)))  # fmt: skip
     w_exu = gm.mbs.GearboxModel(cfg, mesh="linear").modes().omega
     assert np.allclose(w_asm, roots, rtol=1e-10, atol=0)
-    assert np.allclose(w_exu, w_asm, rtol=1e-10, atol=0)
+    assert np.allclose(w_exu, w_asm, rtol=1e-12, atol=0)
     assert np.allclose(w_asm / (2 * math.pi), NOTE_HZ[psi], rtol=1e-9)
 
 
@@ -373,16 +373,18 @@ def test_two_flanks_differ_from_one_with_lateral_motion_and_backside_contact():
 
 
 def test_angle_phase_equals_time_phase_to_the_order_of_the_speed_ripple():
+    # constant mean speed (speed-controlled input): the angle phase differs from omega_e t
+    # by the speed ripple only, and the DTE by that order (measured about 0.2 of it)
     p = gm.presets.seed_paper(Omega=1.3, T1=300.0)
-    runs = {ph: simulate_lateral(lumped_pair_config(p, ANISO, phase=ph), 10, 50, 128)
-            for ph in ("angle", "time")}  # fmt: skip
+    runs = {}
+    for ph in ("angle", "time"):
+        d = lumped_pair_config(p, ANISO, phase=ph).to_dict()
+        d["operation"].update(drive="speed")
+        runs[ph] = simulate_lateral(d, 10, 50, 128)
     a, t = runs["angle"], runs["time"]
-    w1 = a.omega["gear1"]
-    drift = np.max(np.abs(a.theta["gear1"] - a.theta_ref[0] - p.input_speed * a.t))
-    ripple = p.gear1.z * drift  # largest mesh-phase difference (rad)
+    dphi = p.gear1.z * np.max(np.abs(a.theta["gear1"] - a.theta_ref[0] - p.input_speed * a.t))
     diff = np.max(np.abs(a.delta - t.delta)) / np.ptp(t.delta)
-    assert 0 < diff < 3 * ripple
-    assert np.ptp(w1) / p.input_speed < 1e-2
+    assert 0 < diff < dphi < 1e-2
 
 
 def test_energy_balance_of_a_lateral_run():

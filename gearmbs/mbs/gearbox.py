@@ -413,6 +413,12 @@ class GearboxModel:
                                            exu.MatrixContainer(np.zeros_like(lin._shaft_G[name])))  # fmt: skip
         ss = exu.SimulationSettings()
         ss.solution.file.write = False
+        # with gear_model="matrix" the linearised model is linear: a larger difference
+        # step than exudyn's 1e-7 keeps the round-off of its numerical derivatives (about
+        # eps / epsilon of each entry, 1e-10 on the lumped pair's frequencies) out of the
+        # results (1e-14); rigid bodies have quadratic velocity terms and keep 1e-7
+        eps = 1e-4 if self.gear_model == "matrix" else 1e-7
+        ss.staticSolver.newton.numericalDifferentiation.relativeEpsilon = eps
         M, K, D = exu.solver.ComputeLinearizedSystem(lin.mbs, ss)[:3]
         M, K, D = (np.asarray(X.todense() if hasattr(X, "todense") else X) for X in (M, K, D))
         if not damped:
