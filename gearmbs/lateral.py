@@ -399,11 +399,18 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     fail = np.full(B, -1, np.int64)
     from . import _lateral_kernel as kern
 
-    # the kernel takes the linear part premultiplied by M^-1
+    # the kernel takes the linear part premultiplied by M^-1, as one sparse [MK, MD]
+    # (exact zeros dropped: the lumped pair's is block-diagonal, FE shafts are banded)
     MK = Minv @ Kr
     MD = np.einsum("ab,kbc->kac", Minv, D)
     Mf = f @ Minv.T
-    kern.rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, MK, MD, Mf, V, Vc,
+    A = np.concatenate([np.broadcast_to(MK, MD.shape), MD], axis=2)
+    pattern = np.any(A != 0.0, axis=0)
+    rowptr = np.concatenate([[0], np.cumsum(pattern.sum(axis=1))]).astype(np.int64)
+    rows, cols = np.nonzero(pattern)
+    vals = np.ascontiguousarray(A[:, rows, cols])
+    kern.rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, rowptr, cols.astype(np.int64),
+                           vals, Mf, V, Vc,
                            np.array([mv.km for mv in a.meshes]), np.array([mv.c for mv in a.meshes]),
                            np.array([m.backlash for m in cfg.meshes]),
                            np.array([m.flanks == "two" for m in cfg.meshes]),

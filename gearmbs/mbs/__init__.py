@@ -15,6 +15,7 @@ from .gearbox import (
     add_lateral_mesh,
     add_shaft,
     carrier_positions,
+    lateral_mesh_force,
 )
 
 __all__ = [
@@ -25,6 +26,7 @@ __all__ = [
     "add_lateral_mesh",
     "add_shaft",
     "carrier_positions",
+    "lateral_mesh_force",
     "GearPairModel",
     "MBSResult",
     "MeshConnector",

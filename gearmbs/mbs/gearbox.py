@@ -182,48 +182,31 @@ def add_bearing(mbs, node, bearing, ground_marker=None):
                                            forceUserFunction=force))  # fmt: skip
 
 
-def add_lateral_mesh(mbs, node1, node2, config, mesh, user_function="python", theta_ref=0.0,
-                     held=()):  # fmt: skip
-    """Add the lateral-torsional mesh between two gear nodes (``NodeRigidBodyRxyz``).
-
-    ``delta = n.(u1 - u2) + s (rb1 theta1 + rb2 theta2)`` along the drive-side line of
-    action (:meth:`GearboxConfig.mesh_geometry`), force from
-    :func:`gearmbs.mesh.mesh_force_at_phase` (one flank) or the two-flank forces, applied
-    as ``-F v``. Phase ``z1 s (theta1 - theta_ref)`` (angle) or ``omega_e t`` (time).
-
-    Parameters
-    ----------
-    config : GearboxConfig
-    mesh : MeshSpec or str
-    user_function : {"python", "linear"}
-        ``"linear"``: ``km v v^T`` and ``c v v^T`` with the drive-contact offset
-        ``km (e_m + b) v`` as a constant force (no k(t), e(t) or backlash).
-    held : sequence of int
-        Local coordinates (0-11 over the two nodes) held at zero by constraints: the mesh
-        puts no force on them (exudyn 1.13's RK44 lets forces on coordinates it eliminates
-        leak into the motion; see the tests).
-    """
-    if user_function not in MESHES:
-        raise GearParameterError("user_function", user_function, f"one of {MESHES}")
-    config = GearboxConfig.from_dict(config)
-    m = mesh if not isinstance(mesh, str) else config.mesh(mesh)
+def _mesh_lines(config, m, held):
+    """Drive and coast line vectors over the 12 coordinates of the two gear nodes."""
     (nx, ny), s, rb1, rb2 = config.mesh_geometry(m)
     psi = math.radians(m.orientation)
     ex, ey = math.cos(psi), math.sin(psi)
     dot = nx * ex + ny * ey
     ncx, ncy = 2 * dot * ex - nx, 2 * dot * ey - ny
-    v = [nx, ny, 0, 0, 0, s * rb1, -nx, -ny, 0, 0, 0, s * rb2]
-    vc = [ncx, ncy, 0, 0, 0, -s * rb1, -ncx, -ncy, 0, 0, 0, -s * rb2]
+    v = [nx, ny, 0.0, 0.0, 0.0, s * rb1, -nx, -ny, 0.0, 0.0, 0.0, s * rb2]
+    vc = [ncx, ncy, 0.0, 0.0, 0.0, -s * rb1, -ncx, -ncy, 0.0, 0.0, 0.0, -s * rb2]
     for i in held:
         v[i] = vc[i] = 0.0
-    km, c, b = m.stiffness, config.mesh_damping(m), m.backlash
-    zero = exu.MatrixContainer(np.zeros((12, 12)))
-    if user_function == "linear":
-        vv = np.outer(v, v)
-        return mbs.AddObject(ObjectGenericODE2(
-            nodeNumbers=[node1, node2], massMatrix=zero,
-            stiffnessMatrix=exu.MatrixContainer(km * vv), dampingMatrix=exu.MatrixContainer(c * vv),
-            forceVector=list(km * (m.error_mean + b) * np.array(v))))  # fmt: skip
+    return v, vc, s
+
+
+def lateral_mesh_force(config, mesh, theta_ref=0.0, held=()):
+    """The Python ``forceUserFunction(mbs, t, itemNumber, q, q_t)`` of the lateral mesh.
+
+    Returns ``-F v`` (one flank) or ``-F_d v - F_c v_c`` (two flanks) over the 12
+    coordinates of the driving and driven gear nodes; see :func:`add_lateral_mesh`.
+    """
+    config = GearboxConfig.from_dict(config)
+    m = mesh if not isinstance(mesh, str) else config.mesh(mesh)
+    v, vc, s = _mesh_lines(config, m, held)
+    km, b = m.stiffness, m.backlash
+    c = config.mesh_damping(m)
     z = config.gear(m.driving).teeth
     angle = m.phase == "angle"
     we = config.mesh_frequency(m)
@@ -252,6 +235,45 @@ def add_lateral_mesh(mbs, node1, node2, config, mesh, user_function="python", th
         F = mesh_force_at_phase(phase, d, dd, km, c, b, kh, em, eh, slope, cos, _dz, rate)
         return [-F * vi for vi in v]
 
+    return force
+
+
+def add_lateral_mesh(mbs, node1, node2, config, mesh, user_function="python", theta_ref=0.0,
+                     held=()):  # fmt: skip
+    """Add the lateral-torsional mesh between two gear nodes (``NodeRigidBodyRxyz``).
+
+    ``delta = n.(u1 - u2) + s (rb1 theta1 + rb2 theta2)`` along the drive-side line of
+    action (:meth:`GearboxConfig.mesh_geometry`), force from
+    :func:`gearmbs.mesh.mesh_force_at_phase` (one flank) or the two-flank forces, applied
+    as ``-F v``. Phase ``z1 s (theta1 - theta_ref)`` (angle) or ``omega_e t`` (time).
+
+    Parameters
+    ----------
+    config : GearboxConfig
+    mesh : MeshSpec or str
+    user_function : {"python", "linear"}
+        ``"linear"``: ``km v v^T`` and ``c v v^T`` with the drive-contact offset
+        ``km (e_m + b) v`` as a constant force (no k(t), e(t) or backlash).
+    held : sequence of int
+        Local coordinates (0-11 over the two nodes) held at zero by constraints: the mesh
+        puts no force on them (exudyn 1.13's RK44 lets forces on coordinates it eliminates
+        leak into the motion; see the tests).
+    """
+    if user_function not in MESHES:
+        raise GearParameterError("user_function", user_function, f"one of {MESHES}")
+    config = GearboxConfig.from_dict(config)
+    m = mesh if not isinstance(mesh, str) else config.mesh(mesh)
+    v, vc, s = _mesh_lines(config, m, held)
+    km, b = m.stiffness, m.backlash
+    c = config.mesh_damping(m)
+    zero = exu.MatrixContainer(np.zeros((12, 12)))
+    if user_function == "linear":
+        vv = np.outer(v, v)
+        return mbs.AddObject(ObjectGenericODE2(
+            nodeNumbers=[node1, node2], massMatrix=zero,
+            stiffnessMatrix=exu.MatrixContainer(km * vv), dampingMatrix=exu.MatrixContainer(c * vv),
+            forceVector=list(km * (m.error_mean + b) * np.array(v))))  # fmt: skip
+    force = lateral_mesh_force(config, m, theta_ref, held)
     return mbs.AddObject(ObjectGenericODE2(nodeNumbers=[node1, node2], massMatrix=zero,
                                            forceUserFunction=force))  # fmt: skip
 
@@ -495,6 +517,9 @@ class GearboxModel:
         ti.verboseMode = 0
         ti.automaticStepSize = False
         ss.solution.file.write = False
+        if len(self.assembly.free) > 30:
+            # FE shafts: the sparse solve of the (constant) mass matrix is 20 % faster
+            ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         ss.solution.sensors.writePeriod = 0.5 * T / N
         ss.show.computationTime = False
         ss.show.statistics = False
@@ -504,11 +529,12 @@ class GearboxModel:
         # the Python user functions allocate their return lists: exudyn's per-run
         # "memory allocations" warning says so and nothing else (failures are detected
         # from the return value and the sample count below)
-        exu.SetWriteToConsole(False)
+        before = exu.config.printToConsole
+        exu.config.printToConsole = False
         try:
             ok = self.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.RK44)
         finally:
-            exu.SetWriteToConsole(True)
+            exu.config.printToConsole = before
         wall = time.perf_counter() - t0
         a = self.assembly
         first = self.mbs.GetSensorStoredData(self._sensors[0][0])

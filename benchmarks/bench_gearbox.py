@@ -1,0 +1,98 @@
+"""Gearbox speeds: the exudyn two-shaft gearbox with its mesh kinds, and the 6-DOF sweep.
+
+1. The example gearbox (examples/gearbox_two_shafts.toml: two Timoshenko shafts of 8
+   elements, four bearings, nonlinear two-flank mesh), `--periods` mesh periods x 256 RK44
+   steps in exudyn, median of `--repeats`: steps per second with the Python mesh user
+   function and with the linear matrix mesh (C++ only), and the ratio of their step times.
+   A symbolic (C++-evaluated) mesh is not possible on 3D nodes in exudyn 1.13.6: any
+   symbolic vector of 8 or more entries crashes the interpreter (the mesh of two
+   NodeRigidBodyRxyz has 12); the script shows this in a subprocess.
+2. The lumped lateral-torsional pair (6 DOF, seed pair on 5e8 N/m bearings) over a
+   400-point speed sweep with the compiled standalone solver against today's SDOF sweep of
+   the same size (300 + 100 periods, 256 steps), side by side: time per trajectory-step
+   and its ratio.
+
+    python benchmarks/bench_gearbox.py [--periods 1000] [--repeats 3]
+"""
+
+import argparse
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import gearmbs as gm
+from gearmbs.gearbox import GearboxConfig, lumped_pair_config
+from gearmbs.lateral import simulate_lateral_batch
+
+ROOT = Path(__file__).resolve().parents[1]
+
+SYMBOLIC_12 = """
+import exudyn as exu
+esym = exu.symbolic
+esym.SetRecording(True)
+q = esym.Vector('q', [0.0] * 12)
+print((q[0] * esym.Real(2.0) + q[5]))
+"""
+
+
+def exudyn_rates(periods, repeats):
+    cfg = GearboxConfig.from_toml(ROOT / "examples" / "gearbox_two_shafts.toml")
+    out = {}
+    for mesh in ("python", "linear"):
+        m = gm.mbs.GearboxModel(cfg, mesh=mesh)
+        times = []
+        for _ in range(repeats):
+            r = m.simulate(periods=periods, transient=0, steps_per_period=256)
+            times.append(r.wall_time)
+        out[mesh] = statistics.median(times)
+        print(f"exudyn, {mesh:6s} mesh: {periods * 256} steps, median {out[mesh]:.2f} s "
+              f"({periods * 256 / out[mesh]:.0f} steps/s; runs {', '.join(f'{t:.2f}' for t in times)})")  # fmt: skip
+    print(f"Python mesh / linear matrix mesh step time: {out['python'] / out['linear']:.2f} "
+          f"(target for a symbolic mesh <= 1.30)")  # fmt: skip
+    proc = subprocess.run([sys.executable, "-c", SYMBOLIC_12], capture_output=True, text=True)
+    print(f"symbolic 12-entry vector in exudyn {__import__('exudyn').__version__}: "
+          f"exit code {proc.returncode} ({'crash' if proc.returncode < 0 else 'ok'})")
+    return out
+
+
+def sweep_rates(repeats):
+    p = gm.presets.seed_paper()
+    kb = 5e8
+    cfg = lumped_pair_config(p, ({"kxx": kb, "kyy": kb}, {"kxx": kb, "kyy": kb}), phase="time")
+    Omegas = np.linspace(0.5, 3.5, 400)
+    speeds = Omegas * p.omega0 / p.gear1.z
+    d = p.dimensionless()
+    sdof = [d.with_value("Omega", w) for w in Omegas]
+    steps = 400 * (300 + 100) * 256
+    simulate_lateral_batch(cfg, speeds[:2], 2, 2, 256, record="none")  # compile / cache load
+    gm.simulate_batch(sdof[:2], periods=2, transient=2, steps_per_period=256)
+    tl, ts = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        simulate_lateral_batch(cfg, speeds, 100, 300, 256, record="none")
+        tl.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        gm.simulate_batch(sdof, periods=100, transient=300, steps_per_period=256)
+        ts.append(time.perf_counter() - t0)
+    ml, ms = statistics.median(tl), statistics.median(ts)
+    print(f"400-speed sweep, lumped 6-DOF pair: median {ml:.2f} s ({ml / steps * 1e9:.1f} ns per "
+          f"trajectory-step); SDOF: median {ms:.2f} s ({ms / steps * 1e9:.1f} ns)")  # fmt: skip
+    print(f"6-DOF / SDOF per trajectory-step: {ml / ms:.2f} (target <= 3)")
+    return ml, ms
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--periods", type=int, default=1000)
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    exudyn_rates(args.periods, args.repeats)
+    sweep_rates(args.repeats)
+
+
+if __name__ == "__main__":
+    main()
