@@ -336,12 +336,13 @@ def _sdof_start(r):
 
 
 def test_exudyn_lumped_pair_matches_the_standalone_solver():
-    # impacting response, anisotropic bearings, both flank models and phase choices
-    p = gm.presets.seed_paper(Omega=0.85)
-    for flanks, phase in (("single", "angle"), ("two", "time")):
+    # periodic impacting responses (validation/gearbox.py: Lyapunov exponents <= 0),
+    # anisotropic bearings, both flank models and phase choices; one-sided and back-side
+    for (Omega, flanks, phase) in ((0.7, "single", "angle"), (1.6, "two", "time")):
+        p = gm.presets.seed_paper(Omega=Omega, T1=150.0)
         cfg = lumped_pair_config(p, ANISO, orientation=35, flanks=flanks, phase=phase)
-        e = gm.mbs.GearboxModel(cfg).simulate(periods=6, transient=4, steps_per_period=128)
-        s = simulate_lateral(cfg, periods=6, transient=4, steps_per_period=128)
+        e = gm.mbs.GearboxModel(cfg).simulate(periods=6, transient=20, steps_per_period=128)
+        s = simulate_lateral(cfg, periods=6, transient=20, steps_per_period=128)
         amp = np.ptp(s.delta)
         assert np.max(np.abs(e.delta - s.delta)) < 1e-6 * amp
         assert np.max(np.abs(e.mesh_force - s.mesh_force)) < 1e-6 * np.ptp(s.mesh_force)

@@ -233,17 +233,19 @@ def _single_shaft(E=2.1e11, density=7850.0, k=None, L=0.6, disc=(10.0, 0.05, 0.0
 
 def nonlinear(plots, quick):
     out = []
-    P, T = (40, 40) if quick else (200, 100)
+    # 100 + 100 periods: the free rotation is neutral, so round-off differences between
+    # the two codes shift the angle-based mesh phase linearly in time (1e-6 after ~300)
+    P, T = (40, 40) if quick else (100, 100)
     cases = [
         ("lumped pair, periodic (Omega 1.3, T1 300 N m), one flank, angle phase",
          lumped_pair_config(gm.presets.seed_paper(Omega=1.3, T1=300.0), BEARINGS["anisotropic"],
                             orientation=35, phase="angle")),
-        ("lumped pair, impacting (seed preset, Omega 0.85), two flanks, time phase",
-         lumped_pair_config(gm.presets.seed_paper(Omega=0.85), BEARINGS["anisotropic"],
+        ("lumped pair, impacting one-sided (T1 150 N m, Omega 0.7), two flanks, time phase",
+         lumped_pair_config(gm.presets.seed_paper(Omega=0.7, T1=150.0), BEARINGS["anisotropic"],
                             orientation=35, flanks="two", phase="time")),
-        ("lumped pair, back-side impacts (T1 5 N m), two flanks, angle phase",
-         lumped_pair_config(gm.presets.seed_paper(Omega=0.85, T1=5.0), BEARINGS["anisotropic"],
-                            flanks="two", phase="angle")),
+        ("lumped pair, back-side impacts (T1 150 N m, Omega 1.6), two flanks, time phase",
+         lumped_pair_config(gm.presets.seed_paper(Omega=1.6, T1=150.0), BEARINGS["anisotropic"],
+                            orientation=35, flanks="two", phase="time")),
         ("lumped pair, bearing clearance 2 um, speed controller",
          _controlled(lumped_pair_config(gm.presets.seed_paper(Omega=1.3, T1=300.0),
                                         ({"kxx": 8e8, "kyy": 8e8, "clearance": 2e-6},
@@ -262,7 +264,11 @@ def nonlinear(plots, quick):
         err = float(np.max(np.abs(e.delta - s.delta)) / amp)
         ferr = max(float(np.max(np.abs(e.bearing_forces[b] - s.bearing_forces[b])) /
                          np.ptp(s.bearing_forces[b])) for b in s.bearing_forces)  # fmt: skip
-        contact = f"min q = {np.min(s.q) * 1e6:.2f} um against b = {cfg.meshes[0].backlash * 1e6:.1f} um"
+        b_ = cfg.meshes[0].backlash
+        q = np.atleast_2d(s.q)[0]
+        contact = (f"in the gap {np.mean(np.abs(q) < b_):.0%} of the time, on the back flank "
+                   f"{np.mean(q < -b_):.0%}; largest Lyapunov exponent "
+                   f"{_lyap(cfg, P, T):.3g} 1/s")  # fmt: skip
         out.append(Check(f"exudyn vs standalone: {name}", max(err, ferr), 1e-6,
                          f"DTE {err:.2e}, bearing forces {ferr:.2e} of their peak-to-peak "
                          f"({amp * 1e6:.3f} um); {contact}; {T}+{P} periods x 256 steps; "
@@ -276,19 +282,34 @@ def nonlinear(plots, quick):
     axes[-1].set_xlabel("t (ms)")
     fig.tight_layout()
     fig.savefig(plots / "nonlinear_overlay.png", dpi=110)
-    # invariants of a chaotic response
-    p = gm.presets.seed_paper(Omega=1.3)
-    cfg = lumped_pair_config(p, BEARINGS["anisotropic"], phase="time")
-    b = gm.lateral.simulate_lateral_batch(cfg, None, P, T, 256, record="delta", lyapunov=True)
-    e = gm.mbs.GearboxModel(cfg).simulate(periods=P, transient=T, steps_per_period=256)
-    rms_s, rms_e = float(b.rms()[0]), float(np.std(e.delta))
-    out.append(Check("chaotic lumped pair: RMS of the DTE, exudyn vs standalone",
-                     abs(rms_e / rms_s - 1), 0.15 if quick else 0.05,
-                     f"largest Lyapunov exponent {b.lyapunov[0]:.1f} 1/s "
-                     f"({b.lyapunov[0] / p.omega0:.4f} per tau); RMS {rms_s * 1e6:.3f} vs "
-                     f"{rms_e * 1e6:.3f} um; pointwise agreement is lost after the divergence "
-                     "time, so invariants are compared"))  # fmt: skip
+    # invariants of a chaotic response (pointwise agreement ends after the divergence time)
+    p = gm.presets.seed_paper(Omega=1.6, T1=150.0)
+    cfg = lumped_pair_config(p, BEARINGS["anisotropic"], orientation=35, phase="angle")
+    Pc = 100 if quick else 400
+    lam = _lyap(cfg, Pc, T)
+    s = simulate_lateral(cfg, Pc, T, 256)
+    e = gm.mbs.GearboxModel(cfg).simulate(periods=Pc, transient=T, steps_per_period=256)
+    stats = {}
+    for name, r in (("standalone", s), ("exudyn", e)):
+        stats[name] = (float(np.std(r.delta)), float(np.mean(r.delta)),
+                       float(np.mean(np.abs(r.q) < p.b)))  # fmt: skip
+    diverged = float(np.max(np.abs(e.delta - s.delta)) / np.ptp(s.delta))
+    rel = max(abs(stats["exudyn"][k] / stats["standalone"][k] - 1) for k in range(3))
+    out.append(Check("chaotic lumped pair (T1 150 N m, Omega 1.6, one flank, angle phase): "
+                     "RMS, mean and gap fraction, exudyn vs standalone", rel,
+                     0.15 if quick else 0.05,
+                     f"largest Lyapunov exponent {lam:.0f} 1/s ({lam / p.omega0:.3f} per tau); "
+                     f"{Pc} periods; (RMS um, mean um, gap fraction): "
+                     + "; ".join(f"{k} ({v[0] * 1e6:.3f}, {v[1] * 1e6:.3f}, {v[2]:.3f})"
+                                 for k, v in stats.items())
+                     + f"; the histories themselves differ by {diverged:.2f} of the "
+                     "peak-to-peak (chaos)"))  # fmt: skip
     return out
+
+
+def _lyap(cfg, P, T):
+    return float(gm.lateral.simulate_lateral_batch(cfg, None, P, T, 256, record="none",
+                                                   lyapunov=True).lyapunov[0])  # fmt: skip
 
 
 def _controlled(cfg):
