@@ -36,3 +36,14 @@ def test_docstring_examples(name):
     )
     assert result.failed == 0
     assert result.attempted > 0
+
+
+def test_readme_gearbox_example(tmp_path, monkeypatch):
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+    code = next(b for b in blocks if "GearboxModel.from_toml" in b)
+    monkeypatch.chdir(ROOT)
+    ns = {}
+    exec(compile(code, "README.md", "exec"), ns)
+    assert ns["modes"].omega[0] > 0 and set(ns["modes"].kind) >= {"lateral", "torsional"}
+    assert ns["res"].delta.shape == ns["res"].t.shape
+    assert ns["b"].peak_to_peak().shape == (3,)

@@ -503,3 +503,51 @@ def test_cli_reports_a_bad_toml_key(tmp_path, capsys):
     bad.write_text(EXAMPLE.read_text().replace("position = 0.15", "position = 0.45", 1))
     assert main(["gearbox", str(bad), "modes", "--out", str(tmp_path)]) == 2
     assert "gears[pinion].position" in capsys.readouterr().err
+
+
+def test_builders_in_a_system_the_caller_owns():
+    # the lumped pair built by hand from the public builders runs like GearboxModel
+    import exudyn as exu
+    from exudyn.itemInterface import (CoordinateConstraint, LoadCoordinate, MarkerNodeCoordinate,
+                                      NodePointGround, ObjectGround, SensorNode)
+
+    p = gm.presets.seed_paper(Omega=1.3, T1=300.0)
+    cfg = lumped_pair_config(p, ANISO, phase="time")
+    a = assemble(cfg)
+    q0 = a.static_state()
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    g = mbs.AddNode(NodePointGround())
+    mbs.AddObject(ObjectGround())
+    gm_ = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=g, coordinate=0))
+    bodies = []
+    for k, (gear, bearing) in enumerate(zip(cfg.gears, cfg.bearings)):
+        w = cfg.speed(gear.name)
+        body = gm.mbs.add_gear_body(mbs, gear, position=(0.1 * k, 0, 0), spin=w,
+                                    initial=q0[6 * k:6 * k + 6])  # fmt: skip
+        gm.mbs.add_bearing(mbs, body.node, bearing)
+        for c in (2, 3, 4):
+            mk = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=body.node, coordinate=c))
+            mbs.AddObject(CoordinateConstraint(markerNumbers=[gm_, mk]))
+        bodies.append(body)
+    gm.mbs.add_lateral_mesh(mbs, bodies[0].node, bodies[1].node, cfg, "mesh",
+                            held=[2, 3, 4, 8, 9, 10])  # fmt: skip
+    for k, torque in ((0, p.T1), (1, p.T2)):
+        mk = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=bodies[k].node, coordinate=5))
+        mbs.AddLoad(LoadCoordinate(markerNumber=mk, load=torque))
+    sens = [mbs.AddSensor(SensorNode(nodeNumber=b.node, storeInternal=True,
+                                     outputVariableType=exu.OutputVariableType.Coordinates))
+            for b in bodies]  # fmt: skip
+    mbs.Assemble()
+    N, periods = 128, 4
+    T = 2 * math.pi / cfg.mesh_frequency(cfg.meshes[0])
+    ss = exu.SimulationSettings()
+    ss.timeIntegration.numberOfSteps = periods * N
+    ss.timeIntegration.endTime = periods * T
+    ss.timeIntegration.verboseMode = 0
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = 0.5 * T / N
+    mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.RK44)
+    Q = np.hstack([mbs.GetSensorStoredData(s_)[:, 1:] for s_ in sens])
+    ref = gm.mbs.GearboxModel(cfg).simulate(periods=periods, transient=0, steps_per_period=N)
+    assert np.max(np.abs(Q @ a.meshes[0].v - ref.delta)) < 1e-9 * np.ptp(ref.delta)

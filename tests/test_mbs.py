@@ -246,3 +246,15 @@ def test_exudyn_is_imported_only_in_gearmbs_mbs():
             continue
         text = path.read_text()
         assert "import exudyn" not in text and "from exudyn" not in text, path
+
+
+def test_3d_rotors_turn_gear_2_clockwise():
+    import exudyn as exu
+
+    ph = gm.presets.seed_paper()
+    m = GearPairModel(ph, rotors="3d")
+    res = m.simulate(2, 2, 64)
+    w2 = m.mbs.GetNodeOutput(m.rotor2.node, exu.OutputVariableType.AngularVelocity)[2]
+    assert w2 < 0 and res.omega2.min() > 0  # physical about +z; reported in its running sense
+    ref = GearPairModel(ph, rotors="1d").simulate(2, 2, 64)
+    assert np.max(np.abs(res.u - ref.u)) < 1e-9 * np.ptp(ref.u)
