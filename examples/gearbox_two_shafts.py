@@ -47,9 +47,10 @@ if __name__ == "__main__":
     fig.savefig(out / "response.png", dpi=120)
     res.to_npz(out / "response.npz")
 
-    # the slowest speed has the longest step: 320 steps per mesh period keep RK4 stable
-    sweep_speeds = np.linspace(250.0, 700.0, 24)
-    b = simulate_lateral_batch(cfg, sweep_speeds, periods=20, transient=40, steps_per_period=320)
+    # the slowest speed has the longest step: 800 steps per mesh period keep RK4 stable
+    # down to 100 rad/s (the shafts' axial modes near 72 kHz set the limit)
+    sweep_speeds = np.linspace(100.0, 700.0, 31)
+    b = simulate_lateral_batch(cfg, sweep_speeds, periods=20, transient=40, steps_per_period=800)
     mesh_hz = sweep_speeds * z1 / (2 * np.pi)
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 4))
