@@ -15,12 +15,12 @@ from .backlash import dead_zone_slope, make_dead_zone
 _f = numba.njit(cache=True)(make_dead_zone(min, max))
 _fslope = numba.njit(cache=True)(dead_zone_slope)
 
-# indices into the per-member statistics array
-STAT_UMIN, STAT_UMAX, STAT_USUM, STAT_USQ, STAT_FMAX, STAT_FMIN = 0, 1, 2, 3, 4, 5
-STAT_SEPARATIONS, STAT_BACKSIDE, STAT_GAPSTEPS, STAT_BACKSTEPS, STAT_LOGSUM = 6, 7, 8, 9, 10
-# the dynamic transmission error x = u + e (its mean e_m left out)
-STAT_XMIN, STAT_XMAX, STAT_XSUM, STAT_XSQ = 11, 12, 13, 14
-N_STATS = 15
+from ._stats import *  # noqa: F401,F403  (STAT_* indices, N_STATS)
+from ._stats import (
+    STAT_BACKSIDE, STAT_BACKSTEPS, STAT_FMAX, STAT_FMIN, STAT_GAPSTEPS, STAT_LOGSUM,
+    STAT_SEPARATIONS, STAT_UMAX, STAT_UMIN, STAT_USQ, STAT_USUM, STAT_XMAX, STAT_XMIN,
+    STAT_XSQ, STAT_XSUM,
+)  # fmt: skip
 
 
 def _region(u, b):

@@ -13,7 +13,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 
 from .beam import disc_matrices, timoshenko_element
 from .errors import GearParameterError
@@ -320,6 +319,8 @@ def rigid_mode_count(K, tol=1e-10):
 
 def modes_from_matrices(M, K, free, n_nodes):
     """Undamped modes of ``(K, M)`` on the `free` coordinates, rigid modes removed."""
+    import scipy.linalg as sla
+
     Mr, Kr = M[np.ix_(free, free)], K[np.ix_(free, free)]
     w2, vec = sla.eigh(Kr, Mr)
     r = rigid_mode_count(Kr)

@@ -19,6 +19,7 @@ from .assembly import DOF_NAMES, assemble
 from .backlash import dead_zone, make_flank_contact
 from .errors import DivergenceError, GearParameterError
 from .excitation import derivative_harmonics, fourier_series
+from ._compile import kernel
 from .gearbox import GearboxConfig
 from .mesh import make_contact_force, make_two_flank_forces, mesh_excitation, step_numpy
 
@@ -397,7 +398,7 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     poinc = np.empty((B, int(periods) + 1, 2 * n))
     lyap = np.full(B, np.nan)
     fail = np.full(B, -1, np.int64)
-    from . import _lateral_kernel as kern
+    kern = kernel("_lateral_kernel")
 
     # the kernel takes the linear part premultiplied by M^-1, as one sparse [MK, MD]
     # (exact zeros dropped: the lumped pair's is block-diagonal, FE shafts are banded)

@@ -16,9 +16,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from . import _kernel
+from . import _stats
+from ._compile import kernel
 from .backlash import contact_region, dead_zone, dead_zone_branch
 from .errors import DivergenceError, GearParameterError
 from .excitation import error_forcing_harmonics, fourier_series
@@ -249,7 +249,7 @@ def simulate_batch(
     traj_du = np.empty(traj_shape)
     poinc_u = np.empty((B, periods + 1))
     poinc_du = np.empty((B, periods + 1))
-    stats = np.empty((B, _kernel.N_STATS))
+    stats = np.empty((B, _stats.N_STATS))
     fail = np.full(B, -1, dtype=np.int64)
 
     # contiguous chunks: the kernel writes into views of the output arrays
@@ -262,7 +262,7 @@ def simulate_batch(
         bar = tqdm(total=B, desc="gearmbs rk4", unit="set")
     for lo, hi in zip(edges[:-1], edges[1:]):
         c = slice(lo, hi)
-        _kernel.rk4_batch(
+        kernel("_kernel").rk4_batch(
             u0[c], du0[c], zeta[c], b[c], h[c], ktab[c], gtab[c], etab[c], n_skip, n_rec, N,
             tangent, traj_u[c], traj_du[c], poinc_u[c], poinc_du[c], stats[c], fail[c],
         )  # fmt: skip
@@ -281,7 +281,7 @@ def simulate_batch(
         )
 
     n = n_rec + 1
-    K = _kernel
+    K = _stats
     return BatchResult(
         params=plist,
         periods=periods,
@@ -544,6 +544,8 @@ def _adaptive(p, periods, transient, N, initial_state, rtol, atol):
     while tau < tau_end:
         events = transitions[region]
         lo = np.searchsorted(tau_out, tau, side="left")
+        from scipy.integrate import solve_ivp
+
         sol = solve_ivp(
             rhs,
             (tau, tau_end),

@@ -47,3 +47,14 @@ def test_readme_gearbox_example(tmp_path, monkeypatch):
     assert ns["modes"].omega[0] > 0 and set(ns["modes"].kind) >= {"lateral", "torsional"}
     assert ns["res"].delta.shape == ns["res"].t.shape
     assert ns["b"].peak_to_peak().shape == (3,)
+
+
+def test_import_gearmbs_leaves_the_heavy_libraries_alone():
+    # import time is measured in benchmarks/bench_sweep.py; here: what gets imported
+    import subprocess
+    import sys
+
+    code = ("import sys, gearmbs; print(sorted(m for m in ('numba', 'scipy', 'matplotlib', "
+            "'exudyn', 'tqdm') if m in sys.modules))")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

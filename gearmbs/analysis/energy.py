@@ -11,7 +11,6 @@ slope 1 wherever it is non-zero), so::
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import simpson
 
 from ..backlash import dead_zone
 from ..excitation import derivative_harmonics, fourier_series
@@ -60,6 +59,8 @@ def energy_balance(params, tau, u, du):
         On a periodic orbit sampled over whole periods the change terms vanish and
         ``relative_residual`` measures the integration and quadrature error.
     """
+    from scipy.integrate import simpson
+
     p = params
     f = dead_zone(u, p.b)
     k = fourier_series(p.Omega * tau, p.stiffness, 1.0)
@@ -114,6 +115,8 @@ def gearbox_energy_balance(result):
     Torque drives only (no speed controller, no bearing clearance).
     """
     from ..lateral import GearboxResult  # noqa: F401  (type of `result`)
+
+    from scipy.integrate import simpson
 
     res = result
     a = res.assembly
