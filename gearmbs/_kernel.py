@@ -1,202 +1,231 @@
 """Compiled fixed-step RK4 kernel for batches of Eq. 13 oscillators.
 
-One trajectory per batch member, members in parallel (numba ``prange``). The
-excitation is periodic and the step is an exact fraction of the mesh period,
-so k(tau), the right-hand side of Eq. 13 and e(tau) are tabulated once per member
-at the 2N stage phases of a period (:func:`gearmbs.sdof.excitation_tables`) and
-looked up in the loop.
+The excitation is periodic and the step is an exact fraction of the mesh period, so
+k(tau), the right-hand side of Eq. 13 and e(tau) are tabulated once per member at the 2N
+stage phases of a period (:func:`gearmbs.sdof.excitation_tables`) and looked up in the
+loop.
+
+Members are integrated in groups of :data:`LANES` side by side: one RK4 step of one
+trajectory is a chain of dependent operations, so a core integrating one trajectory at a
+time waits on that chain; the lanes of a group are independent, and the loop over them
+is vectorised by the compiler. Groups run in parallel (numba ``prange``). The step, the
+tangent step and the per-sample bookkeeping are scalar functions (:func:`_rk4_step`,
+:func:`_tangent_step`, :func:`_observe`) applied lane by lane in the same order as a
+one-lane run, so every lane's result is bit for bit that of ``lanes=1``.
 """
 
 import numba
 import numpy as np
 
-from .backlash import dead_zone_slope, make_dead_zone
-
-_f = numba.njit(cache=True)(make_dead_zone(min, max))
-_fslope = numba.njit(cache=True)(dead_zone_slope)
-
-from ._stats import *  # noqa: F401,F403  (STAT_* indices, N_STATS)
 from ._stats import (
-    STAT_BACKSIDE, STAT_BACKSTEPS, STAT_FMAX, STAT_FMIN, STAT_GAPSTEPS, STAT_LOGSUM,
+    N_STATS, STAT_BACKSIDE, STAT_BACKSTEPS, STAT_FMAX, STAT_FMIN, STAT_GAPSTEPS, STAT_LOGSUM,
     STAT_SEPARATIONS, STAT_UMAX, STAT_UMIN, STAT_USQ, STAT_USUM, STAT_XMAX, STAT_XMIN,
     STAT_XSQ, STAT_XSUM,
 )  # fmt: skip
+from .backlash import dead_zone_slope, make_dead_zone
+
+#: trajectories integrated side by side per group (the vector width the compiler uses)
+LANES = 16
+
+_f = numba.njit(cache=True, inline="always")(make_dead_zone(min, max))
+_fslope = numba.njit(cache=True, inline="always")(dead_zone_slope)
 
 
+@numba.njit(cache=True, inline="always")
 def _region(u, b):
-    if u > b:
-        return 1
-    if u < -b:
-        return -1
-    return 0
+    # +1 drive-side contact, 0 gap, -1 back side (branch-free)
+    return (u > b) * 1 - (u < -b) * 1
 
 
-_region = numba.njit(cache=True)(_region)
+@numba.njit(cache=True, inline="always")
+def _rk4_step(u, v, z2, bb, hh, k0, g0, k1, g1, k2, g2):
+    """One RK4 step of Eq. 13 from (u, v); returns the new state and the stage points."""
+    half = 0.5 * hh
+    sixth = hh / 6.0
+    a1 = g0 - z2 * v - k0 * _f(u, bb)
+    u2 = u + half * v
+    v2 = v + half * a1
+    a2 = g1 - z2 * v2 - k1 * _f(u2, bb)
+    u3 = u + half * v2
+    v3 = v + half * a2
+    a3 = g1 - z2 * v3 - k1 * _f(u3, bb)
+    u4 = u + hh * v3
+    v4 = v + hh * a3
+    a4 = g2 - z2 * v4 - k2 * _f(u4, bb)
+    un = u + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
+    vn = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+    return un, vn, u2, u3, u4
 
 
-@numba.njit(cache=True, parallel=True, fastmath=False)
-def rk4_batch(
-    u0,
-    du0,
-    zeta,
-    b,
-    h,
-    ktab,
-    gtab,
-    etab,
-    n_skip,
-    n_rec,
-    steps_per_period,
-    tangent,
-    traj_u,
-    traj_du,
-    poinc_u,
-    poinc_du,
-    stats,
-    fail_step,
-):
+@numba.njit(cache=True, inline="always")
+def _tangent_step(p, w, u, u2, u3, u4, z2, bb, hh, k0, k1, k2):
+    """The same RK4 step of the variational equation along the stage points."""
+    half = 0.5 * hh
+    sixth = hh / 6.0
+    c1 = -z2 * w - k0 * _fslope(u, bb) * p
+    p2 = p + half * w
+    w2 = w + half * c1
+    c2 = -z2 * w2 - k1 * _fslope(u2, bb) * p2
+    p3 = p + half * w2
+    w3 = w + half * c2
+    c3 = -z2 * w3 - k1 * _fslope(u3, bb) * p3
+    p4 = p + hh * w3
+    w4 = w + hh * c3
+    c4 = -z2 * w4 - k2 * _fslope(u4, bb) * p4
+    return (p + sixth * (w + 2.0 * w2 + 2.0 * w3 + w4),
+            w + sixth * (c1 + 2.0 * c2 + 2.0 * c3 + c4))  # fmt: skip
+
+
+@numba.njit(cache=True, parallel=True)
+def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, steps_per_period, tangent,
+              traj_u, traj_du, poinc_u, poinc_du, stats, fail_step, lanes=LANES):  # fmt: skip
     """Integrate ``B`` oscillators; see :func:`gearmbs.sdof.simulate_batch`.
 
     Recorded window: the ``n_rec + 1`` states from step ``n_skip`` on. ``traj_*`` are
     filled only if their second dimension is non-zero; Poincare samples every
     ``steps_per_period`` steps of the window; ``stats`` per member (``STAT_*``).
     With ``tangent`` the variational equation is integrated alongside and its
-    log growth per period accumulated in ``STAT_LOGSUM``.
+    log growth per period accumulated in ``STAT_LOGSUM``. `lanes` members are integrated
+    side by side (1: one at a time; the results are the same to the bit).
     """
     B = u0.shape[0]
-    N = steps_per_period
-    record = traj_u.shape[1] > 0
-    for i in numba.prange(B):
-        u = u0[i]
-        v = du0[i]
-        z2 = 2.0 * zeta[i]
-        bb = b[i]
-        hh = h[i]
-        half = 0.5 * hh
-        sixth = hh / 6.0
-        # tangent vector, unit length
-        p = 1.0
-        w = 0.0
-        umin = np.inf
-        umax = -np.inf
-        usum = 0.0
-        usq = 0.0
-        fmax = -np.inf
-        fmin = np.inf
-        xmin = np.inf
-        xmax = -np.inf
-        xsum = 0.0
-        xsq = 0.0
-        seps = 0
-        backs = 0
-        gapsteps = 0
-        backsteps = 0
-        logsum = 0.0
-        region = _region(u, bb)
-        for n in range(n_skip + n_rec + 1):
-            j = n - n_skip
-            if j >= 0:
-                # statistics of the state at tau = n h (phase index m = n mod N)
-                m0 = 2 * (n % N)
-                r = _region(u, bb)
-                if u < umin:
-                    umin = u
-                if u > umax:
-                    umax = u
-                usum += u
-                usq += u * u
-                x = u + etab[i, m0]
-                if x < xmin:
-                    xmin = x
-                if x > xmax:
-                    xmax = x
-                xsum += x
-                xsq += x * x
-                force = ktab[i, m0] * _f(u, bb) + z2 * v
-                if force > fmax:
-                    fmax = force
-                if force < fmin:
-                    fmin = force
-                if j > 0:
-                    if r == 0 and region != 0:
-                        seps += 1
-                    if r == -1 and region != -1:
-                        backs += 1
-                if r == 0:
-                    gapsteps += 1
-                elif r == -1:
-                    backsteps += 1
-                region = r
-                if record:
-                    traj_u[i, j] = u
-                    traj_du[i, j] = v
-                if j % N == 0:
-                    k = j // N
-                    poinc_u[i, k] = u
-                    poinc_du[i, k] = v
-                    if tangent and j > 0:
-                        norm = np.sqrt(p * p + w * w)
-                        logsum += np.log(norm)
-                        p /= norm
-                        w /= norm
-            elif tangent and n % N == 0:
-                # renormalise during the transient too, without accumulating
-                norm = np.sqrt(p * p + w * w)
-                p /= norm
-                w /= norm
-            if n == n_skip + n_rec:
-                break
-            if not (np.isfinite(u) and np.isfinite(v)):
-                fail_step[i] = n
-                break
-            m = n % N
-            k0 = ktab[i, 2 * m]
-            g0 = gtab[i, 2 * m]
-            k1 = ktab[i, 2 * m + 1]
-            g1 = gtab[i, 2 * m + 1]
-            mn = 2 * ((m + 1) % N)
-            k2 = ktab[i, mn]
-            g2 = gtab[i, mn]
+    groups = (B + lanes - 1) // lanes
+    for g in numba.prange(groups):
+        _integrate_group(g * lanes, min(lanes, B - g * lanes), lanes, u0, du0, zeta, b, h,
+                         ktab, gtab, etab, n_skip, n_rec, steps_per_period, tangent, traj_u,
+                         traj_du, poinc_u, poinc_du, stats, fail_step)  # fmt: skip
 
-            a1 = g0 - z2 * v - k0 * _f(u, bb)
-            u2 = u + half * v
-            v2 = v + half * a1
-            a2 = g1 - z2 * v2 - k1 * _f(u2, bb)
-            u3 = u + half * v2
-            v3 = v + half * a2
-            a3 = g1 - z2 * v3 - k1 * _f(u3, bb)
-            u4 = u + hh * v3
-            v4 = v + hh * a3
-            a4 = g2 - z2 * v4 - k2 * _f(u4, bb)
-            if tangent:
-                c1 = -z2 * w - k0 * _fslope(u, bb) * p
-                p2 = p + half * w
-                w2 = w + half * c1
-                c2 = -z2 * w2 - k1 * _fslope(u2, bb) * p2
-                p3 = p + half * w2
-                w3 = w + half * c2
-                c3 = -z2 * w3 - k1 * _fslope(u3, bb) * p3
-                p4 = p + hh * w3
-                w4 = w + hh * c3
-                c4 = -z2 * w4 - k2 * _fslope(u4, bb) * p4
-                p = p + sixth * (w + 2.0 * w2 + 2.0 * w3 + w4)
-                w = w + sixth * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
-            u = u + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
-            v = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        u0[i] = u
-        du0[i] = v
-        stats[i, STAT_UMIN] = umin
-        stats[i, STAT_UMAX] = umax
-        stats[i, STAT_USUM] = usum
-        stats[i, STAT_USQ] = usq
-        stats[i, STAT_FMAX] = fmax
-        stats[i, STAT_FMIN] = fmin
-        stats[i, STAT_SEPARATIONS] = seps
-        stats[i, STAT_BACKSIDE] = backs
-        stats[i, STAT_GAPSTEPS] = gapsteps
-        stats[i, STAT_BACKSTEPS] = backsteps
-        stats[i, STAT_LOGSUM] = logsum
-        stats[i, STAT_XMIN] = xmin
-        stats[i, STAT_XMAX] = xmax
-        stats[i, STAT_XSUM] = xsum
-        stats[i, STAT_XSQ] = xsq
+
+@numba.njit(cache=True)
+def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, N,
+                     tangent, traj_u, traj_du, poinc_u, poinc_du, stats, fail_step):  # fmt: skip
+    """Members ``i0 .. i0 + used - 1`` in `L` lanes (a short last group repeats its last
+    member in the spare lanes, which are integrated and not stored)."""
+    record = traj_u.shape[1] > 0
+    # lane-major copies: lane l of member min(i0 + l, i0 + used - 1)
+    M = 2 * N
+    kt = np.empty((M, L))
+    gt = np.empty((M, L))
+    et = np.empty((M, L))
+    u = np.empty(L)
+    v = np.empty(L)
+    z2 = np.empty(L)
+    bb = np.empty(L)
+    hh = np.empty(L)
+    for l in range(L):
+        i = i0 + min(l, used - 1)
+        for m in range(M):
+            kt[m, l] = ktab[i, m]
+            gt[m, l] = gtab[i, m]
+            et[m, l] = etab[i, m]
+        u[l] = u0[i]
+        v[l] = du0[i]
+        z2[l] = 2.0 * zeta[i]
+        bb[l] = b[i]
+        hh[l] = h[i]
+    # tangent vector, unit length
+    p = np.ones(L)
+    w = np.zeros(L)
+    st = np.zeros((N_STATS, L))
+    for l in range(L):
+        st[STAT_UMIN, l] = np.inf
+        st[STAT_UMAX, l] = -np.inf
+        st[STAT_FMAX, l] = -np.inf
+        st[STAT_FMIN, l] = np.inf
+        st[STAT_XMIN, l] = np.inf
+        st[STAT_XMAX, l] = -np.inf
+    region = np.empty(L, np.int64)
+    for l in range(L):
+        region[l] = _region(u[l], bb[l])
+    failed = np.full(L, -1, np.int64)
+    un = np.empty(L)
+    vn = np.empty(L)
+    s2 = np.empty(L)
+    s3 = np.empty(L)
+    s4 = np.empty(L)
+    for n in range(n_skip + n_rec + 1):
+        j = n - n_skip
+        m0 = 2 * (n % N)
+        if j >= 0:
+            for l in range(L):
+                _observe(st, region, l, u[l], v[l], bb[l], z2[l], kt[m0, l], et[m0, l], j)
+            if record:
+                for l in range(used):
+                    traj_u[i0 + l, j] = u[l]
+                    traj_du[i0 + l, j] = v[l]
+            if j % N == 0:
+                k = j // N
+                for l in range(used):
+                    poinc_u[i0 + l, k] = u[l]
+                    poinc_du[i0 + l, k] = v[l]
+                if tangent:
+                    for l in range(L):
+                        norm = np.sqrt(p[l] * p[l] + w[l] * w[l])
+                        if j > 0:
+                            st[STAT_LOGSUM, l] += np.log(norm)
+                        p[l] /= norm
+                        w[l] /= norm
+        elif tangent and n % N == 0:
+            # renormalise during the transient too, without accumulating
+            for l in range(L):
+                norm = np.sqrt(p[l] * p[l] + w[l] * w[l])
+                p[l] /= norm
+                w[l] /= norm
+        if n == n_skip + n_rec:
+            break
+        if n % N == 0:
+            # non-finite states propagate; looking once per mesh period is enough to
+            # report the period in which a member diverged
+            for l in range(L):
+                bad = not (np.isfinite(u[l]) and np.isfinite(v[l]))
+                failed[l] = n if (bad and failed[l] < 0) else failed[l]
+        m = n % N
+        mn = 2 * ((m + 1) % N)
+        if tangent:
+            for l in range(L):
+                un[l], vn[l], s2[l], s3[l], s4[l] = _rk4_step(
+                    u[l], v[l], z2[l], bb[l], hh[l], kt[2 * m, l], gt[2 * m, l],
+                    kt[2 * m + 1, l], gt[2 * m + 1, l], kt[mn, l], gt[mn, l])  # fmt: skip
+            for l in range(L):
+                p[l], w[l] = _tangent_step(p[l], w[l], u[l], s2[l], s3[l], s4[l], z2[l], bb[l],
+                                           hh[l], kt[2 * m, l], kt[2 * m + 1, l], kt[mn, l])  # fmt: skip
+            for l in range(L):
+                u[l] = un[l]
+                v[l] = vn[l]
+        else:
+            for l in range(L):
+                u[l], v[l], _, _, _ = _rk4_step(
+                    u[l], v[l], z2[l], bb[l], hh[l], kt[2 * m, l], gt[2 * m, l],
+                    kt[2 * m + 1, l], gt[2 * m + 1, l], kt[mn, l], gt[mn, l])  # fmt: skip
+    for l in range(used):
+        i = i0 + l
+        u0[i] = u[l]
+        du0[i] = v[l]
+        for s in range(N_STATS):
+            stats[i, s] = st[s, l]
+        fail_step[i] = failed[l]
+
+
+@numba.njit(cache=True, inline="always")
+def _observe(st, region, l, u, v, bb, z2, k, e, j):
+    """Statistics of lane l at a recorded sample (state at tau = n h, phase index m0)."""
+    r = _region(u, bb)
+    st[STAT_UMIN, l] = min(st[STAT_UMIN, l], u)
+    st[STAT_UMAX, l] = max(st[STAT_UMAX, l], u)
+    st[STAT_USUM, l] += u
+    st[STAT_USQ, l] += u * u
+    # the dynamic transmission error x = u + e (its mean e_m left out)
+    x = u + e
+    st[STAT_XMIN, l] = min(st[STAT_XMIN, l], x)
+    st[STAT_XMAX, l] = max(st[STAT_XMAX, l], x)
+    st[STAT_XSUM, l] += x
+    st[STAT_XSQ, l] += x * x
+    force = k * _f(u, bb) + z2 * v
+    st[STAT_FMAX, l] = max(st[STAT_FMAX, l], force)
+    st[STAT_FMIN, l] = min(st[STAT_FMIN, l], force)
+    if j > 0:
+        st[STAT_SEPARATIONS, l] += (r == 0) * (region[l] != 0)
+        st[STAT_BACKSIDE, l] += (r == -1) * (region[l] != -1)
+    st[STAT_GAPSTEPS, l] += r == 0
+    st[STAT_BACKSTEPS, l] += r == -1
+    region[l] = r

@@ -175,6 +175,7 @@ def simulate_batch(
     tangent=False,
     record=False,
     progress=False,
+    lanes=None,
 ):
     """Integrate many parameter sets of Eq. 13 with fixed-step RK4, in parallel.
 
@@ -197,6 +198,10 @@ def simulate_batch(
         Keep the full recorded trajectories (memory ``B * periods * steps_per_period``).
     progress : bool
         Show a tqdm progress bar over chunks of the batch.
+    lanes : int, optional
+        Trajectories integrated side by side by each core (default
+        ``gearmbs._kernel.LANES``, or the batch size if smaller). Any value gives the same
+        results to the bit; 1 integrates one trajectory at a time.
 
     Returns
     -------
@@ -260,11 +265,17 @@ def simulate_batch(
         from tqdm.auto import tqdm
 
         bar = tqdm(total=B, desc="gearmbs rk4", unit="set")
+    K = kernel("_kernel")
+    if lanes is None:
+        lanes = min(K.LANES, B)
+    elif isinstance(lanes, bool) or int(lanes) != lanes or lanes < 1:
+        raise GearParameterError("lanes", lanes, "a positive integer")
     for lo, hi in zip(edges[:-1], edges[1:]):
         c = slice(lo, hi)
-        kernel("_kernel").rk4_batch(
+        K.rk4_batch(
             u0[c], du0[c], zeta[c], b[c], h[c], ktab[c], gtab[c], etab[c], n_skip, n_rec, N,
             tangent, traj_u[c], traj_du[c], poinc_u[c], poinc_du[c], stats[c], fail[c],
+            int(lanes),
         )  # fmt: skip
         if bar is not None:
             bar.update(hi - lo)

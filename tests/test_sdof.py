@@ -221,3 +221,20 @@ def test_dynamic_factor_is_nan_only_without_static_load():
     s = gm.simulate_batch(ps, periods=5, transient=10, steps_per_period=64)
     assert np.isnan(s.dynamic_factor[0])
     assert s.dynamic_factor[1] == pytest.approx(s.force_max[1] / 1.0)
+
+
+@pytest.mark.parametrize("tangent", [False, True])
+def test_lanes_give_the_one_lane_results_to_the_bit(tangent):
+    # 21 sets: a full group of 16 lanes and a short one; impacting, chaotic and linear cases
+    base = gm.DimensionlessParams(zeta=0.05, Omega=1.0, F0=1.6, b=5.0, stiffness=[(0.2, 0.0)],
+                                  error=[(3.45, 0.0), (0.26, math.pi), (0.45, 0.0)])  # fmt: skip
+    plist = [base.with_value("Omega", w) for w in np.linspace(0.5, 3.5, 21)]
+    kw = dict(periods=20, transient=30, steps_per_period=64, tangent=tangent, record=True)
+    ref = gm.simulate_batch(plist, lanes=1, **kw)
+    for lanes in (16, 5):
+        res = gm.simulate_batch(plist, lanes=lanes, **kw)
+        for name in ("poincare_u", "poincare_du", "final_u", "u_min", "u_max", "u_rms",
+                     "x_mean", "force_max", "separations", "backside_impacts", "trajectory_u"):
+            assert np.array_equal(getattr(res, name), getattr(ref, name)), name
+        if tangent:
+            assert np.array_equal(res.lyapunov, ref.lyapunov)
