@@ -77,6 +77,37 @@ def excitation_tables(p, steps_per_period):
     return k, g, e
 
 
+def excitation_tables_batch(plist, steps_per_period):
+    """:func:`excitation_tables` for many parameter sets at once, to the bit the same.
+
+    Members with equal stiffness or error harmonics share one evaluation of their series;
+    the forcing of Eq. 13 (whose amplitudes scale with Omega^2) shares the cosines of equal
+    harmonic phases and adds the terms in the order :func:`fourier_series` does.
+    """
+    N = steps_per_period
+    B = len(plist)
+    phase = np.pi * np.arange(2 * N) / N
+    ktab = np.empty((B, 2 * N))
+    gtab = np.empty((B, 2 * N))
+    etab = np.empty((B, 2 * N))
+    k_cache, e_cache, cos_cache = {}, {}, {}
+    for i, p in enumerate(plist):
+        if p.stiffness not in k_cache:
+            k_cache[p.stiffness] = fourier_series(phase, p.stiffness, 1.0)
+        ktab[i] = k_cache[p.stiffness]
+        if p.error not in e_cache:
+            e_cache[p.error] = fourier_series(phase, p.error, 0.0)
+        etab[i] = e_cache[p.error]
+        g = np.full(2 * N, p.F0, dtype=float)
+        for j, (amp, ph) in enumerate(error_forcing_harmonics(p.error, p.Omega), start=1):
+            key = (j, ph)
+            if key not in cos_cache:
+                cos_cache[key] = np.cos((phase if j == 1 else j * phase) + ph)
+            g = g + amp * cos_cache[key]
+        gtab[i] = g
+    return ktab, gtab, etab
+
+
 @dataclass
 class BatchResult:
     """Per-set summaries of a batched RK4 run (no step-by-step history).
@@ -239,11 +270,7 @@ def simulate_batch(
     zeta = np.array([p.zeta for p in plist])
     b = np.array([p.b for p in plist])
     h = np.array([p.period / N for p in plist])
-    ktab = np.empty((B, 2 * N))
-    gtab = np.empty((B, 2 * N))
-    etab = np.empty((B, 2 * N))
-    for i, p in enumerate(plist):
-        ktab[i], gtab[i], etab[i] = excitation_tables(p, N)
+    ktab, gtab, etab = excitation_tables_batch(plist, N)
 
     n_skip = transient * N
     n_rec = periods * N

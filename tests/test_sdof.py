@@ -238,3 +238,16 @@ def test_lanes_give_the_one_lane_results_to_the_bit(tangent):
             assert np.array_equal(getattr(res, name), getattr(ref, name)), name
         if tangent:
             assert np.array_equal(res.lyapunov, ref.lyapunov)
+
+
+def test_batched_excitation_tables_equal_the_single_ones_to_the_bit():
+    from gearmbs.sdof import excitation_tables, excitation_tables_batch
+
+    base = gm.DimensionlessParams(zeta=0.05, Omega=1.0, F0=1.6, b=5.0, stiffness=[(0.2, 0.0)],
+                                  error=[(3.45, 0.0), (0.26, math.pi), (0.45, 0.0)])  # fmt: skip
+    plist = [base.with_value("Omega", w) for w in (0.5, 1.3, 2.9)]
+    plist += [base.with_value("sigma", 0.4), base.with_value("e_2", 0.0), base.with_value("F0", 0.0)]
+    batch = excitation_tables_batch(plist, 32)
+    for i, p in enumerate(plist):
+        for table, single in zip(batch, excitation_tables(p, 32)):
+            assert np.array_equal(table[i], single)
