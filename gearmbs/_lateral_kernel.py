@@ -25,6 +25,8 @@ _step = numba.njit(cache=True)(step_python)
 _two = numba.njit(cache=True)(make_two_flank_forces(_flank, _step))
 
 TWO_PI = 2.0 * math.pi
+#: members integrated side by side per group (the loop over them is vectorised)
+LANES = 16
 
 
 @numba.njit(cache=True, inline="always")
@@ -55,15 +57,19 @@ def _excitation(m, phase, rate, km, ktab, kdtab, etab, edtab, eddtab):
 def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, rowptr, cols, vals, f, V, Vc, km, cm,
                       bm, two, angle, pdof, psign, teeth, theta_ref, omega_e, ktab, kdtab, etab,
                       edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx, traj,
-                      delta_rec, force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc):  # fmt: skip
+                      delta_rec, force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc,
+                      lanes=LANES):  # fmt: skip
     """Integrate B systems; see :func:`gearmbs.lateral.simulate_lateral_batch`.
 
     The linear part arrives premultiplied by the inverse mass matrix: ``[M^-1 K, M^-1 D]``
     acting on ``[q, v]`` as a sparse matrix in CSR form (`rowptr`, `cols` in 0..2n, and
     per-member `vals`, since the gyroscopic part depends on the speed), ``f`` is
-    ``M^-1 f``, and ``MV``, ``MVc`` hold ``M^-1 v`` of each mesh line. One RK4 step is a loop over its four stages around the one acceleration
-    evaluation (written once, inline: a call per stage with this many array arguments
-    costs more than the arithmetic).
+    ``M^-1 f``, and ``MV``, ``MVc`` hold ``M^-1 v`` of each mesh line.
+
+    Members are integrated in groups of `lanes` side by side (as the SDOF kernel does):
+    every operation of a step is a loop over the lanes of the group, in the order a
+    one-lane run takes, so results do not depend on `lanes`. One RK4 step is a loop over
+    its four stages around the one acceleration evaluation (written once, inline).
 
     Records from step `n_skip` on, `n_rec` steps: the coordinates `rec_idx` (and their
     rates) into ``traj`` (B, n_rec + 1, 2 len(rec_idx)), each mesh's deflection and force
@@ -73,176 +79,241 @@ def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, rowptr, cols, vals, f, 
     deflection) gives the largest Lyapunov exponent per unit time (Benettin's method,
     renormalised every period) in ``lyap``; the separation is measured after the
     projector `P` removes its rigid-body (free rotation) part, which neither grows nor
-    decays.
+    decays. ``fail`` gets the first period-start step with a non-finite state (or -1).
     """
-    for i in numba.prange(q0.shape[0]):
-        _integrate_member(i, q0, v0, h, n_skip, n_rec, N, Minv, rowptr, cols, vals, f, V, Vc, km, cm, bm, two, angle, pdof, psign, teeth, theta_ref, omega_e, ktab, kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx, traj, delta_rec, force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc)  # fmt: skip
+    B = q0.shape[0]
+    groups = (B + lanes - 1) // lanes
+    for g in numba.prange(groups):
+        _integrate_group(g * lanes, min(lanes, B - g * lanes), lanes, q0, v0, h, n_skip, n_rec,
+                         N, Minv, rowptr, cols, vals, f, V, Vc, km, cm, bm, two, angle, pdof,
+                         psign, teeth, theta_ref, omega_e, ktab, kdtab, etab, edtab, eddtab,
+                         brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx, traj, delta_rec,
+                         force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc)  # fmt: skip
 
 
 @numba.njit(cache=True)
-def _integrate_member(i, q0, v0, h, n_skip, n_rec, N, Minv, rowptr, cols, vals, f, V, Vc, km, cm, bm, two, angle, pdof, psign, teeth, theta_ref, omega_e, ktab, kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx, traj, delta_rec, force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc):  # fmt: skip
-    """Member i of :func:`rk4_lateral_batch` (a function of its own: the compiler
-    optimises a plain loop nest better than the body of a parallel loop)."""
-    B = q0.shape[0]
+def _integrate_group(i0, used, L, q0, v0, h, n_skip, n_rec, N, Minv, rowptr, cols, vals, f, V,
+                     Vc, km, cm, bm, two, angle, pdof, psign, teeth, theta_ref, omega_e, ktab,
+                     kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx,
+                     traj, delta_rec, force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc):  # fmt: skip
+    """Members ``i0 .. i0 + used - 1`` in `L` lanes (spare lanes repeat the last member)."""
     n = q0.shape[1]
     nm = V.shape[0]
     nb = brg_idx.shape[0]
+    nnz = cols.shape[0]
     rec = traj.shape[1] > 0
     recd = delta_rec.shape[2] > 0
     use_l = lyap_d0 > 0.0
     n_tr = 2 if use_l else 1
-    hh = h[i]
-    vi = vals[i]
-    fi = f[i]
-    # states: row 0 the trajectory, row 1 the Lyapunov companion
-    Q = np.empty((2, n))
-    W = np.empty((2, n))
-    Q[0] = q0[i]
-    W[0] = v0[i]
-    Q[1] = q0[i]
-    W[1] = v0[i]
+    # lane-major copies of the member data
+    hh = np.empty(L)
+    vi = np.empty((nnz, L))
+    fi = np.empty((n, L))
+    th = np.empty((nm, L))
+    we = np.empty((nm, L))
+    ct = np.empty((5, L))
+    # states: [0] the trajectory, [1] the Lyapunov companion
+    Q = np.empty((2, n, L))
+    W = np.empty((2, n, L))
+    for l in range(L):
+        i = i0 + min(l, used - 1)
+        hh[l] = h[i]
+        for p_ in range(nnz):
+            vi[p_, l] = vals[i, p_]
+        for a in range(n):
+            fi[a, l] = f[i, a]
+            Q[0, a, l] = q0[i, a]
+            W[0, a, l] = v0[i, a]
+            Q[1, a, l] = q0[i, a]
+            W[1, a, l] = v0[i, a]
+        for m in range(nm):
+            th[m, l] = theta_ref[i, m]
+            we[m, l] = omega_e[i, m]
+        for c in range(5):
+            ct[c, l] = ctrl[i, c]
     if use_l:
         nrm = 0.0
         for a in range(n):
             nrm += V[0, a] * V[0, a]
         for a in range(n):
-            Q[1, a] += lyap_d0 * V[0, a] / nrm
-    ys = np.empty(2 * n)  # stage state [q, v]
-    kq = np.empty((4, n))
-    kv = np.empty((4, n))
-    forces = np.empty(nm)
-    dq = np.empty(n)
-    dv = np.empty(n)
-    kc = ctrl[i, 0]
-    cc = ctrl[i, 1]
-    use_c = kc != 0.0 or cc != 0.0
-    cdof = int(ctrl[i, 4])
-    logsum = 0.0
+            for l in range(L):
+                Q[1, a, l] += lyap_d0 * V[0, a] / nrm
+    use_c = False
+    for l in range(L):
+        use_c = use_c or ct[0, l] != 0.0 or ct[1, l] != 0.0
+    cdof = int(ct[4, 0])
+    ys = np.empty((2 * n, L))  # stage state [q, v]
+    kq = np.empty((4, n, L))
+    kv = np.empty((4, n, L))
+    forces = np.empty((nm, L))
+    d = np.empty(L)
+    dd = np.empty(L)
+    dc = np.empty(L)
+    ddc = np.empty(L)
+    F1 = np.empty(L)
+    F2 = np.empty(L)
+    ts = np.empty(L)
+    dq = np.empty((n, L))
+    dv = np.empty((n, L))
+    dist = np.empty(L)
+    logsum = np.zeros(L)
+    failed = np.full(L, -1, np.int64)
     for step in range(n_skip + n_rec + 1):
-        t = step * hh
         j = step - n_skip
         if use_l and step % N == 0 and step > 0:
             for a in range(n):
-                sq = 0.0
-                sv = 0.0
+                for l in range(L):
+                    dq[a, l] = 0.0
+                    dv[a, l] = 0.0
                 for b in range(n):
-                    sq += P[a, b] * (Q[1, b] - Q[0, b])
-                    sv += P[a, b] * (W[1, b] - W[0, b])
-                dq[a] = sq
-                dv[a] = sv
-            dist = 0.0
+                    for l in range(L):
+                        dq[a, l] += P[a, b] * (Q[1, b, l] - Q[0, b, l])
+                        dv[a, l] += P[a, b] * (W[1, b, l] - W[0, b, l])
+            for l in range(L):
+                dist[l] = 0.0
             for a in range(n):
-                dist += dq[a] * dq[a]
-            dist = math.sqrt(dist)
-            if j > 0:
-                logsum += math.log(dist / lyap_d0)
+                for l in range(L):
+                    dist[l] += dq[a, l] * dq[a, l]
+            for l in range(L):
+                dist[l] = math.sqrt(dist[l])
+                if j > 0:
+                    logsum[l] += math.log(dist[l] / lyap_d0)
             for a in range(n):
-                Q[1, a] = Q[0, a] + dq[a] * lyap_d0 / dist
-                W[1, a] = W[0, a] + dv[a] * lyap_d0 / dist
-        ok = True
-        for a in range(n):
-            if not (math.isfinite(Q[0, a]) and math.isfinite(W[0, a])):
-                ok = False
-        if not ok:
-            fail[i] = step
-            break
+                for l in range(L):
+                    Q[1, a, l] = Q[0, a, l] + dq[a, l] * lyap_d0 / dist[l]
+                    W[1, a, l] = W[0, a, l] + dv[a, l] * lyap_d0 / dist[l]
+        if step % N == 0:
+            for l in range(L):
+                ok = True
+                for a in range(n):
+                    ok = ok and math.isfinite(Q[0, a, l]) and math.isfinite(W[0, a, l])
+                failed[l] = step if (not ok and failed[l] < 0) else failed[l]
         last = step == n_skip + n_rec
         for tr in range(n_tr):
             if tr == 1 and last:
                 break
             for stage in range(4):
                 if stage == 0:
-                    ts = t
+                    for l in range(L):
+                        ts[l] = step * hh[l]
                     for a in range(n):
-                        ys[a] = Q[tr, a]
-                        ys[n + a] = W[tr, a]
+                        for l in range(L):
+                            ys[a, l] = Q[tr, a, l]
+                            ys[n + a, l] = W[tr, a, l]
                 else:
-                    c = hh if stage == 3 else 0.5 * hh
-                    ts = t + c
+                    for l in range(L):
+                        c = hh[l] if stage == 3 else 0.5 * hh[l]
+                        ts[l] = step * hh[l] + c
                     for a in range(n):
-                        ys[a] = Q[tr, a] + c * kq[stage - 1, a]
-                        ys[n + a] = W[tr, a] + c * kv[stage - 1, a]
-                qs = ys[:n]
-                vs = ys[n:]
-                # ---- acceleration at (ts, qs, vs): the one evaluation ----
+                        for l in range(L):
+                            c = hh[l] if stage == 3 else 0.5 * hh[l]
+                            ys[a, l] = Q[tr, a, l] + c * kq[stage - 1, a, l]
+                            ys[n + a, l] = W[tr, a, l] + c * kv[stage - 1, a, l]
+                # ---- acceleration at (ts, ys): the one evaluation ----
                 for a in range(n):
-                    acc = fi[a]
+                    for l in range(L):
+                        kv[stage, a, l] = fi[a, l]
+                        kq[stage, a, l] = ys[n + a, l]
                     for p_ in range(rowptr[a], rowptr[a + 1]):
-                        acc -= vi[p_] * ys[cols[p_]]
-                    kv[stage, a] = acc
-                    kq[stage, a] = vs[a]
+                        col = cols[p_]
+                        for l in range(L):
+                            kv[stage, a, l] -= vi[p_, l] * ys[col, l]
                 for m in range(nm):
-                    if angle[m]:
-                        phase = teeth[m] * psign[m] * (qs[pdof[m]] - theta_ref[i, m])
-                        rate = teeth[m] * psign[m] * vs[pdof[m]]
-                    else:
-                        phase = omega_e[i, m] * ts
-                        rate = omega_e[i, m]
-                    k, e, e_t = _excitation(m, phase, rate, km, ktab, kdtab, etab, edtab,
-                                            eddtab)  # fmt: skip
-                    d = 0.0
-                    dd = 0.0
+                    for l in range(L):
+                        d[l] = 0.0
+                        dd[l] = 0.0
+                        dc[l] = 0.0
+                        ddc[l] = 0.0
                     for a in range(n):
-                        d += V[m, a] * qs[a]
-                        dd += V[m, a] * vs[a]
+                        for l in range(L):
+                            d[l] += V[m, a] * ys[a, l]
+                            dd[l] += V[m, a] * ys[n + a, l]
                     if two[m]:
-                        dc = 0.0
-                        ddc = 0.0
                         for a in range(n):
-                            dc += Vc[m, a] * qs[a]
-                            ddc += Vc[m, a] * vs[a]
-                        fd, fc = _two(k, e, e_t, d, dd, dc, ddc, cm[m], bm[m])
-                        for a in range(n):
-                            kv[stage, a] -= fd * MV[m, a] + fc * MVc[m, a]
-                        forces[m] = fd - fc
-                    else:
-                        F = _contact(k, e, e_t, d, dd, cm[m], bm[m])
-                        for a in range(n):
-                            kv[stage, a] -= F * MV[m, a]
-                        forces[m] = F
+                            for l in range(L):
+                                dc[l] += Vc[m, a] * ys[a, l]
+                                ddc[l] += Vc[m, a] * ys[n + a, l]
+                    for l in range(L):
+                        if angle[m]:
+                            phase = teeth[m] * psign[m] * (ys[pdof[m], l] - th[m, l])
+                            rate = teeth[m] * psign[m] * ys[n + pdof[m], l]
+                        else:
+                            phase = we[m, l] * ts[l]
+                            rate = we[m, l]
+                        k, e, e_t = _excitation(m, phase, rate, km, ktab, kdtab, etab, edtab,
+                                                eddtab)  # fmt: skip
+                        if two[m]:
+                            fd, fc = _two(k, e, e_t, d[l], dd[l], dc[l], ddc[l], cm[m], bm[m])
+                            F1[l] = fd
+                            F2[l] = fc
+                            forces[m, l] = fd - fc
+                        else:
+                            F1[l] = _contact(k, e, e_t, d[l], dd[l], cm[m], bm[m])
+                            forces[m, l] = F1[l]
+                    for a in range(n):
+                        if two[m]:
+                            for l in range(L):
+                                kv[stage, a, l] -= F1[l] * MV[m, a] + F2[l] * MVc[m, a]
+                        else:
+                            for l in range(L):
+                                kv[stage, a, l] -= F1[l] * MV[m, a]
                 for jb in range(nb):
                     ix = brg_idx[jb, 0]
                     iy = brg_idx[jb, 1]
-                    x = qs[ix]
-                    y = qs[iy]
-                    r = math.sqrt(x * x + y * y)
-                    sc = max(r - brg_c[jb], 0.0) / r if r > brg_c[jb] else 0.0
-                    fx = (brg_K[jb, 0, 0] * sc * x + brg_K[jb, 0, 1] * sc * y
-                          + brg_C[jb, 0, 0] * vs[ix] + brg_C[jb, 0, 1] * vs[iy])  # fmt: skip
-                    fy = (brg_K[jb, 1, 0] * sc * x + brg_K[jb, 1, 1] * sc * y
-                          + brg_C[jb, 1, 0] * vs[ix] + brg_C[jb, 1, 1] * vs[iy])  # fmt: skip
+                    for l in range(L):
+                        x = ys[ix, l]
+                        y = ys[iy, l]
+                        r = math.sqrt(x * x + y * y)
+                        sc = max(r - brg_c[jb], 0.0) / r if r > brg_c[jb] else 0.0
+                        F1[l] = (brg_K[jb, 0, 0] * sc * x + brg_K[jb, 0, 1] * sc * y
+                                 + brg_C[jb, 0, 0] * ys[n + ix, l] + brg_C[jb, 0, 1] * ys[n + iy, l])  # fmt: skip
+                        F2[l] = (brg_K[jb, 1, 0] * sc * x + brg_K[jb, 1, 1] * sc * y
+                                 + brg_C[jb, 1, 0] * ys[n + ix, l] + brg_C[jb, 1, 1] * ys[n + iy, l])  # fmt: skip
                     for a in range(n):
-                        kv[stage, a] -= Minv[a, ix] * fx + Minv[a, iy] * fy
+                        for l in range(L):
+                            kv[stage, a, l] -= Minv[a, ix] * F1[l] + Minv[a, iy] * F2[l]
                 if use_c:
-                    T = kc * (ctrl[i, 2] * ts + ctrl[i, 3] - qs[cdof]) + cc * (ctrl[i, 2] - vs[cdof])
+                    for l in range(L):
+                        F1[l] = (ct[0, l] * (ct[2, l] * ts[l] + ct[3, l] - ys[cdof, l])
+                                 + ct[1, l] * (ct[2, l] - ys[n + cdof, l]))  # fmt: skip
                     for a in range(n):
-                        kv[stage, a] += Minv[a, cdof] * T
+                        for l in range(L):
+                            kv[stage, a, l] += Minv[a, cdof] * F1[l]
                 # ---- end of the acceleration ----
                 if stage == 0 and tr == 0 and j >= 0:
-                    if rec:
-                        for r_ in range(rec_idx.shape[0]):
-                            traj[i, j, r_] = Q[0, rec_idx[r_]]
-                            traj[i, j, rec_idx.shape[0] + r_] = W[0, rec_idx[r_]]
-                    if recd:
-                        for m in range(nm):
-                            d = 0.0
+                    for l in range(used):
+                        i = i0 + l
+                        if rec:
+                            for r_ in range(rec_idx.shape[0]):
+                                traj[i, j, r_] = Q[0, rec_idx[r_], l]
+                                traj[i, j, rec_idx.shape[0] + r_] = W[0, rec_idx[r_], l]
+                        if recd:
+                            for m in range(nm):
+                                s_ = 0.0
+                                for a in range(n):
+                                    s_ += V[m, a] * Q[0, a, l]
+                                delta_rec[i, m, j] = s_
+                                force_rec[i, m, j] = forces[m, l]
+                        if j % N == 0:
+                            kk = j // N
                             for a in range(n):
-                                d += V[m, a] * Q[0, a]
-                            delta_rec[i, m, j] = d
-                            force_rec[i, m, j] = forces[m]
-                    if j % N == 0:
-                        kk = j // N
-                        for a in range(n):
-                            poinc[i, kk, a] = Q[0, a]
-                            poinc[i, kk, n + a] = W[0, a]
+                                poinc[i, kk, a] = Q[0, a, l]
+                                poinc[i, kk, n + a] = W[0, a, l]
                 if last:
                     break
             if last:
                 break
             for a in range(n):
-                Q[tr, a] += hh / 6.0 * (kq[0, a] + 2.0 * kq[1, a] + 2.0 * kq[2, a] + kq[3, a])
-                W[tr, a] += hh / 6.0 * (kv[0, a] + 2.0 * kv[1, a] + 2.0 * kv[2, a] + kv[3, a])
-    q0[i] = Q[0]
-    v0[i] = W[0]
-    if use_l:
-        lyap[i] = logsum / (n_rec * hh)
+                for l in range(L):
+                    Q[tr, a, l] += hh[l] / 6.0 * (kq[0, a, l] + 2.0 * kq[1, a, l]
+                                                  + 2.0 * kq[2, a, l] + kq[3, a, l])  # fmt: skip
+                    W[tr, a, l] += hh[l] / 6.0 * (kv[0, a, l] + 2.0 * kv[1, a, l]
+                                                  + 2.0 * kv[2, a, l] + kv[3, a, l])  # fmt: skip
+    for l in range(used):
+        i = i0 + l
+        for a in range(n):
+            q0[i, a] = Q[0, a, l]
+            v0[i, a] = W[0, a, l]
+        fail[i] = failed[l]
+        if use_l:
+            lyap[i] = logsum[l] / (n_rec * hh[l])

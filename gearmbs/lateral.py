@@ -303,7 +303,7 @@ def check_rk4_step(assembly, steps_per_period, speed_scale=1.0):
 
 def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
                            steps_per_period=256, record="delta", lyapunov=False,
-                           preload=True):  # fmt: skip
+                           preload=True, lanes=None):  # fmt: skip
     """Integrate the gearbox at several input speeds in parallel (compiled RK4).
 
     Parameters
@@ -318,6 +318,10 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
         samples x 12 x free coordinates per member), or Poincare sections only.
     lyapunov : bool
         Largest Lyapunov exponent (1/s) from a companion trajectory.
+    lanes : int, optional
+        Speeds integrated side by side per core (default
+        ``gearmbs._lateral_kernel.LANES``, or fewer for a small batch); any value gives the
+        same results to the bit.
 
     Returns
     -------
@@ -399,6 +403,10 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     lyap = np.full(B, np.nan)
     fail = np.full(B, -1, np.int64)
     kern = kernel("_lateral_kernel")
+    if lanes is None:
+        lanes = min(kern.LANES, B)
+    elif isinstance(lanes, bool) or int(lanes) != lanes or lanes < 1:
+        raise GearParameterError("lanes", lanes, "a positive integer")
 
     # the kernel takes the linear part premultiplied by M^-1, as one sparse [MK, MD]
     # (exact zeros dropped: the lumped pair's is block-diagonal, FE shafts are banded)
@@ -422,7 +430,7 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
                            ktab, kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl,
                            rec_idx, traj, dl, fr, poinc, 1e-9 if lyapunov else 0.0,
                            _rigid_projector(Mr, a.reduced(a.K)), lyap, fail, V @ Minv.T,
-                           Vc @ Minv.T)  # fmt: skip
+                           Vc @ Minv.T, int(lanes))  # fmt: skip
     return LateralBatch(a, speeds, h, N, n_skip, traj, dl, fr, poinc, lyap, fail, theta_ref)
 
 

@@ -551,3 +551,16 @@ def test_builders_in_a_system_the_caller_owns():
     Q = np.hstack([mbs.GetSensorStoredData(s_)[:, 1:] for s_ in sens])
     ref = gm.mbs.GearboxModel(cfg).simulate(periods=periods, transient=0, steps_per_period=N)
     assert np.max(np.abs(Q @ a.meshes[0].v - ref.delta)) < 1e-9 * np.ptp(ref.delta)
+
+
+def test_lateral_lanes_give_the_one_lane_results_to_the_bit():
+    p = gm.presets.seed_paper()
+    cfg = lumped_pair_config(p, ({"kxx": 8e8, "kyy": 8e8, "clearance": 1e-6}, ANISO[1]),
+                             phase="angle", flanks="two")  # fmt: skip
+    speeds = np.linspace(0.6, 2.0, 19) * p.omega0 / p.gear1.z
+    kw = dict(periods=5, transient=10, steps_per_period=64, record="delta", lyapunov=True)
+    ref = gm.lateral.simulate_lateral_batch(cfg, speeds, lanes=1, **kw)
+    for lanes in (16, 7):
+        b = gm.lateral.simulate_lateral_batch(cfg, speeds, lanes=lanes, **kw)
+        for name in ("delta", "mesh_force", "poincare_state", "lyapunov"):
+            assert np.array_equal(getattr(b, name), getattr(ref, name)), name
