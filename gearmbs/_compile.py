@@ -17,10 +17,12 @@ _loaded = {}
 
 
 def _cached(name):
-    here = Path(__file__).resolve().parent
-    places = [here / "__pycache__"]
+    # where numba keeps the cache: NUMBA_CACHE_DIR if set, else next to the module, else
+    # the user-wide cache directory
     if os.environ.get("NUMBA_CACHE_DIR"):
-        places.append(Path(os.environ["NUMBA_CACHE_DIR"]))
+        places = [Path(os.environ["NUMBA_CACHE_DIR"])]
+    else:
+        places = [Path(__file__).resolve().parent / "__pycache__", Path.home() / ".cache" / "numba"]
     return any(any(p.rglob(f"{name}.*.nbi")) for p in places if p.is_dir())
 
 

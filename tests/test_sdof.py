@@ -251,3 +251,17 @@ def test_batched_excitation_tables_equal_the_single_ones_to_the_bit():
     for i, p in enumerate(plist):
         for table, single in zip(batch, excitation_tables(p, 32)):
             assert np.array_equal(table[i], single)
+
+
+def test_first_run_with_an_empty_cache_says_it_compiles_once(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    code = ("import gearmbs as gm; p = gm.DimensionlessParams(zeta=0.05, Omega=1.0, F0=1.0); "
+            "gm.simulate(p, 2, 2, 16); gm.simulate(p, 2, 2, 16)")  # fmt: skip
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                           check=True) for _ in range(2)]  # fmt: skip
+    assert runs[0].stderr.count("gearmbs: compiling") == 1
+    assert "compiling" not in runs[1].stderr
