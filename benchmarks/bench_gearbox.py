@@ -79,7 +79,7 @@ def sweep_rates(repeats):
         gm.simulate_batch(sdof, periods=100, transient=300, steps_per_period=256)
         ts.append(time.perf_counter() - t0)
     ml, ms = statistics.median(tl), statistics.median(ts)
-    print(f"400-speed sweep, lumped 6-DOF pair: median {ml:.2f} s ({ml / steps * 1e9:.1f} ns per "
+    print(f"400-speed sweep, lumped 6-DOF pair: median {ml:.2f} s ({ml / steps * 1e9:.1f} wall-clock ns per "
           f"trajectory-step); SDOF: median {ms:.2f} s ({ms / steps * 1e9:.1f} ns)")  # fmt: skip
     print(f"6-DOF / SDOF per trajectory-step: {ml / ms:.2f} (target <= 3)")
     return ml, ms

@@ -14,10 +14,11 @@ seed_paper preset's dimensionless values). Printed, all measured side by side in
   OpenMP on all cores), built when gcc is present, and whether its Poincare points equal
   the kernel's to the bit;
 - solve_ivp(DOP853) one value at a time at an accuracy matched to the RK4 run: both
-  errors against the event-located adaptive reference (gm.simulate(method="adaptive"),
-  restarted at every contact change) on values whose orbit is stable, then solve_ivp
-  timed at the loosest tolerance that is at least as accurate as RK4, on `--subset`
-  values scaled to 400; speed-ups in total and per core;
+  errors (medians over values of the largest Poincare error) against the event-located
+  adaptive reference (gm.simulate(method="adaptive"), restarted at every contact change)
+  on `--subset` values whose orbit is stable, then solve_ivp at the loosest tolerance
+  at least as accurate as RK4, timed on those values and scaled to 400; speed-ups in
+  total and per core;
 - peak resident memory.
 
     python benchmarks/bench_sweep.py [--repeats 5] [--subset 10]
@@ -121,18 +122,20 @@ def solve_ivp_matched(params, res, subset):
         ref = gm.simulate(params[i], periods=100, transient=300, method="adaptive")
         refs[i] = ref.poincare()[0]
         err_rk4.append(np.max(np.abs(res.poincare_u[i] - refs[i])))
-    e_rk4 = max(err_rk4)
+    # the median over values: a value whose runs settle on coexisting attractors (the
+    # basins are fractal near grazing) measures the basin, not the integrator
+    e_rk4 = float(np.median(err_rk4))
     chosen = None
     for rtol in (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10):
         t0 = time.perf_counter()
         errs = [np.max(np.abs(ivp(params[i], rtol) - refs[i])) for i in pick]
         dt = time.perf_counter() - t0
-        print(f"    solve_ivp rtol={rtol:.0e}: worst Poincare error {max(errs):.2e} "
+        print(f"    solve_ivp rtol={rtol:.0e}: median Poincare error {np.median(errs):.2e} "
               f"({dt / len(pick):.2f} s per value)")  # fmt: skip
-        if max(errs) <= e_rk4:
-            chosen = (rtol, max(errs), dt / len(pick))
+        if np.median(errs) <= e_rk4:
+            chosen = (rtol, float(np.median(errs)), dt / len(pick))
             break
-    return e_rk4, len(stable), pick, chosen
+    return e_rk4, len(stable), pick, chosen, int(np.sum(np.array(err_rk4) > 1e-2))
 
 
 def main():
@@ -187,9 +190,10 @@ def main():
               f"{'OK' if t_lanes / t_c <= 4 else 'MISSED'}; Poincare points identical to the "
               f"bit for {same} of 400 values")  # fmt: skip
     print("  solve_ivp(DOP853) at matched accuracy, errors against the event-located reference:")
-    e_rk4, n_stable, pick, chosen = solve_ivp_matched(params, res, args.subset)
-    print(f"    RK4 (256 steps/period): worst Poincare error {e_rk4:.2e} on {len(pick)} of the "
-          f"{n_stable} values with a stable orbit")  # fmt: skip
+    e_rk4, n_stable, pick, chosen, basins = solve_ivp_matched(params, res, args.subset)
+    print(f"    RK4 (256 steps/period): median Poincare error {e_rk4:.2e} on {len(pick)} of the "
+          f"{n_stable} values with a stable orbit ({basins} of them settle on another "
+          "attractor than the reference)")  # fmt: skip
     if chosen is None:
         print("    no tested rtol reached the RK4 accuracy")
     else:

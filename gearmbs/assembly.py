@@ -131,7 +131,7 @@ class Assembly:
         """
         q = np.zeros(self.n)
         load = self.config.load_torque
-        if load == 0.0 and self.config.operation.input_torque == 0.0:
+        if load == 0.0 and self.config.input_torque == 0.0:
             return q
         side = 1.0 if load >= 0 else -1.0
         f = self.f.copy()
@@ -248,7 +248,7 @@ def assemble(config):
     f = np.zeros(n)
     s_in = config.sense(config.input_carrier)
     s_out = config.sense(config.load_carrier)
-    f[6 * input_node + 5] += s_in * op.input_torque
+    f[6 * input_node + 5] += s_in * config.input_torque
     f[6 * load_node + 5] -= s_out * config.load_torque
     if np.any(np.diag(M)[np.setdiff1d(np.arange(n), locked)] <= 0):
         raise GearParameterError("config", "a massless coordinate",

@@ -318,38 +318,45 @@ class Operation:
         Gear (or shaft, with ``input_position``/``load_position`` in m) where the input
         and load torques act; default the first mesh's driving gear and the last mesh's
         driven gear.
-    input_torque : float
-        N m, in the input's running sense.
+    input_torque : float, optional
+        N m, in the input's running sense. Default: the torque that balances
+        `load_torque` through the tooth ratios, or 0 if neither is given.
     input_speed : float
         Nominal input speed (rad/s, > 0); the mesh frequencies follow from it.
     load_torque : float, optional
         N m opposing the load's rotation; default the torque that balances the input
         through the tooth ratios.
-    drive : {"torque", "speed"}
+    drive : {"torque", "speed"}, optional
         Input torque, or a prescribed input speed held by a stiff speed controller
         ``T = input_torque + kc (Omega t - theta) + cc (Omega - omega)`` (a torsional
         spring-damper to a reference turning at `input_speed`; explicit RK4 cannot
-        prescribe a coordinate).
+        prescribe a coordinate; `input_torque` is its feed-forward). Default ``"speed"``
+        when only a load torque is given (nothing else would hold the speed), otherwise
+        ``"torque"``.
     controller_stiffness, controller_damping : float, optional
         kc (N m/rad) and cc (N m s/rad); default: a controller mode 0.3 times the lowest
         mesh frequency estimate and critically damped about the input inertia.
     """
 
     input_speed: float
-    input_torque: float = 0.0
+    input_torque: float = None
     load_torque: float = None
     input: str = None
     input_position: float = None
     load: str = None
     load_position: float = None
-    drive: str = "torque"
+    drive: str = None
     controller_stiffness: float = None
     controller_damping: float = None
 
     def __post_init__(self):
         _set(self, "input_speed",
              _num("operation.input_speed", self.input_speed, 0.0, strict=True))  # fmt: skip
-        _set(self, "input_torque", _num("operation.input_torque", self.input_torque))
+        if self.input_torque is not None:
+            _set(self, "input_torque", _num("operation.input_torque", self.input_torque))
+        if self.drive is None:
+            only_load = self.input_torque is None and self.load_torque is not None
+            _set(self, "drive", "speed" if only_load else "torque")
         if self.load_torque is not None:
             _set(self, "load_torque", _num("operation.load_torque", self.load_torque))
         if self.drive not in DRIVES:
@@ -660,12 +667,26 @@ class GearboxConfig:
         return 2.0 * m.damping_ratio * math.sqrt(m.stiffness * self.equivalent_mass(m))
 
     @property
+    def _ratio(self):
+        # |input speed / load speed|: the torque ratio of the train
+        return abs(self.speed(self.input_carrier) / self.speed(self.load_carrier))
+
+    @property
     def load_torque(self):
         """Load torque (N m): given, or the one balancing the input through the meshes."""
         op = self.operation
         if op.load_torque is not None:
             return op.load_torque
-        return op.input_torque * abs(self.speed(self.input_carrier) / self.speed(self.load_carrier))
+        return 0.0 if op.input_torque is None else op.input_torque * self._ratio
+
+    @property
+    def input_torque(self):
+        """Input torque (N m): given, or the one balancing the load through the meshes
+        (with a speed drive: the controller's feed-forward)."""
+        op = self.operation
+        if op.input_torque is not None:
+            return op.input_torque
+        return 0.0 if op.load_torque is None else op.load_torque / self._ratio
 
     @property
     def load_carrier(self):

@@ -564,3 +564,15 @@ def test_lateral_lanes_give_the_one_lane_results_to_the_bit():
         b = gm.lateral.simulate_lateral_batch(cfg, speeds, lanes=lanes, **kw)
         for name in ("delta", "mesh_force", "poincare_state", "lyapunov"):
             assert np.array_equal(getattr(b, name), getattr(ref, name)), name
+
+
+def test_a_load_torque_alone_means_a_prescribed_input_speed():
+    d = two_stage_config()
+    d["operation"] = dict(input_speed=400.0, load_torque=200.0)
+    c = GearboxConfig.from_dict(d)
+    assert c.operation.drive == "speed"
+    assert c.input_torque == pytest.approx(200.0 / 4.0)
+    s = simulate_lateral(c, periods=2, transient=1, steps_per_period=128)
+    F = assemble(c).mesh_forces(assemble(c).static_state())
+    assert F[1] == pytest.approx(200.0 / c.gear("g4").base_radius, rel=1e-9)
+    assert np.mean(s.omega["g1"]) == pytest.approx(400.0, rel=1e-6)

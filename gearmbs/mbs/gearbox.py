@@ -392,7 +392,7 @@ class GearboxModel:
         s_in, s_out = cfg.sense(cfg.input_carrier), cfg.sense(cfg.load_carrier)
         mk_in = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.nodes[a.input_dof // 6], coordinate=5))
         mk_out = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.nodes[a.load_dof // 6], coordinate=5))
-        self.input_load = mbs.AddLoad(LoadCoordinate(markerNumber=mk_in, load=s_in * op.input_torque))
+        self.input_load = mbs.AddLoad(LoadCoordinate(markerNumber=mk_in, load=s_in * cfg.input_torque))
         self.output_load = mbs.AddLoad(LoadCoordinate(markerNumber=mk_out, load=-s_out * cfg.load_torque))
         self.controller = None
         kc, cc, dof = _controller(a)
