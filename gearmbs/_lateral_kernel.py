@@ -18,9 +18,9 @@ import numpy as np
 from .backlash import make_dead_zone, make_flank_contact
 from .mesh import make_contact_force, make_two_flank_forces, step_python
 
-_dead = numba.njit(cache=True)(make_dead_zone(min, max))
+_dead = numba.njit(cache=True, inline="always")(make_dead_zone(min, max))
 _flank = numba.njit(cache=True)(make_flank_contact(max))
-_contact = numba.njit(cache=True)(make_contact_force(_dead))
+_contact = numba.njit(cache=True, inline="always")(make_contact_force(_dead))
 _step = numba.njit(cache=True)(step_python)
 _two = numba.njit(cache=True)(make_two_flank_forces(_flank, _step))
 
@@ -57,8 +57,8 @@ def _excitation(m, phase, rate, km, ktab, kdtab, etab, edtab, eddtab):
 def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, rowptr, cols, vals, f, V, Vc, km, cm,
                       bm, two, angle, pdof, psign, teeth, theta_ref, omega_e, ktab, kdtab, etab,
                       edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx, traj,
-                      delta_rec, force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc,
-                      lanes=LANES):  # fmt: skip
+                      delta_rec, force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc, staged,
+                      stab, lanes=LANES):  # fmt: skip
     """Integrate B systems; see :func:`gearmbs.lateral.simulate_lateral_batch`.
 
     The linear part arrives premultiplied by the inverse mass matrix: ``[M^-1 K, M^-1 D]``
@@ -88,14 +88,16 @@ def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, rowptr, cols, vals, f, 
                          N, Minv, rowptr, cols, vals, f, V, Vc, km, cm, bm, two, angle, pdof,
                          psign, teeth, theta_ref, omega_e, ktab, kdtab, etab, edtab, eddtab,
                          brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx, traj, delta_rec,
-                         force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc)  # fmt: skip
+                         force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc, staged,
+                         stab)  # fmt: skip
 
 
 @numba.njit(cache=True)
 def _integrate_group(i0, used, L, q0, v0, h, n_skip, n_rec, N, Minv, rowptr, cols, vals, f, V,
                      Vc, km, cm, bm, two, angle, pdof, psign, teeth, theta_ref, omega_e, ktab,
                      kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx,
-                     traj, delta_rec, force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc):  # fmt: skip
+                     traj, delta_rec, force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc, staged,
+                     stab):  # fmt: skip
     """Members ``i0 .. i0 + used - 1`` in `L` lanes (spare lanes repeat the last member)."""
     n = q0.shape[1]
     nm = V.shape[0]
@@ -233,23 +235,40 @@ def _integrate_group(i0, used, L, q0, v0, h, n_skip, n_rec, N, Minv, rowptr, col
                             for l in range(L):
                                 dc[l] += Vc[m, a] * ys[a, l]
                                 ddc[l] += Vc[m, a] * ys[n + a, l]
-                    for l in range(L):
-                        if angle[m]:
-                            phase = teeth[m] * psign[m] * (ys[pdof[m], l] - th[m, l])
-                            rate = teeth[m] * psign[m] * ys[n + pdof[m], l]
-                        else:
-                            phase = we[m, l] * ts[l]
-                            rate = we[m, l]
-                        k, e, e_t = _excitation(m, phase, rate, km, ktab, kdtab, etab, edtab,
-                                                eddtab)  # fmt: skip
+                    # time phase at the first mesh's frequency: the stage phases are the
+                    # same 2N points for every member, tabulated exactly (as the SDOF kernel);
+                    # the lane loops hold no branch, so they vectorise (the dead zone becomes
+                    # a select instead of a mispredicted jump)
+                    ms = step % N
+                    si = 2 * ms if stage == 0 else (2 * ms + 1 if stage < 3 else 2 * ((ms + 1) % N))
+                    if staged[m]:
+                        ks = km[m] + stab[m, 0, si]
+                        es = stab[m, 1, si]
+                        ss = stab[m, 2, si]
                         if two[m]:
-                            fd, fc = _two(k, e, e_t, d[l], dd[l], dc[l], ddc[l], cm[m], bm[m])
-                            F1[l] = fd
-                            F2[l] = fc
-                            forces[m, l] = fd - fc
+                            for l in range(L):
+                                F1[l], F2[l] = _two(ks, es, we[m, l] * ss, d[l], dd[l], dc[l],
+                                                    ddc[l], cm[m], bm[m])  # fmt: skip
                         else:
-                            F1[l] = _contact(k, e, e_t, d[l], dd[l], cm[m], bm[m])
-                            forces[m, l] = F1[l]
+                            for l in range(L):
+                                F1[l] = _contact(ks, es, we[m, l] * ss, d[l], dd[l], cm[m], bm[m])
+                    else:
+                        for l in range(L):
+                            if angle[m]:
+                                phase = teeth[m] * psign[m] * (ys[pdof[m], l] - th[m, l])
+                                rate = teeth[m] * psign[m] * ys[n + pdof[m], l]
+                            else:
+                                phase = we[m, l] * ts[l]
+                                rate = we[m, l]
+                            k, e, e_t = _excitation(m, phase, rate, km, ktab, kdtab, etab, edtab,
+                                                    eddtab)  # fmt: skip
+                            if two[m]:
+                                F1[l], F2[l] = _two(k, e, e_t, d[l], dd[l], dc[l], ddc[l], cm[m],
+                                                    bm[m])  # fmt: skip
+                            else:
+                                F1[l] = _contact(k, e, e_t, d[l], dd[l], cm[m], bm[m])
+                    for l in range(L):
+                        forces[m, l] = F1[l] - F2[l] if two[m] else F1[l]
                     for a in range(n):
                         if two[m]:
                             for l in range(L):

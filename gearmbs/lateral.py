@@ -244,6 +244,14 @@ def excitation_tables(mesh, points=TABLE_POINTS):
             fourier_series(ph, derivative_harmonics(eh, 1.0, order=2)))  # fmt: skip
 
 
+def stage_tables(mesh, steps_per_period):
+    """k - km, e and de/dphase at the 2N RK4 stage phases ``pi s / N`` of a mesh cycle."""
+    ph = np.pi * np.arange(2 * steps_per_period) / steps_per_period
+    return np.array([fourier_series(ph, mesh.stiffness_harmonics, 0.0),
+                     fourier_series(ph, mesh.error, mesh.error_mean),
+                     fourier_series(ph, derivative_harmonics(mesh.error, 1.0))])  # fmt: skip
+
+
 def initial_state(assembly, speed_scale=1.0, preload=True):
     """Full coordinates and velocities at the start: static preload, nominal spin."""
     q = assembly.static_state() if preload else np.zeros(assembly.n)
@@ -393,6 +401,11 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     Vc = np.array([mv.vc[free] for mv in a.meshes])
     tabs = [excitation_tables(m) for m in cfg.meshes]
     ktab, kdtab, etab, edtab, eddtab = (np.array([t[j] for t in tabs]) for j in range(5))
+    # time-phase meshes at the first mesh's frequency: exact values at the 2N stage phases
+    w0 = cfg.mesh_frequency(cfg.meshes[0])
+    staged = np.array([m.phase == "time" and math.isclose(cfg.mesh_frequency(m), w0, rel_tol=1e-15)
+                       for m in cfg.meshes])  # fmt: skip
+    stab = np.array([stage_tables(m, N) for m in cfg.meshes])
     n_skip, n_rec = int(transient) * N, int(periods) * N
     rec_idx = np.arange(n, dtype=np.int64)
     S = n_rec + 1
@@ -430,7 +443,7 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
                            ktab, kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl,
                            rec_idx, traj, dl, fr, poinc, 1e-9 if lyapunov else 0.0,
                            _rigid_projector(Mr, a.reduced(a.K)), lyap, fail, V @ Minv.T,
-                           Vc @ Minv.T, int(lanes))  # fmt: skip
+                           Vc @ Minv.T, staged, stab, int(lanes))  # fmt: skip
     return LateralBatch(a, speeds, h, N, n_skip, traj, dl, fr, poinc, lyap, fail, theta_ref)
 
 
