@@ -8,9 +8,10 @@
    symbolic vector of 8 or more entries crashes the interpreter (the mesh of two
    NodeRigidBodyRxyz has 12); the script shows this in a subprocess.
 2. The lumped lateral-torsional pair (6 DOF, seed pair on 5e8 N/m bearings) over a
-   400-point speed sweep with the compiled standalone solver against today's SDOF sweep of
+   400-point speed sweep with the compiled standalone solver against the SDOF sweep of
    the same size (300 + 100 periods, 256 steps), side by side: time per trajectory-step
-   and its ratio.
+   and its ratio, against the SDOF kernel with lanes and with one lane (its structure
+   when the target was set).
 
     python benchmarks/bench_gearbox.py [--periods 1000] [--repeats 3]
 """
@@ -70,7 +71,7 @@ def sweep_rates(repeats):
     steps = 400 * (300 + 100) * 256
     simulate_lateral_batch(cfg, speeds[:2], 2, 2, 256, record="none")  # compile / cache load
     gm.simulate_batch(sdof[:2], periods=2, transient=2, steps_per_period=256)
-    tl, ts = [], []
+    tl, ts, t1 = [], [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
         simulate_lateral_batch(cfg, speeds, 100, 300, 256, record="none")
@@ -78,10 +79,16 @@ def sweep_rates(repeats):
         t0 = time.perf_counter()
         gm.simulate_batch(sdof, periods=100, transient=300, steps_per_period=256)
         ts.append(time.perf_counter() - t0)
-    ml, ms = statistics.median(tl), statistics.median(ts)
-    print(f"400-speed sweep, lumped 6-DOF pair: median {ml:.2f} s ({ml / steps * 1e9:.1f} wall-clock ns per "
-          f"trajectory-step); SDOF: median {ms:.2f} s ({ms / steps * 1e9:.1f} ns)")  # fmt: skip
-    print(f"6-DOF / SDOF per trajectory-step: {ml / ms:.2f} (target <= 3)")
+        t0 = time.perf_counter()
+        gm.simulate_batch(sdof, periods=100, transient=300, steps_per_period=256, lanes=1)
+        t1.append(time.perf_counter() - t0)
+    ml, ms, m1 = statistics.median(tl), statistics.median(ts), statistics.median(t1)
+    print(f"400-speed sweep, lumped 6-DOF pair: median {ml:.2f} s ({ml / steps * 1e9:.1f} wall-clock "
+          f"ns per trajectory-step); SDOF with lanes: {ms:.2f} s ({ms / steps * 1e9:.1f} ns); "
+          f"SDOF one trajectory at a time per core (the kernel before lanes): {m1:.2f} s "
+          f"({m1 / steps * 1e9:.1f} ns)")  # fmt: skip
+    print(f"6-DOF / SDOF per trajectory-step: {ml / m1:.2f} against the kernel before lanes, "
+          f"{ml / ms:.2f} against the SDOF kernel with lanes (target <= 3)")  # fmt: skip
     return ml, ms
 
 
