@@ -78,7 +78,7 @@ def _tangent_step(p, w, u, u2, u3, u4, z2, bb, hh, k0, k1, k2):
 
 @numba.njit(cache=True, parallel=True)
 def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, steps_per_period, tangent,
-              traj_u, traj_du, poinc_u, poinc_du, stats, fail_step, lanes=LANES):  # fmt: skip
+              traj_u, traj_du, poinc_u, poinc_du, stats, fail_step, ubound, lanes=LANES):  # fmt: skip
     """Integrate ``B`` oscillators; see :func:`gearmbs.sdof.simulate_batch`.
 
     Recorded window: the ``n_rec + 1`` states from step ``n_skip`` on. ``traj_*`` are
@@ -86,19 +86,21 @@ def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, steps_per_pe
     ``steps_per_period`` steps of the window; ``stats`` per member (``STAT_*``).
     With ``tangent`` the variational equation is integrated alongside and its
     log growth per period accumulated in ``STAT_LOGSUM``. `lanes` members are integrated
-    side by side (1: one at a time; the results are the same to the bit).
+    side by side (1: one at a time; the results are the same to the bit). ``fail_step``
+    gets the first period-start step at which a member's state is non-finite or
+    ``|u| > ubound`` (outside any physical range), else -1.
     """
     B = u0.shape[0]
     groups = (B + lanes - 1) // lanes
     for g in numba.prange(groups):
         _integrate_group(g * lanes, min(lanes, B - g * lanes), lanes, u0, du0, zeta, b, h,
                          ktab, gtab, etab, n_skip, n_rec, steps_per_period, tangent, traj_u,
-                         traj_du, poinc_u, poinc_du, stats, fail_step)  # fmt: skip
+                         traj_du, poinc_u, poinc_du, stats, fail_step, ubound)  # fmt: skip
 
 
 @numba.njit(cache=True)
 def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, N,
-                     tangent, traj_u, traj_du, poinc_u, poinc_du, stats, fail_step):  # fmt: skip
+                     tangent, traj_u, traj_du, poinc_u, poinc_du, stats, fail_step, ubound):  # fmt: skip
     """Members ``i0 .. i0 + used - 1`` in `L` lanes (a short last group repeats its last
     member in the spare lanes, which are integrated and not stored)."""
     record = traj_u.shape[1] > 0
@@ -112,8 +114,10 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
     z2 = np.empty(L)
     bb = np.empty(L)
     hh = np.empty(L)
+    ub = np.empty(L)
     for l in range(L):
         i = i0 + min(l, used - 1)
+        ub[l] = ubound[i]
         for m in range(M):
             kt[m, l] = ktab[i, m]
             gt[m, l] = gtab[i, m]
@@ -177,7 +181,7 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
             # non-finite states propagate; looking once per mesh period is enough to
             # report the period in which a member diverged
             for l in range(L):
-                bad = not (np.isfinite(u[l]) and np.isfinite(v[l]))
+                bad = not (np.isfinite(u[l]) and np.isfinite(v[l]) and abs(u[l]) <= ub[l])
                 failed[l] = n if (bad and failed[l] < 0) else failed[l]
         m = n % N
         mn = 2 * ((m + 1) % N)

@@ -20,7 +20,7 @@ class GearParameterError(ValueError):
 
 
 class DivergenceError(RuntimeError):
-    """The integrated state became non-finite (NaN or infinity).
+    """The integrated state left any physical range (non-finite, or unboundedly large).
 
     Attributes
     ----------
@@ -39,7 +39,8 @@ class DivergenceError(RuntimeError):
             "unstable with too little damping, or a parameter is far outside "
             "its physical range"
         )
-        msg = f"the state became non-finite at tau = {tau:.6g} for {params!r}; {reasons}"
+        msg = (f"the response diverged (non-finite, or beyond any physical range) by "
+               f"tau = {tau:.6g} for {params!r}; {reasons}")  # fmt: skip
         if hint:
             msg += f"; {hint}"
         super().__init__(msg)

@@ -77,6 +77,16 @@ def excitation_tables(p, steps_per_period):
     return k, g, e
 
 
+def physical_bound(p):
+    """Largest |u| a gear response can take: 1e6 times ``1 + |F0| + b + sum e_j``.
+
+    With l = 1 um that is metres of mesh deflection; a trajectory past it is growing
+    without bound (a parametric instability, or a parameter set outside the physical
+    range), and the solvers report it instead of integrating towards overflow.
+    """
+    return 1e6 * (1.0 + abs(p.F0) + p.b + sum(a for a, _ in p.error))
+
+
 def excitation_tables_batch(plist, steps_per_period):
     """:func:`excitation_tables` for many parameter sets at once, to the bit the same.
 
@@ -133,6 +143,12 @@ class BatchResult:
         Fraction of recorded steps spent in the gap and on the back flank.
     lyapunov : ndarray or None
         Largest Lyapunov exponent per unit tau (``tangent=True`` only).
+    diverged : ndarray of bool
+        Sets whose response left the physical range (``on_divergence="mark"``); their
+        statistics and sections are NaN.
+    divergence_tau : ndarray
+        Where a set diverged: tau of the first mesh-period start past the bound (NaN
+        for the others).
     """
 
     params: list
@@ -160,6 +176,8 @@ class BatchResult:
     lyapunov: np.ndarray = None
     trajectory_u: np.ndarray = field(default=None, repr=False)
     trajectory_du: np.ndarray = field(default=None, repr=False)
+    diverged: np.ndarray = None
+    divergence_tau: np.ndarray = None
 
     def __len__(self):
         return len(self.params)
@@ -207,6 +225,7 @@ def simulate_batch(
     record=False,
     progress=False,
     lanes=None,
+    on_divergence="raise",
 ):
     """Integrate many parameter sets of Eq. 13 with fixed-step RK4, in parallel.
 
@@ -233,6 +252,11 @@ def simulate_batch(
         Trajectories integrated side by side by each core (default
         ``gearmbs._kernel.LANES``, or the batch size if smaller). Any value gives the same
         results to the bit; 1 integrates one trajectory at a time.
+    on_divergence : {"raise", "mark"}
+        What to do when a set's response leaves the physical range (non-finite, or
+        ``|u|`` above :func:`physical_bound`, looked for once per mesh period): raise
+        :class:`DivergenceError`, or mark it in ``diverged`` (NaN statistics) and carry
+        on with the others (sweeps).
 
     Returns
     -------
@@ -292,6 +316,9 @@ def simulate_batch(
         from tqdm.auto import tqdm
 
         bar = tqdm(total=B, desc="gearmbs rk4", unit="set")
+    if on_divergence not in ("raise", "mark"):
+        raise GearParameterError("on_divergence", on_divergence, "'raise' or 'mark'")
+    ubound = np.array([physical_bound(p) for p in plist])
     K = kernel("_kernel")
     if lanes is None:
         lanes = min(K.LANES, B)
@@ -302,7 +329,7 @@ def simulate_batch(
         K.rk4_batch(
             u0[c], du0[c], zeta[c], b[c], h[c], ktab[c], gtab[c], etab[c], n_skip, n_rec, N,
             tangent, traj_u[c], traj_du[c], poinc_u[c], poinc_du[c], stats[c], fail[c],
-            int(lanes),
+            ubound[c], int(lanes),
         )  # fmt: skip
         if bar is not None:
             bar.update(hi - lo)
@@ -310,13 +337,22 @@ def simulate_batch(
         bar.close()
 
     bad = np.flatnonzero(fail >= 0)
-    if bad.size:
+    if bad.size and on_divergence == "raise":
         i = int(bad[0])
         raise DivergenceError(
             plist[i],
             float(fail[i] * h[i]),
-            hint=f"{bad.size} of {B} sets diverged; the first is set {i}",
-        )
+            hint=(f"{bad.size} of {B} sets diverged; the first is set {i}; |u| passed "
+                  f"{ubound[i]:.3g} (1e6 times the size of its load, backlash and error: "
+                  "outside any physical range) or became non-finite"),
+        )  # fmt: skip
+    diverged = fail >= 0
+    if diverged.any():
+        for arr in (stats, poinc_u, poinc_du):
+            arr[diverged] = np.nan
+        if record:
+            traj_u[diverged] = np.nan
+            traj_du[diverged] = np.nan
 
     n = n_rec + 1
     K = _stats
@@ -339,13 +375,16 @@ def simulate_batch(
         x_msq=stats[:, K.STAT_XSQ] / n,
         force_max=stats[:, K.STAT_FMAX],
         force_min=stats[:, K.STAT_FMIN],
-        separations=stats[:, K.STAT_SEPARATIONS].astype(int),
-        backside_impacts=stats[:, K.STAT_BACKSIDE].astype(int),
+        # -1 marks a diverged set
+        separations=np.where(diverged, -1, np.nan_to_num(stats[:, K.STAT_SEPARATIONS])).astype(int),
+        backside_impacts=np.where(diverged, -1, np.nan_to_num(stats[:, K.STAT_BACKSIDE])).astype(int),
         gap_fraction=stats[:, K.STAT_GAPSTEPS] / n,
         backside_fraction=stats[:, K.STAT_BACKSTEPS] / n,
         lyapunov=stats[:, K.STAT_LOGSUM] / (periods * N * h) if tangent else None,
         trajectory_u=traj_u if record else None,
         trajectory_du=traj_du if record else None,
+        diverged=diverged,
+        divergence_tau=np.where(diverged, fail * h, np.nan),
     )
 
 

@@ -259,3 +259,19 @@ def test_dask_local_cluster(sweep_base):
         )
     s = gm.simulate_batch([sweep_base.with_value("Omega", v) for v in values], 10, 20, 64)
     np.testing.assert_array_equal(np.array(b.points), s.poincare_u)
+
+
+def test_unbounded_growth_is_called_unbounded_and_raised_by_simulate():
+    # linear Mathieu case, parametrically unstable: sigma = 0.3 > 4 zeta at Omega = 2
+    p = gm.DimensionlessParams(zeta=0.05, Omega=2.0, F0=0.1, b=0.0, stiffness=[(0.3, 0.0)])
+    c = gm.classify(p)
+    assert c.kind == "unbounded" and c.lyapunov > 0 and "grew past" in c.evidence
+    with pytest.raises(gm.DivergenceError, match="beyond any physical range"):
+        gm.simulate(p)
+    stable = p.with_value("sigma", 0.1)
+    bif = gm.bifurcation(p, "sigma", [0.1, 0.3, 0.12], direction="up")
+    assert list(bif.diverged) == [False, False, True]  # sorted: 0.1, 0.12, 0.3
+    assert np.isnan(bif.rms[2]) and np.isfinite(bif.rms[:2]).all()
+    ind = gm.bifurcation(p, "sigma", [0.3, 0.1], direction="independent")
+    assert list(ind.diverged) == [True, False]
+    assert gm.classify(stable).kind == "periodic"

@@ -30,7 +30,11 @@ class Bifurcation:
     dynamic_factor : ndarray
         Peak mesh force over the static force F0 (NaN where F0 = 0).
     separations, backside_impacts : ndarray
+        (-1 for a diverged value)
     lyapunov : ndarray or None
+    diverged : ndarray of bool
+        Values whose response grew past any physical range (a parametric instability):
+        their statistics and points are NaN, and a continuation restarts after them.
     """
 
     name: str
@@ -49,6 +53,7 @@ class Bifurcation:
     backside_impacts: np.ndarray
     lyapunov: np.ndarray = None
     settings: dict = field(default_factory=dict)
+    diverged: np.ndarray = None
 
     def to_npz(self, path):
         """Save to ``.npz`` (points as a 2-D array, one row per value)."""
@@ -69,6 +74,8 @@ class Bifurcation:
         )
         if self.lyapunov is not None:
             arrays["lyapunov"] = self.lyapunov
+        if self.diverged is not None:
+            arrays["diverged"] = self.diverged
         return save_npz(
             path,
             arrays,
@@ -95,6 +102,8 @@ class Bifurcation:
         }
         if self.lyapunov is not None:
             cols["lyapunov"] = self.lyapunov
+        if self.diverged is not None:
+            cols["diverged"] = self.diverged.astype(int)
         return save_csv(
             path,
             cols,
@@ -110,7 +119,8 @@ class Bifurcation:
 
 
 def _run_chunk(plist, periods, transient, steps_per_period, tangent):
-    return simulate_batch(plist, periods, transient, steps_per_period, tangent=tangent)
+    return simulate_batch(plist, periods, transient, steps_per_period, tangent=tangent,
+                          on_divergence="mark")  # fmt: skip
 
 
 def bifurcation(
@@ -180,7 +190,8 @@ def bifurcation(
         plist = [p.with_value(name, v) for v in values]
         if executor is None:
             results = [
-                simulate_batch(plist, periods, transient, N, tangent=tangent, progress=progress)
+                simulate_batch(plist, periods, transient, N, tangent=tangent, progress=progress,
+                               on_divergence="mark")  # fmt: skip
             ]
         else:
             n = chunks or 8
@@ -200,10 +211,11 @@ def bifurcation(
 
             it = tqdm(values_sorted, desc=f"gearmbs sweep {name} {direction}")
         for v in it:
-            r = simulate_batch(
-                [p.with_value(name, v)], periods, transient, N, initial_state=state, tangent=tangent
-            )
-            state = [(r.final_u[0], r.final_du[0])]
+            r = simulate_batch([p.with_value(name, v)], periods, transient, N, initial_state=state,
+                               tangent=tangent, on_divergence="mark")  # fmt: skip
+            # a diverged value is marked (NaN) and the next starts afresh from the static
+            # deflection
+            state = None if r.diverged[0] else [(r.final_u[0], r.final_du[0])]
             results.append(r)
 
     def cat(attr):
@@ -229,6 +241,7 @@ def bifurcation(
         backside_impacts=cat("backside_impacts"),
         lyapunov=cat("lyapunov") if tangent else None,
         settings=dict(periods=periods, transient=transient, steps_per_period=N),
+        diverged=cat("diverged"),
     )
 
 

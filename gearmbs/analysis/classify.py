@@ -7,7 +7,7 @@ import numpy as np
 from ..errors import GearParameterError
 from ..sdof import _as_dimensionless, simulate_batch
 
-KINDS = ("periodic", "quasi-periodic", "chaotic", "undetermined")
+KINDS = ("periodic", "quasi-periodic", "chaotic", "unbounded", "undetermined")
 
 
 def detect_period(pu, pdu, max_period=16, rtol=1e-4):
@@ -69,15 +69,18 @@ class Classification:
     Attributes
     ----------
     kind : str
-        ``"periodic"``, ``"quasi-periodic"``, ``"chaotic"`` or ``"undetermined"`` (the
-        evidence fits none: e.g. a slowly converging orbit near a bifurcation).
+        ``"periodic"``, ``"quasi-periodic"``, ``"chaotic"``, ``"unbounded"`` (the response
+        grows past any physical range: a parametric instability, or parameters outside
+        the physical range; ``lyapunov`` is then its mean growth rate) or
+        ``"undetermined"`` (the evidence fits none: e.g. a slowly converging orbit near a
+        bifurcation).
     period : int or None
         n for period-n motion (in mesh periods), else None.
     lyapunov : float
         Largest Lyapunov exponent per unit tau.
     impact : str
         ``"none"``, ``"single-sided"`` (separations, no back-flank contact) or
-        ``"double-sided"``.
+        ``"double-sided"`` (``"unbounded"`` for an unbounded response).
     separations, backside_impacts : int
         Counts over the analysed window.
     poincare_u, poincare_du : ndarray
@@ -171,12 +174,22 @@ def classify_many(
     plist = [_as_dimensionless(q, f"params[{i}]")[0] for i, q in enumerate(params)]
     if lyapunov_tol is not None and not lyapunov_tol > 0:
         raise GearParameterError("lyapunov_tol", lyapunov_tol, "> 0")
-    s = simulate_batch(
-        plist, periods, transient, steps_per_period, initial_state=initial_state, tangent=True
-    )
+    s = simulate_batch(plist, periods, transient, steps_per_period, initial_state=initial_state,
+                       tangent=True, on_divergence="mark")  # fmt: skip
     out = []
     for i, p in enumerate(plist):
         pu, pdu = s.poincare_u[i], s.poincare_du[i]
+        if s.diverged[i]:
+            tau = float(s.divergence_tau[i])
+            from ..sdof import physical_bound, static_deflection
+
+            u0 = initial_state[i][0] if initial_state is not None else static_deflection(p)
+            rate = np.log(physical_bound(p) / max(abs(u0), 1.0)) / max(tau, 1e-300)
+            why = (f"|u| grew past {physical_bound(p):.3g} by tau = {tau:.4g}: a mean growth "
+                   f"rate of at least {rate:.3g} per unit tau")  # fmt: skip
+            out.append(Classification("unbounded", None, float(rate), "unbounded", -1, -1, pu,
+                                      pdu, why, p))  # fmt: skip
+            continue
         lam = float(s.lyapunov[i])
         tol = lyapunov_tol or 5.0 / (periods * p.period)
         n = detect_period(pu, pdu, max_period, rtol)
