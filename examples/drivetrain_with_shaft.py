@@ -27,10 +27,15 @@ def run(shaft_stiffness, phys, periods=60, N=256):
     mbs = SC.AddSystem()
     d = phys.dimensionless()
     x0 = phys.l * gm.static_deflection(d) + gm.fourier_series(0.0, phys.error, phys.error_mean)
+    x0_t = gm.fourier_series(0.0, gm.excitation.derivative_harmonics(phys.error, phys.omega_e))
     twist = phys.T1 / shaft_stiffness  # static shaft twist carrying T1
-    motor = add_rotor(mbs, MOTOR_INERTIA, angle=x0 / phys.rb1 + twist)
-    pinion = add_rotor(mbs, phys.gear1.inertia, angle=x0 / phys.rb1)
-    wheel = add_rotor(mbs, phys.gear2.inertia)
+    # start at the operating speed (the mesh excitation runs at omega_e from t = 0), with
+    # the SDOF reference's initial state: static deflection, u' = 0
+    w1 = phys.input_speed + x0_t / phys.rb1
+    w2 = phys.input_speed * phys.gear1.z / phys.gear2.z
+    motor = add_rotor(mbs, MOTOR_INERTIA, angle=x0 / phys.rb1 + twist, speed=w1)
+    pinion = add_rotor(mbs, phys.gear1.inertia, angle=x0 / phys.rb1, speed=w1)
+    wheel = add_rotor(mbs, phys.gear2.inertia, speed=w2)
     mbs.AddObject(
         ObjectConnectorCoordinateSpringDamper(
             markerNumbers=[pinion.marker, motor.marker],
@@ -89,11 +94,12 @@ if __name__ == "__main__":
     ax.plot(ref_tau, ref_u, lw=1.5, label="rigid pair, pinion + motor inertia (SDOF)")
     for k in (1e4, 1e6, 1e8):
         tau, u = run(k, phys)
-        rms, rms_rigid = (np.sqrt(np.mean(v[-5120:] ** 2)) for v in (u, ref_u))
-        print(
-            f"shaft {k:.0e} N m/rad: RMS of u over the last 20 periods {rms:.4g} "
-            f"(rigid pair {rms_rigid:.4g})"
-        )
+        # fluctuation about the mean (an RMS including the mean would hide a different
+        # response behind the common static deflection)
+        (std, mean), (std_r, mean_r) = ((np.std(v[-5120:]), np.mean(v[-5120:]))
+                                        for v in (u, ref_u))  # fmt: skip
+        print(f"shaft {k:.0e} N m/rad: over the last 20 periods u = {mean:.4g} +- {std:.4g} "
+              f"(RMS about the mean); rigid pair {mean_r:.4g} +- {std_r:.4g}")  # fmt: skip
         ax.plot(tau, u, lw=0.7, label=f"shaft {k:.0e} N m/rad")
     ax.set_xlabel(r"$\tau$")
     ax.set_ylabel("$u$")

@@ -78,7 +78,8 @@ def _tangent_step(p, w, u, u2, u3, u4, z2, bb, hh, k0, k1, k2):
 
 @numba.njit(cache=True, parallel=True)
 def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, steps_per_period, tangent,
-              traj_u, traj_du, poinc_u, poinc_du, stats, fail_step, ubound, lanes=LANES):  # fmt: skip
+              traj_u, traj_du, poinc_u, poinc_du, stats, fail_step, ubound, side,
+              lanes=LANES):  # fmt: skip
     """Integrate ``B`` oscillators; see :func:`gearmbs.sdof.simulate_batch`.
 
     Recorded window: the ``n_rec + 1`` states from step ``n_skip`` on. ``traj_*`` are
@@ -88,19 +89,22 @@ def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, steps_per_pe
     log growth per period accumulated in ``STAT_LOGSUM``. `lanes` members are integrated
     side by side (1: one at a time; the results are the same to the bit). ``fail_step``
     gets the first period-start step at which a member's state is non-finite or
-    ``|u| > ubound`` (outside any physical range), else -1.
+    ``|u| > ubound`` (outside any physical range), else -1. Contact regions count
+    relative to the loaded flank ``side`` (+1: u > b carries the load, -1: u < -b), so
+    ``STAT_BACKSIDE`` counts impacts on the unloaded flank.
     """
     B = u0.shape[0]
     groups = (B + lanes - 1) // lanes
     for g in numba.prange(groups):
         _integrate_group(g * lanes, min(lanes, B - g * lanes), lanes, u0, du0, zeta, b, h,
                          ktab, gtab, etab, n_skip, n_rec, steps_per_period, tangent, traj_u,
-                         traj_du, poinc_u, poinc_du, stats, fail_step, ubound)  # fmt: skip
+                         traj_du, poinc_u, poinc_du, stats, fail_step, ubound, side)  # fmt: skip
 
 
 @numba.njit(cache=True)
 def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, N,
-                     tangent, traj_u, traj_du, poinc_u, poinc_du, stats, fail_step, ubound):  # fmt: skip
+                     tangent, traj_u, traj_du, poinc_u, poinc_du, stats, fail_step, ubound,
+                     side):  # fmt: skip
     """Members ``i0 .. i0 + used - 1`` in `L` lanes (a short last group repeats its last
     member in the spare lanes, which are integrated and not stored)."""
     record = traj_u.shape[1] > 0
@@ -115,9 +119,11 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
     bb = np.empty(L)
     hh = np.empty(L)
     ub = np.empty(L)
+    sd = np.empty(L, np.int64)
     for l in range(L):
         i = i0 + min(l, used - 1)
         ub[l] = ubound[i]
+        sd[l] = side[i]
         for m in range(M):
             kt[m, l] = ktab[i, m]
             gt[m, l] = gtab[i, m]
@@ -140,7 +146,7 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
         st[STAT_XMAX, l] = -np.inf
     region = np.empty(L, np.int64)
     for l in range(L):
-        region[l] = _region(u[l], bb[l])
+        region[l] = sd[l] * _region(u[l], bb[l])
     failed = np.full(L, -1, np.int64)
     un = np.empty(L)
     vn = np.empty(L)
@@ -152,7 +158,7 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
         m0 = 2 * (n % N)
         if j >= 0:
             for l in range(L):
-                _observe(st, region, l, u[l], v[l], bb[l], z2[l], kt[m0, l], et[m0, l], j)
+                _observe(st, region, l, u[l], v[l], bb[l], z2[l], kt[m0, l], et[m0, l], j, sd[l])
             if record:
                 for l in range(used):
                     traj_u[i0 + l, j] = u[l]
@@ -211,9 +217,10 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
 
 
 @numba.njit(cache=True, inline="always")
-def _observe(st, region, l, u, v, bb, z2, k, e, j):
-    """Statistics of lane l at a recorded sample (state at tau = n h, phase index m0)."""
-    r = _region(u, bb)
+def _observe(st, region, l, u, v, bb, z2, k, e, j, side):
+    """Statistics of lane l at a recorded sample (state at tau = n h, phase index m0);
+    contact regions relative to the loaded flank `side`."""
+    r = side * _region(u, bb)
     st[STAT_UMIN, l] = min(st[STAT_UMIN, l], u)
     st[STAT_UMAX, l] = max(st[STAT_UMAX, l], u)
     st[STAT_USUM, l] += u

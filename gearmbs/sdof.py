@@ -138,7 +138,8 @@ class BatchResult:
         Extremes of the dimensionless mesh force ``k(tau) f(u) + 2 zeta u'``; the dynamic
         factor is ``force_max / F0``.
     separations, backside_impacts : ndarray of int
-        Entries into the gap ``|u| < b`` and onto the back flank ``u < -b``.
+        Entries into the gap ``|u| < b`` and onto the back (unloaded) flank: ``u < -b``
+        for a mean load F0 >= 0, ``u > b`` for F0 < 0 (labels follow the loaded flank).
     gap_fraction, backside_fraction : ndarray
         Fraction of recorded steps spent in the gap and on the back flank.
     lyapunov : ndarray or None
@@ -319,6 +320,8 @@ def simulate_batch(
     if on_divergence not in ("raise", "mark"):
         raise GearParameterError("on_divergence", on_divergence, "'raise' or 'mark'")
     ubound = np.array([physical_bound(p) for p in plist])
+    # the loaded flank: u > b for a positive mean load, u < -b for a negative one
+    side = np.array([1 if p.F0 >= 0 else -1 for p in plist], dtype=np.int64)
     K = kernel("_kernel")
     if lanes is None:
         lanes = min(K.LANES, B)
@@ -329,7 +332,7 @@ def simulate_batch(
         K.rk4_batch(
             u0[c], du0[c], zeta[c], b[c], h[c], ktab[c], gtab[c], etab[c], n_skip, n_rec, N,
             tangent, traj_u[c], traj_du[c], poinc_u[c], poinc_du[c], stats[c], fail[c],
-            ubound[c], int(lanes),
+            ubound[c], side[c], int(lanes),
         )  # fmt: skip
         if bar is not None:
             bar.update(hi - lo)

@@ -275,3 +275,16 @@ def test_unbounded_growth_is_called_unbounded_and_raised_by_simulate():
     ind = gm.bifurcation(p, "sigma", [0.3, 0.1], direction="independent")
     assert list(ind.diverged) == [True, False]
     assert gm.classify(stable).kind == "periodic"
+
+
+def test_impact_labels_follow_the_loaded_flank_mirror_symmetry():
+    # (F0, theta_j) -> (-F0, theta_j + pi) mirrors the response, u -> -u
+    p = gm.DimensionlessParams(zeta=0.05, Omega=0.85, F0=0.5, b=1.0, stiffness=[(0.2, 0.0)],
+                               error=[(0.6, 0.3)])  # fmt: skip
+    m = gm.DimensionlessParams(zeta=0.05, Omega=0.85, F0=-0.5, b=1.0, stiffness=[(0.2, 0.0)],
+                               error=[(0.6, 0.3 + math.pi)])  # fmt: skip
+    a, b = gm.classify(p, transient=200, periods=60), gm.classify(m, transient=200, periods=60)
+    assert np.allclose(b.poincare_u, -a.poincare_u, rtol=0, atol=1e-9 * np.abs(a.poincare_u).max())
+    assert (a.kind, a.period, a.impact) == (b.kind, b.period, b.impact)
+    assert (a.separations, a.backside_impacts) == (b.separations, b.backside_impacts)
+    assert a.separations > 0  # the case exercises the labels
