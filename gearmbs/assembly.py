@@ -100,12 +100,25 @@ class Assembly:
         """Global index of coordinate `name` (``"ux"``..``"rz"``) of node index `node`."""
         return 6 * node + DOF_NAMES.index(name)
 
-    def gyroscopic(self, speed_scale=1.0):
-        """``sum_c Omega_c G_c`` at `speed_scale` times the nominal carrier speeds."""
+    def gyroscopic(self, input_speed):
+        """``sum_c Omega_c G_c`` with every carrier at its ratio of `input_speed` (rad/s)."""
         out = np.zeros((self.n, self.n))
         for carrier, Gc in self.G.items():
-            out += speed_scale * self.config.speed(carrier) * Gc
+            out += input_speed * self.config.speed_ratio(carrier) * Gc
         return out
+
+    def rigid_rotation(self):
+        """The rigid rotation of the gear train on the free coordinates (one column).
+
+        Every node's rz turns by its carrier's signed speed ratio, so no mesh deflects and
+        no shaft twists; it is the null vector of K that the modal solvers take out
+        exactly (a threshold on small eigenvalues cannot tell it from soft physical modes
+        next to very stiff bearings).
+        """
+        r = np.zeros(self.n)
+        for nd in self.nodes:
+            r[6 * nd.index + 5] = self.config.speed_ratio(nd.carrier)
+        return r[self.free][:, None]
 
     def reduced(self, A):
         """`A` restricted to the free coordinates (matrix or vector)."""
@@ -309,41 +322,48 @@ def mode_kinds(M, shapes, n_nodes, threshold=0.95):
     return kinds, fr
 
 
-def rigid_mode_count(K, tol=1e-10):
-    """Number of rigid-body modes: the null-space dimension of K (singular values below
-    `tol` times the largest). A threshold on omega^2 relative to the largest would fail
-    for the wide spectra of FE shafts (light stations push omega_max up by decades)."""
-    sv = np.linalg.svd(K, compute_uv=False)
-    return int(np.sum(sv < tol * sv.max()))
+def _complement(M, R):
+    """Orthonormal basis of the M-orthogonal complement of the columns of R."""
+    if R is None or R.shape[1] == 0:
+        return np.eye(M.shape[0])
+    _, _, vt = np.linalg.svd((M @ R).T)
+    return vt[R.shape[1]:].T
 
 
-def modes_from_matrices(M, K, free, n_nodes):
-    """Undamped modes of ``(K, M)`` on the `free` coordinates, rigid modes removed."""
+def modes_from_matrices(M, K, free, n_nodes, R=None, zero_tol=1e-13):
+    """Undamped modes of ``(K, M)`` on the `free` coordinates without the rigid modes R.
+
+    R (free coordinates x r) is projected out exactly; any further mode with
+    ``omega^2 < zero_tol * omega_max^2`` (a direction with no support) is dropped too.
+    """
     import scipy.linalg as sla
 
     Mr, Kr = M[np.ix_(free, free)], K[np.ix_(free, free)]
-    w2, vec = sla.eigh(Kr, Mr)
-    r = rigid_mode_count(Kr)
-    w = np.sqrt(np.abs(w2[r:]))
-    shapes = np.zeros((M.shape[0], len(w)))
-    shapes[free] = vec[:, r:]
+    Z = _complement(Mr, R)
+    w2, vec = sla.eigh(Z.T @ Kr @ Z, Z.T @ Mr @ Z)
+    keep = w2 > zero_tol * w2.max()
+    w = np.sqrt(w2[keep])
+    shapes = np.zeros((M.shape[0], keep.sum()))
+    shapes[free] = Z @ vec[:, keep]
     kinds, fr = mode_kinds(M, shapes, n_nodes)
     return Modes(w, shapes, kinds, fr)
 
 
-def state_space_modes(M, K, D):
-    """Complex modes of ``M q'' + D q' + K q = 0``: eigenvalues with positive imaginary
-    part, ascending, rigid-body pairs (2 per null vector of K) removed, and the
-    displacement parts of their eigenvectors."""
-    m = M.shape[0]
+def state_space_modes(M, K, D, R=None, zero_tol=1e-13):
+    """Complex modes of ``M q'' + D q' + K q = 0`` without the rigid modes R.
+
+    Eigenvalues with positive imaginary part, ascending, and the displacement parts of
+    their eigenvectors; solved in the M-orthogonal complement of R (the rigid rotation
+    neither couples to the gyroscopic nor to the mesh damping terms).
+    """
+    Z = _complement(M, R)
+    Mz, Kz, Dz = (Z.T @ X @ Z for X in (M, K, D))
+    m = Mz.shape[0]
     A = np.block([[np.zeros((m, m)), np.eye(m)],
-                  [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])  # fmt: skip
+                  [-np.linalg.solve(Mz, Kz), -np.linalg.solve(Mz, Dz)]])  # fmt: skip
     lam, vec = np.linalg.eig(A)
-    r = rigid_mode_count(K)
-    order = np.argsort(np.abs(lam))
-    lam, vec = lam[order[2 * r:]], vec[:m, order[2 * r:]]
-    keep = lam.imag > 0
-    lam, vec = lam[keep], vec[:, keep]
+    keep = (lam.imag > 0) & (np.abs(lam) ** 2 > zero_tol * np.abs(lam).max() ** 2)
+    lam, vec = lam[keep], Z @ vec[:m, keep]
     order = np.argsort(lam.imag)
     return lam[order], vec[:, order]
 
@@ -354,7 +374,8 @@ def modes(assembly, speed=0.0):
     must be 0."""
     if speed != 0.0:
         raise GearParameterError("speed", speed, "0 for undamped real modes; use campbell()")
-    return modes_from_matrices(assembly.M, assembly.K, assembly.free, len(assembly.nodes))
+    return modes_from_matrices(assembly.M, assembly.K, assembly.free, len(assembly.nodes),
+                               assembly.rigid_rotation())  # fmt: skip
 
 
 @dataclass
@@ -417,11 +438,11 @@ def campbell(assembly, speeds, damped=False):
     Mr = assembly.reduced(assembly.M)
     Kr = assembly.reduced(assembly.K)
     Cr = assembly.reduced(assembly.C) if damped else np.zeros_like(Mr)
-    nominal = assembly.config.operation.input_speed
+    R = assembly.rigid_rotation()
     rows_f, rows_d, rows_w = [], [], []
     for s in speeds:
-        Gr = assembly.reduced(assembly.gyroscopic(s / nominal))
-        lam, vec = state_space_modes(Mr, Kr, Cr + Gr)
+        Gr = assembly.reduced(assembly.gyroscopic(s))
+        lam, vec = state_space_modes(Mr, Kr, Cr + Gr, R)
         full = np.zeros((assembly.n, vec.shape[1]), complex)
         full[free] = vec
         rows_f.append(lam.imag)

@@ -322,7 +322,9 @@ class Operation:
         N m, in the input's running sense. Default: the torque that balances
         `load_torque` through the tooth ratios, or 0 if neither is given.
     input_speed : float
-        Nominal input speed (rad/s, > 0); the mesh frequencies follow from it.
+        Nominal input speed (rad/s, >= 0; 0: at rest, enough for modes, while a time
+        simulation needs a speed); the mesh frequencies follow from it. The whole
+        ``[operation]`` table may be left out for modal analysis.
     load_torque : float, optional
         N m opposing the load's rotation; default the torque that balances the input
         through the tooth ratios.
@@ -338,7 +340,7 @@ class Operation:
         mesh frequency estimate and critically damped about the input inertia.
     """
 
-    input_speed: float
+    input_speed: float = 0.0
     input_torque: float = None
     load_torque: float = None
     input: str = None
@@ -350,8 +352,7 @@ class Operation:
     controller_damping: float = None
 
     def __post_init__(self):
-        _set(self, "input_speed",
-             _num("operation.input_speed", self.input_speed, 0.0, strict=True))  # fmt: skip
+        _set(self, "input_speed", _num("operation.input_speed", self.input_speed, 0.0))
         if self.input_torque is not None:
             _set(self, "input_torque", _num("operation.input_torque", self.input_torque))
         if self.drive is None:
@@ -437,9 +438,7 @@ class GearboxConfig:
             if not isinstance(entries, (list, tuple)):
                 raise GearParameterError(t, entries, "an array of tables ([[...]] in TOML)")
             tables[t] = tuple(_build(c, t, e, i) for i, e in enumerate(entries))
-        if "operation" not in config:
-            raise GearParameterError("operation", None, "an [operation] table with input_speed")
-        op = _build(Operation, "operation", config["operation"], 0)
+        op = _build(Operation, "operation", config.get("operation", {}), 0)
         return cls(**tables, operation=op)
 
     @classmethod
@@ -466,8 +465,8 @@ class GearboxConfig:
         }
 
     def __post_init__(self):
-        if not self.gears:
-            raise GearParameterError("gears", [], "at least one gear")
+        if not self.gears and not self.shafts:
+            raise GearParameterError("gears", [], "at least one gear or shaft")
         for t in ("shafts", "gears", "bearings", "meshes"):
             names = [o.name for o in getattr(self, t)]
             dup = sorted({n for n in names if names.count(n) > 1})
@@ -621,8 +620,12 @@ class GearboxConfig:
 
     def speed(self, carrier):
         """Nominal signed angular speed of a carrier about +z (rad/s)."""
+        return self.speed_ratio(carrier) * self.operation.input_speed
+
+    def speed_ratio(self, carrier):
+        """Signed speed of a carrier about +z per unit input speed."""
         s, ratio = self._carriers_and_senses()[carrier]
-        return s * ratio * self.operation.input_speed
+        return s * ratio
 
     def mesh_geometry(self, mesh):
         """Drive-side line of action and signs of one mesh.
@@ -669,7 +672,7 @@ class GearboxConfig:
     @property
     def _ratio(self):
         # |input speed / load speed|: the torque ratio of the train
-        return abs(self.speed(self.input_carrier) / self.speed(self.load_carrier))
+        return abs(self.speed_ratio(self.input_carrier) / self.speed_ratio(self.load_carrier))
 
     @property
     def load_torque(self):

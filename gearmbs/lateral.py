@@ -101,6 +101,7 @@ class GearboxResult:
     l: float = 1e-6
     wall_time: float = field(default=float("nan"))
     lyapunov: float = float("nan")
+    input_speed: float = None
 
     def _squeeze(self, a):
         return a[0] if a.shape[0] == 1 else a
@@ -113,7 +114,8 @@ class GearboxResult:
                 ph = mv.teeth * mv.phase_sign * (self.coordinates[:, mv.phase_dof] - self.theta_ref[k])
                 rate = mv.teeth * mv.phase_sign * self.velocities[:, mv.phase_dof]
             else:
-                w = cfg.mesh_frequency(m)
+                speed = cfg.operation.input_speed if self.input_speed is None else self.input_speed
+                w = mesh_frequency_at(cfg, m, speed)
                 ph, rate = w * self.t, np.full_like(self.t, w)
             out.append((ph, rate))
         return out
@@ -252,12 +254,15 @@ def stage_tables(mesh, steps_per_period):
                      fourier_series(ph, derivative_harmonics(mesh.error, 1.0))])  # fmt: skip
 
 
-def initial_state(assembly, speed_scale=1.0, preload=True):
-    """Full coordinates and velocities at the start: static preload, nominal spin."""
+def initial_state(assembly, input_speed=None, preload=True):
+    """Full coordinates and velocities at the start: static preload, every carrier at its
+    ratio of `input_speed` (rad/s; default the nominal one)."""
+    if input_speed is None:
+        input_speed = assembly.config.operation.input_speed
     q = assembly.static_state() if preload else np.zeros(assembly.n)
     v = np.zeros(assembly.n)
     for nd in assembly.nodes:
-        v[6 * nd.index + 5] = speed_scale * assembly.config.speed(nd.carrier)
+        v[6 * nd.index + 5] = input_speed * assembly.config.speed_ratio(nd.carrier)
     return q, v
 
 
@@ -275,15 +280,8 @@ def _controller(assembly):
     return kc, cc, assembly.input_dof
 
 
-def _rigid_projector(M, K):
-    """``I - R (R^T M R)^-1 R^T M``: removes the rigid-body modes R (null space of K)."""
-    from .assembly import rigid_mode_count
-
-    r = rigid_mode_count(K)
-    if r == 0:
-        return np.eye(M.shape[0])
-    _, _, vt = np.linalg.svd(K)
-    R = vt[-r:].T
+def _rigid_projector(M, R):
+    """``I - R (R^T M R)^-1 R^T M``: removes the rigid rotation R from a perturbation."""
     return np.eye(M.shape[0]) - R @ np.linalg.solve(R.T @ M @ R, R.T @ M)
 
 
@@ -296,10 +294,15 @@ def max_frequency(assembly):
     return float(np.sqrt(w2.max()))
 
 
-def check_rk4_step(assembly, steps_per_period, speed_scale=1.0):
+def mesh_frequency_at(config, mesh, input_speed):
+    """Mesh frequency (rad/s) of `mesh` at `input_speed`: ``z1 |ratio| input_speed``."""
+    return config.gear(mesh.driving).teeth * abs(config.speed_ratio(config.carrier(mesh.driving))) * input_speed
+
+
+def check_rk4_step(assembly, steps_per_period, input_speed):
     """Raise a clear error when RK4 would be unstable at this step (see :func:`max_frequency`)."""
     w = max_frequency(assembly)
-    T = 2 * math.pi / (speed_scale * assembly.config.mesh_frequency(assembly.config.meshes[0]))
+    T = 2 * math.pi / mesh_frequency_at(assembly.config, assembly.config.meshes[0], input_speed)
     need = math.ceil(T * w / 2.5)
     if steps_per_period < need:
         raise GearParameterError(
@@ -348,13 +351,15 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     nominal = cfg.operation.input_speed
     speeds = np.atleast_1d(np.asarray([nominal] if speeds is None else speeds, float))
     if speeds.ndim != 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
-        raise GearParameterError("speeds", speeds, "positive finite input speeds (rad/s)")
+        raise GearParameterError("speeds" if nominal > 0 or speeds is None else "speeds", speeds,
+                                 "positive finite input speeds (rad/s; set "
+                                 "operation.input_speed > 0 to simulate at the nominal one)")  # fmt: skip
     free = a.free
     n = len(free)
     B = len(speeds)
     N = int(steps_per_period)
     # the slowest member has the longest step
-    check_rk4_step(a, N, speeds.min() / nominal)
+    check_rk4_step(a, N, speeds.min())
     Mr = a.reduced(a.M)
     Minv = np.linalg.inv(Mr)
     # meshes and clearance bearings are evaluated nonlinearly in the kernel
@@ -386,13 +391,12 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     kc, cc, cdof = _controller(a)
     s_in = cfg.sense(cfg.input_carrier)
     for k, s in enumerate(speeds):
-        scale = s / nominal
-        D[k] = a.reduced(Clin + a.gyroscopic(scale))
+        D[k] = a.reduced(Clin + a.gyroscopic(s))
         f[k] = a.reduced(a.f)
-        qf, vf = initial_state(a, scale, preload)
+        qf, vf = initial_state(a, s, preload)
         q0[k], v0[k] = qf[free], vf[free]
         for m, mm in enumerate(cfg.meshes):
-            omega_e[k, m] = scale * cfg.mesh_frequency(mm)
+            omega_e[k, m] = mesh_frequency_at(cfg, mm, s)
             theta_ref[k, m] = qf[a.meshes[m].phase_dof]
         h[k] = 2 * math.pi / omega_e[k, 0] / N
         if kc or cc:
@@ -442,7 +446,7 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
                            np.array([mv.teeth for mv in a.meshes], float), theta_ref, omega_e,
                            ktab, kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl,
                            rec_idx, traj, dl, fr, poinc, 1e-9 if lyapunov else 0.0,
-                           _rigid_projector(Mr, a.reduced(a.K)), lyap, fail, V @ Minv.T,
+                           _rigid_projector(Mr, a.rigid_rotation()), lyap, fail, V @ Minv.T,
                            Vc @ Minv.T, staged, stab, int(lanes))  # fmt: skip
     return LateralBatch(a, speeds, h, N, n_skip, traj, dl, fr, poinc, lyap, fail, theta_ref)
 
@@ -495,7 +499,8 @@ class LateralBatch:
         Qd[:, free] = self.state[k, :, n:]
         t = (self.n_skip + np.arange(S)) * self.h[k]
         return GearboxResult(a, t, Q, Qd, self.steps_per_period, self.theta_ref[k],
-                             lyapunov=float(self.lyapunov[k]))  # fmt: skip
+                             lyapunov=float(self.lyapunov[k]),
+                             input_speed=float(self.speeds[k]))  # fmt: skip
 
 
 def simulate_lateral(config, periods=100, transient=300, steps_per_period=256, lyapunov=False,

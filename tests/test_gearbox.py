@@ -576,3 +576,20 @@ def test_a_load_torque_alone_means_a_prescribed_input_speed():
     F = assemble(c).mesh_forces(assemble(c).static_state())
     assert F[1] == pytest.approx(200.0 / c.gear("g4").base_radius, rel=1e-9)
     assert np.mean(s.omega["g1"]) == pytest.approx(400.0, rel=1e-6)
+
+
+def test_shaft_only_modes_without_gears_or_operation_and_very_stiff_bearings():
+    # a simply supported shaft built through the contract: bearings 1e13 N/m at the ends,
+    # no gears, no [operation]; the rigid rotation is taken out exactly, not by a
+    # threshold that stiff bearings would confuse with the soft bending modes
+    L, do = 1.0, 0.05
+    cfg = dict(shafts=[dict(name="s", length=L, outer_diameter=do, elements=32)],
+               bearings=[dict(shaft="s", position=0.0, kxx=1e13, kyy=1e13),
+                         dict(shaft="s", position=L, kxx=1e13, kyy=1e13)])  # fmt: skip
+    md = modes(assemble(cfg))
+    lat = np.array([w for w, k in zip(md.omega, md.kind) if k == "lateral"])
+    ref = simply_supported_frequencies(3, L, do)
+    assert np.allclose(lat[:6:2], ref, rtol=1e-3)
+    assert np.allclose(lat[1:6:2], ref, rtol=1e-3)
+    exu_w = gm.mbs.GearboxModel(cfg, mesh="linear").modes().omega
+    assert np.allclose(exu_w[:6], md.omega[:6], rtol=1e-9)

@@ -324,21 +324,21 @@ class GearboxModel:
         self.mesh_kind = mesh
         self.preload = preload
         self.assembly = assemble(self.config)
-        self._build(speed_scale=1.0)
+        self._build(self.config.operation.input_speed)
 
     @classmethod
     def from_toml(cls, path, **kwargs):
         """Read the description from a TOML file."""
         return cls(GearboxConfig.from_toml(path), **kwargs)
 
-    def _build(self, speed_scale=1.0, spin=True, mesh=None):
+    def _build(self, input_speed, spin=True, mesh=None):
         cfg, a = self.config, self.assembly
         self.system_container = exu.SystemContainer()
         mbs = self.mbs = self.system_container.AddSystem()
         gnode = mbs.AddNode(NodePointGround())
         mbs.AddObject(ObjectGround())
         self.ground_marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=gnode, coordinate=0))
-        q0, v0 = initial_state(a, speed_scale, self.preload)
+        q0, v0 = initial_state(a, input_speed, self.preload)
         if not spin:
             v0[:] = 0.0
         self._q0, self._v0 = q0, v0
@@ -397,7 +397,7 @@ class GearboxModel:
         self.controller = None
         kc, cc, dof = _controller(a)
         if kc or cc:
-            W = s_in * speed_scale * op.input_speed
+            W = s_in * input_speed
             th0 = q0[dof]
 
             def torque(mbs, t, itemNumber, q, q_t):
@@ -427,8 +427,7 @@ class GearboxModel:
         lin.config, lin.assembly, lin.mesh_kind, lin.preload = (self.config, self.assembly,
                                                                 "linear", self.preload)  # fmt: skip
         lin.gear_model = self.gear_model
-        nominal = self.config.operation.input_speed
-        lin._build(speed_scale=speed / nominal if speed else 1.0, spin=bool(speed))
+        lin._build(speed, spin=bool(speed))
         if not speed:
             for name, obj in lin.shaft_objects.items():
                 lin.mbs.SetObjectParameter(obj, "dampingMatrix",
@@ -468,8 +467,8 @@ class GearboxModel:
         if speed == 0.0:
             Kfull = np.zeros((a.n, a.n))
             Kfull[np.ix_(f, f)] = K
-            return modes_from_matrices(Mfull, Kfull, f, len(a.nodes))
-        lam, vec = state_space_modes(M, K, D)
+            return modes_from_matrices(Mfull, Kfull, f, len(a.nodes), a.rigid_rotation())
+        lam, vec = state_space_modes(M, K, D, a.rigid_rotation())
         shapes = np.zeros((a.n, len(lam)))
         shapes[f] = vec.real
         kinds, fr = mode_kinds(Mfull, shapes, len(a.nodes))
@@ -483,7 +482,7 @@ class GearboxModel:
         rows = []
         for s in speeds:
             M, K, D = self.linearized(s, damped)
-            lam, vec = state_space_modes(M, K, D)
+            lam, vec = state_space_modes(M, K, D, a.rigid_rotation())
             full = np.zeros((a.n, vec.shape[1]), complex)
             full[a.free] = vec
             rows.append((lam.imag, -lam.real / np.abs(lam),
@@ -507,7 +506,10 @@ class GearboxModel:
         if not self.config.meshes:
             raise GearParameterError("config.meshes", [], "at least one mesh")
         N = int(steps_per_period)
-        check_rk4_step(self.assembly, N)
+        if self.config.operation.input_speed <= 0:
+            raise GearParameterError("operation.input_speed", self.config.operation.input_speed,
+                                     "> 0 to simulate (the mesh period sets the step)")  # fmt: skip
+        check_rk4_step(self.assembly, N, self.config.operation.input_speed)
         T = 2 * math.pi / self.config.mesh_frequency(self.config.meshes[0])
         steps = (int(transient) + int(periods)) * N
         ss = exu.SimulationSettings()
