@@ -50,13 +50,58 @@ def _harmonics(text):
     return out
 
 
-def _load_toml(path):
+CONFIG_KEYS = ("zeta", "Omega", "F0", "b", "sigma", "stiffness", "error", "preset",
+               "preset_overrides")  # fmt: skip
+
+
+class CLIError(Exception):
+    """A command-line mistake: printed as one line, exit code 2."""
+
+
+def _load_toml(path, known=CONFIG_KEYS):
+    import difflib
+
     try:
         import tomllib
     except ModuleNotFoundError:  # Python 3.10
         import tomli as tomllib
-    with open(path, "rb") as fh:
-        return tomllib.load(fh)
+    p = Path(path)
+    if not p.exists():
+        raise CLIError(f"--config {path}: no such file")
+    if p.is_dir():
+        raise CLIError(f"--config {path}: is a directory, not a TOML file")
+    try:
+        with open(p, "rb") as fh:
+            cfg = tomllib.load(fh)
+    except PermissionError:
+        raise CLIError(f"--config {path}: not readable (permission denied)") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise CLIError(f"--config {path}: not valid TOML ({exc})") from None
+    if known is not None:
+        for k in cfg:
+            if k not in known:
+                near = difflib.get_close_matches(k, known, n=1)
+                hint = f"; did you mean {near[0]!r}?" if near else ""
+                raise CLIError(f"--config {path}: unknown key {k!r} (known: {', '.join(known)}){hint}")
+        for k in ("zeta", "Omega", "F0", "b", "sigma"):
+            if k in cfg and (isinstance(cfg[k], bool) or not isinstance(cfg[k], (int, float))):
+                raise CLIError(f"--config {path}: `{k}` = {cfg[k]!r} must be a number")
+    return cfg
+
+
+def _prepare_out(path):
+    """Create the output folder, or say in one line why it cannot be used."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise CLIError(f"--out {path}: exists and is not a folder")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+        probe = p / ".gearmbs-write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise CLIError(f"--out {path}: cannot write there ({exc.strerror or exc})") from None
+    return p
 
 
 def build_params(args):
@@ -357,9 +402,14 @@ def main(argv=None):
 
     args = make_parser().parse_args(argv)
     try:
+        if getattr(args, "out", None):
+            _prepare_out(args.out)
         return args.func(args)
-    except (gm.GearParameterError, gm.DivergenceError, ValueError) as exc:
+    except (gm.GearParameterError, gm.DivergenceError, ValueError, CLIError) as exc:
         print(f"gearmbs: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a full disk, a file vanishing under us
+        print(f"gearmbs: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return 2
 
 

@@ -156,3 +156,33 @@ def test_sweep_across_processes(tmp_path):
     par, _ = gm.io.load_npz(tmp_path / "par" / "sweep_Omega_independent.npz")
     seq, _ = gm.io.load_npz(tmp_path / "seq" / "sweep_Omega_independent.npz")
     np.testing.assert_array_equal(par["points"], seq["points"])
+
+
+@pytest.mark.parametrize(
+    "setup, argv_tail, fragment",
+    [
+        (lambda d: None, ["--config", "{d}/missing.toml"], "no such file"),
+        (lambda d: (d / "cfgdir").mkdir(), ["--config", "{d}/cfgdir"], "is a directory"),
+        (lambda d: (d / "bad.toml").write_text("omega = 1.15\n"), ["--config", "{d}/bad.toml"],
+         "did you mean 'Omega'"),
+        (lambda d: (d / "t.toml").write_text("zeta = 'a'\n"), ["--config", "{d}/t.toml"],
+         "must be a number"),
+        (lambda d: (d / "x.toml").write_text("zeta = [\n"), ["--config", "{d}/x.toml"],
+         "not valid TOML"),
+        (lambda d: (d / "afile").write_text(""), ["--out", "{d}/afile"], "not a folder"),
+    ],
+)
+def test_cli_file_mistakes_give_one_line_and_exit_2(tmp_path, capsys, setup, argv_tail, fragment):
+    setup(tmp_path)
+    argv = ["simulate", "--periods", "2", "--transient", "2", "--steps", "16"]
+    argv += [a.format(d=tmp_path) for a in argv_tail]
+    if "--out" not in argv_tail:
+        argv += ["--out", str(tmp_path / "out")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert fragment in err and len(err.splitlines()) == 1 and "Traceback" not in err
+
+
+def test_cli_gearbox_missing_config(tmp_path, capsys):
+    assert main(["gearbox", str(tmp_path / "none.toml"), "modes", "--out", str(tmp_path)]) == 2
+    assert "No such file" in capsys.readouterr().err
