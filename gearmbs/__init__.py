@@ -9,7 +9,7 @@ __version__ = "0.1.0"
 
 from . import assembly, beam, gearbox, io, lateral, presets  # noqa: F401  (gm.io, gm.presets, ...)
 from .backlash import dead_zone
-from .errors import DivergenceError, GearParameterError
+from .errors import DivergenceError, GearParameterError, GearUnitWarning
 from .excitation import fourier_series
 from .params import DimensionlessParams, Gear, GearPairParams
 from .sdof import BatchResult, SDOFResult, simulate, simulate_batch, static_deflection
@@ -32,6 +32,7 @@ __all__ = [
     "Gear",
     "GearPairParams",
     "GearParameterError",
+    "GearUnitWarning",
     "SDOFResult",
     "amplitude_spectrum",
     "bifurcation",

@@ -44,3 +44,25 @@ class DivergenceError(RuntimeError):
         if hint:
             msg += f"; {hint}"
         super().__init__(msg)
+
+
+class GearUnitWarning(UserWarning):
+    """A value far outside the usual range for spur gears (a likely unit slip).
+
+    Not an error: silence it with
+    ``warnings.filterwarnings("ignore", category=gearmbs.GearUnitWarning)``.
+    """
+
+
+def warn_unusual(name, value, low, high, unit, what):
+    """Warn (:class:`GearUnitWarning`) when `value` lies outside ``[low, high]``."""
+    import warnings
+
+    if value != 0 and not (low <= abs(value) <= high):
+        warnings.warn(
+            f"`{name}` = {value!r} {unit} is unusual for {what} (usually {low:g} to {high:g} "
+            f"{unit}); check the units (SI). Silence with warnings.filterwarnings('ignore', "
+            "category=gearmbs.GearUnitWarning).",
+            GearUnitWarning,
+            stacklevel=4,
+        )

@@ -29,7 +29,7 @@ import difflib
 import math
 from dataclasses import dataclass, field
 
-from .errors import GearParameterError
+from .errors import GearParameterError, warn_unusual
 from .excitation import as_harmonics, series_minimum
 
 FLANKS = ("single", "two")
@@ -306,6 +306,10 @@ class MeshSpec:
             raise GearParameterError(f"{key}.phase", self.phase, f"one of {PHASES}")
         if self.driving == self.driven:
             raise GearParameterError(f"{key}.driven", self.driven, "a gear other than `driving`")
+        warn_unusual(f"{key}.stiffness", self.stiffness, 1e6, 1e11, "N/m", "a mean mesh stiffness")
+        warn_unusual(f"{key}.backlash", self.backlash, 1e-7, 1e-3, "m", "a half backlash")
+        for a, _ in self.error:
+            warn_unusual(f"{key}.error", a, 1e-8, 1e-3, "m", "a transmission-error harmonic")
 
 
 @dataclass(frozen=True)

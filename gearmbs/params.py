@@ -14,7 +14,7 @@ import math
 import re
 from dataclasses import dataclass, field
 
-from .errors import GearParameterError
+from .errors import GearParameterError, warn_unusual
 from .excitation import as_harmonics, series_minimum
 
 
@@ -78,7 +78,10 @@ class Gear:
     pressure_angle: float = math.radians(20.0)
 
     def __post_init__(self):
-        if isinstance(self.z, bool) or not float(self.z).is_integer() or self.z < 1:
+        import numbers
+
+        if (isinstance(self.z, bool) or not isinstance(self.z, numbers.Real)
+                or not float(self.z).is_integer() or self.z < 1):  # fmt: skip
             raise GearParameterError("z", self.z, "a positive integer tooth number")
         object.__setattr__(self, "z", int(self.z))
         object.__setattr__(self, "module", _positive("module", self.module))
@@ -258,6 +261,12 @@ class GearPairParams:
         object.__setattr__(self, "error_mean", _finite("error_mean", self.error_mean))
         object.__setattr__(self, "error", as_harmonics(self.error, "error"))
         object.__setattr__(self, "l", _positive("l", self.l))
+        # likely unit slips (values in mm or um where SI is expected)
+        warn_unusual("km", self.km, 1e6, 1e11, "N/m", "a mean mesh stiffness")
+        warn_unusual("b", self.b, 1e-7, 1e-3, "m", "a half backlash")
+        for a, _ in self.error:
+            warn_unusual("error amplitude", a, 1e-8, 1e-3, "m", "a transmission-error harmonic")
+        warn_unusual("error_mean", self.error_mean, 1e-8, 1e-3, "m", "a mean transmission error")
 
     @property
     def rb1(self):

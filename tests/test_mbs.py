@@ -258,3 +258,8 @@ def test_3d_rotors_turn_gear_2_clockwise():
     assert w2 < 0 and res.omega2.min() > 0  # physical about +z; reported in its running sense
     ref = GearPairModel(ph, rotors="1d").simulate(2, 2, 64)
     assert np.max(np.abs(res.u - ref.u)) < 1e-9 * np.ptp(ref.u)
+
+
+def test_a_one_element_initial_state_is_named():
+    with pytest.raises(gm.GearParameterError, match="initial_state"):
+        GearPairModel(gm.presets.seed_paper()).simulate(2, 2, 16, initial_state=(1.0,))

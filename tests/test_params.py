@@ -152,3 +152,22 @@ def test_errors_are_value_errors_and_frozen():
     d = DimensionlessParams(zeta=0.05, Omega=1.0, F0=0.1)
     with pytest.raises(dataclasses.FrozenInstanceError):
         d.zeta = 0.1
+
+
+def test_a_tooth_number_given_as_text_is_named():
+    with pytest.raises(gm.GearParameterError, match="`z` = '62'"):
+        gm.Gear(z="62", module=2.5e-3, face_width=0.085, inertia=0.03)
+
+
+def test_unit_slips_warn_with_the_value_and_the_usual_range():
+    import warnings
+
+    with pytest.warns(gm.GearUnitWarning, match=r"`b` = 5.0 m .*usually 1e-07 to 0.001 m"):
+        gm.presets.seed_paper(b=5.0)
+    with pytest.warns(gm.GearUnitWarning, match="`km` = 1.7 N/m"):
+        gm.presets.seed_paper(km=1.7, sigma=0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gm.presets.seed_paper()  # the preset itself is in range
+        warnings.filterwarnings("ignore", category=gm.GearUnitWarning)
+        gm.presets.seed_paper(b=5.0)  # silenceable

@@ -356,7 +356,14 @@ class GearPairModel:
                     raise GearParameterError(name, v, "two finite numbers (gear 1, gear 2)")
             angles, speeds = initial_angles, initial_speeds
         else:
-            u0, du0 = (static_deflection(d), 0.0) if initial_state is None else initial_state
+            if initial_state is None:
+                u0, du0 = static_deflection(d), 0.0
+            else:
+                try:
+                    u0, du0 = (float(x) for x in initial_state)
+                except (TypeError, ValueError):
+                    raise GearParameterError("initial_state", initial_state,
+                                             "two finite numbers (u0, du0)") from None  # fmt: skip
             if not (math.isfinite(u0) and math.isfinite(du0)):
                 raise GearParameterError("initial_state", initial_state, "finite (u0, du0)")
             angles, speeds = self.initial_rotor_state(u0, du0)
