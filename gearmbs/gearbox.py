@@ -197,7 +197,8 @@ class BearingSpec:
     axially (a thrust bearing); shafts with no ``kzz`` anywhere are held axially at their
     first bearing. ``rigid = true`` holds (x, y) there instead (the rigid-bearing limit;
     the stiffness keys are then ignored). Located by ``shaft`` + ``position`` or by
-    ``gear``.
+    ``gear`` (a gear carried directly by its bearings, or a gear on a shaft: the bearing
+    then sits on the shaft at the gear).
     """
 
     name: str
@@ -488,15 +489,17 @@ class GearboxConfig:
             if not 0.0 <= g.position <= L:
                 raise GearParameterError(f"gears[{g.name}].position", g.position,
                                          f"on shaft {g.shaft!r}, in [0, {L:g}] m")  # fmt: skip
+        # a bearing named by a gear that sits on a shaft is a bearing of that shaft there
+        object.__setattr__(self, "bearings", tuple(
+            dataclasses.replace(b, gear=None, shaft=gears[b.gear].shaft,
+                                position=gears[b.gear].position)
+            if b.gear in gears and gears[b.gear].shaft is not None else b
+            for b in self.bearings))  # fmt: skip
         for b in self.bearings:
             key = f"bearings[{b.name}]"
             if b.gear is not None:
                 if b.gear not in gears:
                     raise GearParameterError(f"{key}.gear", b.gear, f"one of the gears {sorted(gears)}")
-                if gears[b.gear].shaft is not None:
-                    raise GearParameterError(f"{key}.gear", b.gear,
-                                             "a gear without a shaft (locate bearings of shafts "
-                                             "by `shaft` and `position`)")  # fmt: skip
             else:
                 if b.shaft not in shafts:
                     raise GearParameterError(f"{key}.shaft", b.shaft,

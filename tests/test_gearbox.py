@@ -593,3 +593,13 @@ def test_shaft_only_modes_without_gears_or_operation_and_very_stiff_bearings():
     assert np.allclose(lat[1:6:2], ref, rtol=1e-3)
     exu_w = gm.mbs.GearboxModel(cfg, mesh="linear").modes().omega
     assert np.allclose(exu_w[:6], md.omega[:6], rtol=1e-9)
+
+
+def test_a_bearing_named_by_a_shaft_gear_sits_on_the_shaft_there():
+    cfg = two_shaft_config()
+    cfg["bearings"].append(dict(name="extra", gear="pinion", kxx=1e8, kyy=1e8))
+    by_gear = GearboxConfig.from_dict(cfg)
+    cfg["bearings"][-1] = dict(name="extra", shaft="input", position=0.15, kxx=1e8, kyy=1e8)
+    by_position = GearboxConfig.from_dict(cfg)
+    assert np.allclose(modes(assemble(by_gear)).omega, modes(assemble(by_position)).omega,
+                       rtol=1e-12)  # fmt: skip
