@@ -38,47 +38,54 @@ def _region(u, b):
 
 
 @numba.njit(cache=True, inline="always")
-def _rk4_step(u, v, z2, bb, hh, k0, g0, k1, g1, k2, g2):
+def _gate(u, bb, gd):
+    """Damper switch: 1 with gap damping (gd = 1, the paper), else the contact indicator."""
+    return gd + (1.0 - gd) * _fslope(u, bb)
+
+
+@numba.njit(cache=True, inline="always")
+def _rk4_step(u, v, z2, bb, hh, k0, g0, k1, g1, k2, g2, gd):
     """One RK4 step of Eq. 13 from (u, v); returns the new state and the stage points."""
     half = 0.5 * hh
     sixth = hh / 6.0
-    a1 = g0 - z2 * v - k0 * _f(u, bb)
+    a1 = g0 - z2 * v * _gate(u, bb, gd) - k0 * _f(u, bb)
     u2 = u + half * v
     v2 = v + half * a1
-    a2 = g1 - z2 * v2 - k1 * _f(u2, bb)
+    a2 = g1 - z2 * v2 * _gate(u2, bb, gd) - k1 * _f(u2, bb)
     u3 = u + half * v2
     v3 = v + half * a2
-    a3 = g1 - z2 * v3 - k1 * _f(u3, bb)
+    a3 = g1 - z2 * v3 * _gate(u3, bb, gd) - k1 * _f(u3, bb)
     u4 = u + hh * v3
     v4 = v + hh * a3
-    a4 = g2 - z2 * v4 - k2 * _f(u4, bb)
+    a4 = g2 - z2 * v4 * _gate(u4, bb, gd) - k2 * _f(u4, bb)
     un = u + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
     vn = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
     return un, vn, u2, u3, u4
 
 
 @numba.njit(cache=True, inline="always")
-def _tangent_step(p, w, u, u2, u3, u4, z2, bb, hh, k0, k1, k2):
-    """The same RK4 step of the variational equation along the stage points."""
+def _tangent_step(p, w, u, u2, u3, u4, z2, bb, hh, k0, k1, k2, gd):
+    """The same RK4 step of the variational equation along the stage points (without
+    gap damping, the jump of the damper at contact changes is not included)."""
     half = 0.5 * hh
     sixth = hh / 6.0
-    c1 = -z2 * w - k0 * _fslope(u, bb) * p
+    c1 = -z2 * w * _gate(u, bb, gd) - k0 * _fslope(u, bb) * p
     p2 = p + half * w
     w2 = w + half * c1
-    c2 = -z2 * w2 - k1 * _fslope(u2, bb) * p2
+    c2 = -z2 * w2 * _gate(u2, bb, gd) - k1 * _fslope(u2, bb) * p2
     p3 = p + half * w2
     w3 = w + half * c2
-    c3 = -z2 * w3 - k1 * _fslope(u3, bb) * p3
+    c3 = -z2 * w3 * _gate(u3, bb, gd) - k1 * _fslope(u3, bb) * p3
     p4 = p + hh * w3
     w4 = w + hh * c3
-    c4 = -z2 * w4 - k2 * _fslope(u4, bb) * p4
+    c4 = -z2 * w4 * _gate(u4, bb, gd) - k2 * _fslope(u4, bb) * p4
     return (p + sixth * (w + 2.0 * w2 + 2.0 * w3 + w4),
             w + sixth * (c1 + 2.0 * c2 + 2.0 * c3 + c4))  # fmt: skip
 
 
 @numba.njit(cache=True, parallel=True)
 def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, steps_per_period, tangent,
-              traj_u, traj_du, poinc_u, poinc_du, stats, fail_step, ubound, side,
+              traj_u, traj_du, poinc_u, poinc_du, stats, fail_step, ubound, side, gapd,
               lanes=LANES):  # fmt: skip
     """Integrate ``B`` oscillators; see :func:`gearmbs.sdof.simulate_batch`.
 
@@ -98,13 +105,14 @@ def rk4_batch(u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, steps_per_pe
     for g in numba.prange(groups):
         _integrate_group(g * lanes, min(lanes, B - g * lanes), lanes, u0, du0, zeta, b, h,
                          ktab, gtab, etab, n_skip, n_rec, steps_per_period, tangent, traj_u,
-                         traj_du, poinc_u, poinc_du, stats, fail_step, ubound, side)  # fmt: skip
+                         traj_du, poinc_u, poinc_du, stats, fail_step, ubound, side,
+                         gapd)  # fmt: skip
 
 
 @numba.njit(cache=True)
 def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip, n_rec, N,
                      tangent, traj_u, traj_du, poinc_u, poinc_du, stats, fail_step, ubound,
-                     side):  # fmt: skip
+                     side, gapd):  # fmt: skip
     """Members ``i0 .. i0 + used - 1`` in `L` lanes (a short last group repeats its last
     member in the spare lanes, which are integrated and not stored)."""
     record = traj_u.shape[1] > 0
@@ -120,10 +128,12 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
     hh = np.empty(L)
     ub = np.empty(L)
     sd = np.empty(L, np.int64)
+    gd = np.empty(L)
     for l in range(L):
         i = i0 + min(l, used - 1)
         ub[l] = ubound[i]
         sd[l] = side[i]
+        gd[l] = gapd[i]
         for m in range(M):
             kt[m, l] = ktab[i, m]
             gt[m, l] = gtab[i, m]
@@ -158,7 +168,8 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
         m0 = 2 * (n % N)
         if j >= 0:
             for l in range(L):
-                _observe(st, region, l, u[l], v[l], bb[l], z2[l], kt[m0, l], et[m0, l], j, sd[l])
+                _observe(st, region, l, u[l], v[l], bb[l], z2[l], kt[m0, l], et[m0, l], j, sd[l],
+                         gd[l])  # fmt: skip
             if record:
                 for l in range(used):
                     traj_u[i0 + l, j] = u[l]
@@ -195,10 +206,11 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
             for l in range(L):
                 un[l], vn[l], s2[l], s3[l], s4[l] = _rk4_step(
                     u[l], v[l], z2[l], bb[l], hh[l], kt[2 * m, l], gt[2 * m, l],
-                    kt[2 * m + 1, l], gt[2 * m + 1, l], kt[mn, l], gt[mn, l])  # fmt: skip
+                    kt[2 * m + 1, l], gt[2 * m + 1, l], kt[mn, l], gt[mn, l], gd[l])  # fmt: skip
             for l in range(L):
                 p[l], w[l] = _tangent_step(p[l], w[l], u[l], s2[l], s3[l], s4[l], z2[l], bb[l],
-                                           hh[l], kt[2 * m, l], kt[2 * m + 1, l], kt[mn, l])  # fmt: skip
+                                           hh[l], kt[2 * m, l], kt[2 * m + 1, l], kt[mn, l],
+                                           gd[l])  # fmt: skip
             for l in range(L):
                 u[l] = un[l]
                 v[l] = vn[l]
@@ -206,7 +218,7 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
             for l in range(L):
                 u[l], v[l], _, _, _ = _rk4_step(
                     u[l], v[l], z2[l], bb[l], hh[l], kt[2 * m, l], gt[2 * m, l],
-                    kt[2 * m + 1, l], gt[2 * m + 1, l], kt[mn, l], gt[mn, l])  # fmt: skip
+                    kt[2 * m + 1, l], gt[2 * m + 1, l], kt[mn, l], gt[mn, l], gd[l])  # fmt: skip
     for l in range(used):
         i = i0 + l
         u0[i] = u[l]
@@ -217,7 +229,7 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
 
 
 @numba.njit(cache=True, inline="always")
-def _observe(st, region, l, u, v, bb, z2, k, e, j, side):
+def _observe(st, region, l, u, v, bb, z2, k, e, j, side, gd):
     """Statistics of lane l at a recorded sample (state at tau = n h, phase index m0);
     contact regions relative to the loaded flank `side`."""
     r = side * _region(u, bb)
@@ -231,7 +243,7 @@ def _observe(st, region, l, u, v, bb, z2, k, e, j, side):
     st[STAT_XMAX, l] = max(st[STAT_XMAX, l], x)
     st[STAT_XSUM, l] += x
     st[STAT_XSQ, l] += x * x
-    force = k * _f(u, bb) + z2 * v
+    force = k * _f(u, bb) + z2 * v * _gate(u, bb, gd)
     st[STAT_FMAX, l] = max(st[STAT_FMAX, l], force)
     st[STAT_FMIN, l] = min(st[STAT_FMIN, l], force)
     if j > 0:

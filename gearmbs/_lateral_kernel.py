@@ -15,14 +15,31 @@ import math
 import numba
 import numpy as np
 
-from .backlash import make_dead_zone, make_flank_contact
+from .backlash import dead_zone_slope, make_dead_zone, make_flank_contact
 from .mesh import make_contact_force, make_two_flank_forces, step_python
 
 _dead = numba.njit(cache=True, inline="always")(make_dead_zone(min, max))
 _flank = numba.njit(cache=True)(make_flank_contact(max))
+_in_contact = numba.njit(cache=True, inline="always")(dead_zone_slope)
 _contact = numba.njit(cache=True, inline="always")(make_contact_force(_dead))
+_contact_gated = numba.njit(cache=True, inline="always")(make_contact_force(_dead, _in_contact))
 _step = numba.njit(cache=True)(step_python)
 _two = numba.njit(cache=True)(make_two_flank_forces(_flank, _step))
+_two_gated = numba.njit(cache=True)(make_two_flank_forces(_flank, _step, _in_contact))
+
+
+@numba.njit(cache=True, inline="always")
+def _one_line(gap, k, e, e_t, d, dd, c, b):
+    # gap: the damper acts in the gap too (the paper), else only in contact
+    return _contact(k, e, e_t, d, dd, c, b) if gap else _contact_gated(k, e, e_t, d, dd, c, b)
+
+
+@numba.njit(cache=True, inline="always")
+def _two_lines(gap, k, e, e_t, d, dd, dc, ddc, c, b):
+    if gap:
+        return _two(k, e, e_t, d, dd, dc, ddc, c, b)
+    return _two_gated(k, e, e_t, d, dd, dc, ddc, c, b)
+
 
 TWO_PI = 2.0 * math.pi
 #: members integrated side by side per group (the loop over them is vectorised)
@@ -58,7 +75,7 @@ def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, rowptr, cols, vals, f, 
                       bm, two, angle, pdof, psign, teeth, theta_ref, omega_e, ktab, kdtab, etab,
                       edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx, traj,
                       delta_rec, force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc, staged,
-                      stab, lanes=LANES):  # fmt: skip
+                      stab, gapm, lanes=LANES):  # fmt: skip
     """Integrate B systems; see :func:`gearmbs.lateral.simulate_lateral_batch`.
 
     The linear part arrives premultiplied by the inverse mass matrix: ``[M^-1 K, M^-1 D]``
@@ -89,7 +106,7 @@ def rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, rowptr, cols, vals, f, 
                          psign, teeth, theta_ref, omega_e, ktab, kdtab, etab, edtab, eddtab,
                          brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx, traj, delta_rec,
                          force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc, staged,
-                         stab)  # fmt: skip
+                         stab, gapm)  # fmt: skip
 
 
 @numba.njit(cache=True)
@@ -97,7 +114,7 @@ def _integrate_group(i0, used, L, q0, v0, h, n_skip, n_rec, N, Minv, rowptr, col
                      Vc, km, cm, bm, two, angle, pdof, psign, teeth, theta_ref, omega_e, ktab,
                      kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl, rec_idx,
                      traj, delta_rec, force_rec, poinc, lyap_d0, P, lyap, fail, MV, MVc, staged,
-                     stab):  # fmt: skip
+                     stab, gapm):  # fmt: skip
     """Members ``i0 .. i0 + used - 1`` in `L` lanes (spare lanes repeat the last member)."""
     n = q0.shape[1]
     nm = V.shape[0]
@@ -247,11 +264,12 @@ def _integrate_group(i0, used, L, q0, v0, h, n_skip, n_rec, N, Minv, rowptr, col
                         ss = stab[m, 2, si]
                         if two[m]:
                             for l in range(L):
-                                F1[l], F2[l] = _two(ks, es, we[m, l] * ss, d[l], dd[l], dc[l],
-                                                    ddc[l], cm[m], bm[m])  # fmt: skip
+                                F1[l], F2[l] = _two_lines(gapm[m], ks, es, we[m, l] * ss, d[l],
+                                                          dd[l], dc[l], ddc[l], cm[m], bm[m])  # fmt: skip
                         else:
                             for l in range(L):
-                                F1[l] = _contact(ks, es, we[m, l] * ss, d[l], dd[l], cm[m], bm[m])
+                                F1[l] = _one_line(gapm[m], ks, es, we[m, l] * ss, d[l], dd[l],
+                                                  cm[m], bm[m])  # fmt: skip
                     else:
                         for l in range(L):
                             if angle[m]:
@@ -263,10 +281,10 @@ def _integrate_group(i0, used, L, q0, v0, h, n_skip, n_rec, N, Minv, rowptr, col
                             k, e, e_t = _excitation(m, phase, rate, km, ktab, kdtab, etab, edtab,
                                                     eddtab)  # fmt: skip
                             if two[m]:
-                                F1[l], F2[l] = _two(k, e, e_t, d[l], dd[l], dc[l], ddc[l], cm[m],
-                                                    bm[m])  # fmt: skip
+                                F1[l], F2[l] = _two_lines(gapm[m], k, e, e_t, d[l], dd[l], dc[l],
+                                                          ddc[l], cm[m], bm[m])  # fmt: skip
                             else:
-                                F1[l] = _contact(k, e, e_t, d[l], dd[l], cm[m], bm[m])
+                                F1[l] = _one_line(gapm[m], k, e, e_t, d[l], dd[l], cm[m], bm[m])
                     for l in range(L):
                         forces[m, l] = F1[l] - F2[l] if two[m] else F1[l]
                     for a in range(n):

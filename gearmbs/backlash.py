@@ -32,6 +32,10 @@ def make_dead_zone(minimum, maximum):
 def dead_zone_slope(x, b):
     """Derivative of Eq. 10: 1 in contact (``|x| > b``), 0 inside the gap.
 
+    It is also the contact indicator that switches the mesh damper off in the gap when
+    ``gap_damping=False`` (:func:`gearmbs.mesh.make_contact_force`); for exudyn's symbolic
+    expressions use :func:`contact_indicator_symbolic`.
+
     Works unchanged on floats, NumPy arrays and inside numba kernels; the tangent
     (variational) equation of the Lyapunov exponent uses it. ``f`` is continuous,
     so the tangent flow needs no saltation at the kinks.
@@ -101,3 +105,12 @@ def make_radial_dead_zone(sqrt, maximum):
         return maximum(r - c, 0.0) / r if r > c else 0.0
 
     return h
+
+
+def contact_indicator_symbolic(esym):
+    """:func:`dead_zone_slope` for exudyn symbolic expressions (``esym = exudyn.symbolic``)."""
+
+    def g(x, b):
+        return esym.IfThenElse(esym.abs(x) > b, esym.Real(1.0), esym.Real(0.0))
+
+    return g

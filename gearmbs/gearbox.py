@@ -271,6 +271,9 @@ class MeshSpec:
         Mesh phase from the driving gear's rotation (``z1 |theta1|``) or ``omega_e t``.
     centre_distance : float, optional
         Checked against the pitch radii (m).
+    gap_damping : bool
+        Mesh damper active in the backlash gap too (true, the paper's Eq. 6) or only
+        while a flank touches.
     """
 
     name: str
@@ -286,9 +289,12 @@ class MeshSpec:
     flanks: str = "single"
     phase: str = "angle"
     centre_distance: float = None
+    gap_damping: bool = True
 
     def __post_init__(self):
         key = f"meshes[{self.name}]"
+        if not isinstance(self.gap_damping, bool):
+            raise GearParameterError(f"{key}.gap_damping", self.gap_damping, "true or false")
         _set(self, "stiffness", _num(f"{key}.stiffness", self.stiffness, 0.0, strict=True))
         h = as_harmonics(self.stiffness_harmonics, f"{key}.stiffness_harmonics")
         kmin = series_minimum(h, self.stiffness)
@@ -734,6 +740,7 @@ def lumped_pair_config(params, bearings, orientation=0.0, flanks="single", phase
         meshes=[dict(name="mesh", driving="gear1", driven="gear2", stiffness=params.km,
                      stiffness_harmonics=params.stiffness, damping_ratio=params.zeta,
                      backlash=params.b, error_mean=params.error_mean, error=params.error,
-                     orientation=orientation, flanks=flanks, phase=phase)],
+                     orientation=orientation, flanks=flanks, phase=phase,
+                     gap_damping=params.gap_damping)],
         operation=dict(input_speed=params.input_speed, input_torque=params.T1),
     ))  # fmt: skip

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .assembly import DOF_NAMES, assemble
-from .backlash import dead_zone, make_flank_contact
+from .backlash import dead_zone, dead_zone_slope, make_flank_contact
 from .errors import DivergenceError, GearParameterError
 from .excitation import derivative_harmonics, fourier_series
 from ._compile import kernel
@@ -26,7 +26,9 @@ from .mesh import make_contact_force, make_two_flank_forces, mesh_excitation, st
 TABLE_POINTS = 2048
 
 _contact_np = make_contact_force(dead_zone)
+_contact_np_gated = make_contact_force(dead_zone, dead_zone_slope)
 _two_np = make_two_flank_forces(make_flank_contact(np.maximum), step_numpy)
+_two_np_gated = make_two_flank_forces(make_flank_contact(np.maximum), step_numpy, dead_zone_slope)
 
 
 def lumped_pair_matrices(m1, m2, I1, I2, rb1, rb2, km, bearings, alpha, psi):
@@ -151,10 +153,12 @@ class GearboxResult:
             d, dd = self.coordinates @ mv.v, self.velocities @ mv.v
             if m.flanks == "two":
                 dc, ddc = self.coordinates @ mv.vc, self.velocities @ mv.vc
-                fd, fc = _two_np(k, e, e_t, d, dd, dc, ddc, mv.c, m.backlash)
+                two = _two_np if m.gap_damping else _two_np_gated
+                fd, fc = two(k, e, e_t, d, dd, dc, ddc, mv.c, m.backlash)
                 out.append(fd - fc)
             else:
-                out.append(_contact_np(k, e, e_t, d, dd, mv.c, m.backlash))
+                one = _contact_np if m.gap_damping else _contact_np_gated
+                out.append(one(k, e, e_t, d, dd, mv.c, m.backlash))
         return self._squeeze(np.array(out))
 
     @property
@@ -447,7 +451,8 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
                            ktab, kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl,
                            rec_idx, traj, dl, fr, poinc, 1e-9 if lyapunov else 0.0,
                            _rigid_projector(Mr, a.rigid_rotation()), lyap, fail, V @ Minv.T,
-                           Vc @ Minv.T, staged, stab, int(lanes))  # fmt: skip
+                           Vc @ Minv.T, staged, stab,
+                           np.array([m.gap_damping for m in cfg.meshes]), int(lanes))  # fmt: skip
     return LateralBatch(a, speeds, h, N, n_skip, traj, dl, fr, poinc, lyap, fail, theta_ref)
 
 

@@ -24,7 +24,8 @@ def step_numpy(x):
 
 
 def mesh_force_expression(
-    t, x, x_t, km, c, b, omega_e, stiffness, error_mean, error, cos, dead_zone, error_rate=None
+    t, x, x_t, km, c, b, omega_e, stiffness, error_mean, error, cos, dead_zone, error_rate=None,
+    contact=None,
 ):
     """Mesh force of Eq. 1, ``k(t) f(x - e(t)) + c (x' - e'(t))``, for any number type.
 
@@ -44,15 +45,18 @@ def mesh_force_expression(
         Harmonics of e'(t), ``derivative_harmonics(error, omega_e)``; pass them
         precomputed to keep that work out of every call (and powers out of a symbolic
         expression tree).
+    contact : callable, optional
+        Contact indicator ``(q, b) -> 1 | 0`` that switches the damper off in the gap
+        (``gap_damping=False``); None keeps it on everywhere, as the paper's Eq. 6.
     """
     if error_rate is None:
         error_rate = derivative_harmonics(error, omega_e)
     return mesh_force_at_phase(omega_e * t, x, x_t, km, c, b, stiffness, error_mean, error,
-                               error_rate, cos, dead_zone)  # fmt: skip
+                               error_rate, cos, dead_zone, contact=contact)  # fmt: skip
 
 
 def mesh_force_at_phase(phase, x, x_t, km, c, b, stiffness, error_mean, error, error_slope, cos,
-                        dead_zone, phase_rate=None):  # fmt: skip
+                        dead_zone, phase_rate=None, contact=None):  # fmt: skip
     """The mesh force at a given mesh phase: k, e, e' from the series, then :func:`contact_force`.
 
     ``phase`` is ``omega_e t`` (time phase) or ``z1 theta1`` (angle phase). `error_slope`
@@ -61,7 +65,7 @@ def mesh_force_at_phase(phase, x, x_t, km, c, b, stiffness, error_mean, error, e
     """
     k, e, e_t = mesh_excitation(phase, km, stiffness, error_mean, error, error_slope, cos,
                                 phase_rate)  # fmt: skip
-    return make_contact_force(dead_zone)(k, e, e_t, x, x_t, c, b)
+    return make_contact_force(dead_zone, contact)(k, e, e_t, x, x_t, c, b)
 
 
 def mesh_excitation(phase, km, stiffness, error_mean, error, error_slope, cos, phase_rate=None):
@@ -78,36 +82,59 @@ def mesh_excitation(phase, km, stiffness, error_mean, error, error_slope, cos, p
     return k, e, e_t
 
 
-def make_contact_force(dead_zone):
-    """Return ``F(k, e, e_t, x, x_t, c, b) = k f(x - e) + c (x_t - e_t)`` for a dead zone f.
+def make_contact_force(dead_zone, contact=None):
+    """Return ``F(k, e, e_t, x, x_t, c, b) = k f(x - e) + c (x_t - e_t) [g(x - e)]``.
 
     The one combination of stiffness, dead zone, error and damping (Eq. 1 and Eq. 6); the
-    compiled lateral-torsional kernel compiles this same function with numba.
+    compiled lateral-torsional kernel compiles this same function with numba. With a
+    contact indicator `contact` (``g = 1`` in contact, 0 in the gap;
+    :func:`gearmbs.backlash.dead_zone_slope`) the damper acts only while the teeth touch
+    (``gap_damping=False``); without, it acts in the gap too, as the paper's Eq. 6.
     """
+    if contact is None:
 
-    def contact_force(k, e, e_t, x, x_t, c, b):
-        return k * dead_zone(x - e, b) + c * (x_t - e_t)
+        def contact_force(k, e, e_t, x, x_t, c, b):
+            return k * dead_zone(x - e, b) + c * (x_t - e_t)
+
+    else:
+
+        def contact_force(k, e, e_t, x, x_t, c, b):
+            q = x - e
+            return k * dead_zone(q, b) + c * (x_t - e_t) * contact(q, b)
 
     return contact_force
 
 
-def make_two_flank_forces(flank_contact, step):
+def make_two_flank_forces(flank_contact, step, contact=None):
     """Return the drive- and coast-flank forces of a two-flank mesh, ``(F_d, F_c)``.
 
     ``q_d = delta - e`` and ``q_c = delta_c + e`` are the deflections of the two lines of
     action (in pure torsion ``q_c = -q_d``); ``F_d = k g(q_d) + w c q_d'``,
     ``F_c = k g(q_c) + (1 - w) c q_c'`` with g the flank contact and ``w = 1`` on the drive
-    side of the gap (``step(q_d - q_c)``, 1 for a non-negative argument), so the damping acts as in the one-line model (the
-    paper's damper, active in the gap too) and ``F_d - F_c`` equals the one-line force in
-    pure torsion.
+    side of the gap (``step(q_d - q_c)``, 1 for a non-negative argument), so the damping
+    acts as in the one-line model (the paper's damper, active in the gap too) and
+    ``F_d - F_c`` equals the one-line force in pure torsion. With a contact indicator
+    `contact` (``gap_damping=False``) ``w`` is the drive flank's contact and ``1 - w``
+    becomes the coast flank's: each flank damps only while it touches.
     """
 
-    def two_flank_forces(k, e, e_t, qd, qd_t, qc, qc_t, c, b):
-        q1 = qd - e
-        q2 = qc + e
-        w = step(q1 - q2)
-        fd = k * flank_contact(q1, b) + w * c * (qd_t - e_t)
-        fc = k * flank_contact(q2, b) + (1.0 - w) * c * (qc_t + e_t)
-        return fd, fc
+    if contact is None:
+
+        def two_flank_forces(k, e, e_t, qd, qd_t, qc, qc_t, c, b):
+            q1 = qd - e
+            q2 = qc + e
+            w = step(q1 - q2)
+            fd = k * flank_contact(q1, b) + w * c * (qd_t - e_t)
+            fc = k * flank_contact(q2, b) + (1.0 - w) * c * (qc_t + e_t)
+            return fd, fc
+
+    else:
+
+        def two_flank_forces(k, e, e_t, qd, qd_t, qc, qc_t, c, b):
+            q1 = qd - e
+            q2 = qc + e
+            fd = k * flank_contact(q1, b) + step(q1 - b) * contact(q1, b) * c * (qd_t - e_t)
+            fc = k * flank_contact(q2, b) + step(q2 - b) * contact(q2, b) * c * (qc_t + e_t)
+            return fd, fc
 
     return two_flank_forces

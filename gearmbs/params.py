@@ -126,6 +126,10 @@ class DimensionlessParams:
         harmonic, ``k_1`` is the fluctuation coefficient sigma of Eqs. 17-18.
     error : sequence of (e_j, theta_j)
         Transmission-error harmonics in units of l (``e_bj = e_j / l``) and phases (rad).
+    gap_damping : bool
+        True (default, the paper's Eq. 6): the mesh damper acts in the backlash gap too.
+        False: it acts only while the teeth touch (``2 zeta u'`` multiplied by the
+        contact indicator ``|u| > b``), as many gear models have it.
 
     Examples
     --------
@@ -140,8 +144,11 @@ class DimensionlessParams:
     b: float = 0.0
     stiffness: tuple = ()
     error: tuple = ()
+    gap_damping: bool = True
 
     def __post_init__(self):
+        if not isinstance(self.gap_damping, bool):
+            raise GearParameterError("gap_damping", self.gap_damping, "True or False")
         object.__setattr__(self, "zeta", _nonnegative("zeta", self.zeta))
         object.__setattr__(self, "Omega", _positive("Omega", self.Omega))
         object.__setattr__(self, "F0", _finite("F0", self.F0))
@@ -232,6 +239,8 @@ class GearPairParams:
         Static transmission error harmonics (m, rad), Eq. 8.
     l : float
         Characteristic length (m), default 1 micrometre (Eq. 11).
+    gap_damping : bool
+        Mesh damper active in the backlash gap (True, the paper) or only in contact.
     """
 
     gear1: Gear
@@ -245,8 +254,11 @@ class GearPairParams:
     error_mean: float = 0.0
     error: tuple = ()
     l: float = field(default=1e-6)
+    gap_damping: bool = True
 
     def __post_init__(self):
+        if not isinstance(self.gap_damping, bool):
+            raise GearParameterError("gap_damping", self.gap_damping, "True or False")
         for name in ("gear1", "gear2"):
             if not isinstance(getattr(self, name), Gear):
                 raise GearParameterError(name, getattr(self, name), "a gearmbs.Gear")
@@ -339,6 +351,7 @@ class GearPairParams:
             b=self.b / l,
             stiffness=tuple((k / km, ph) for k, ph in self.stiffness),
             error=tuple((e / l, ph) for e, ph in self.error),
+            gap_damping=self.gap_damping,
         )
 
     def to_dict(self):

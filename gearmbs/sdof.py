@@ -19,7 +19,7 @@ import numpy as np
 
 from . import _stats
 from ._compile import kernel
-from .backlash import contact_region, dead_zone, dead_zone_branch
+from .backlash import contact_region, dead_zone, dead_zone_branch, dead_zone_slope
 from .errors import DivergenceError, GearParameterError
 from .excitation import error_forcing_harmonics, fourier_series
 from .mesh import mesh_force_expression
@@ -322,6 +322,7 @@ def simulate_batch(
     ubound = np.array([physical_bound(p) for p in plist])
     # the loaded flank: u > b for a positive mean load, u < -b for a negative one
     side = np.array([1 if p.F0 >= 0 else -1 for p in plist], dtype=np.int64)
+    gapd = np.array([1.0 if p.gap_damping else 0.0 for p in plist])
     K = kernel("_kernel")
     if lanes is None:
         lanes = min(K.LANES, B)
@@ -332,7 +333,7 @@ def simulate_batch(
         K.rk4_batch(
             u0[c], du0[c], zeta[c], b[c], h[c], ktab[c], gtab[c], etab[c], n_skip, n_rec, N,
             tangent, traj_u[c], traj_du[c], poinc_u[c], poinc_du[c], stats[c], fail[c],
-            ubound[c], side[c], int(lanes),
+            ubound[c], side[c], gapd[c], int(lanes),
         )  # fmt: skip
         if bar is not None:
             bar.update(hi - lo)
@@ -435,7 +436,8 @@ class SDOFResult:
         """Dimensionless mesh force ``k(tau) f(u) + 2 zeta u'`` (units of ``k_m l``)."""
         p = self.params
         return mesh_force_expression(self.tau, self.u, self.du, 1.0, 2 * p.zeta, p.b, p.Omega,
-                                     p.stiffness, 0.0, (), np.cos, dead_zone)  # fmt: skip
+                                     p.stiffness, 0.0, (), np.cos, dead_zone,
+                                     contact=None if p.gap_damping else dead_zone_slope)  # fmt: skip
 
     @property
     def region(self):
@@ -593,7 +595,9 @@ def _adaptive(p, periods, transient, N, initial_state, rtol, atol):
         ph = Om * tau
         k = fourier_series(ph, p.stiffness, 1.0, math.cos)
         g = fourier_series(ph, forcing_h, p.F0, math.cos)
-        return [y[1], g - two_zeta * y[1] - k * dead_zone_branch(y[0], b, region)]
+        # without gap damping the damper acts on the contact branches only
+        damp = two_zeta if (p.gap_damping or region != 0) else 0.0
+        return [y[1], g - damp * y[1] - k * dead_zone_branch(y[0], b, region)]
 
     def boundary(level, direction):
         def ev(tau, y, region):

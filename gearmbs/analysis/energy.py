@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..backlash import dead_zone
+from ..backlash import dead_zone, dead_zone_slope
 from ..excitation import derivative_harmonics, fourier_series
 from ..sdof import forcing
 
@@ -142,7 +142,8 @@ def gearbox_energy_balance(result):
         e_t = rate * fourier_series(ph, derivative_harmonics(m.error, 1.0))
         d, dd = Q @ mv.v, V @ mv.v
         f = dead_zone(d - e, m.backlash)
-        dissipated += simpson(mv.c * (dd - e_t) * dd, x=t)
+        gate = 1.0 if m.gap_damping else dead_zone_slope(d - e, m.backlash)
+        dissipated += simpson(mv.c * (dd - e_t) * dd * gate, x=t)
         exc -= simpson(kk * f * e_t, x=t)
         par += simpson(k_t * f**2 / 2, x=t)
         Vm += kk * f**2 / 2

@@ -21,7 +21,7 @@ import exudyn as exu
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import ObjectConnectorCoordinateSpringDamperExt
 
-from ..backlash import make_dead_zone
+from ..backlash import contact_indicator_symbolic, dead_zone_slope, make_dead_zone
 from ..errors import GearParameterError
 from ..excitation import derivative_harmonics
 from ..mesh import mesh_force_expression
@@ -32,6 +32,7 @@ USER_FUNCTIONS = ("symbolic", "python", "none")
 
 _dead_zone_math = make_dead_zone(min, max)
 _dead_zone_symbolic = make_dead_zone(esym.min, esym.max)
+_contact_symbolic = contact_indicator_symbolic(esym)
 
 
 @dataclass
@@ -85,21 +86,23 @@ class MeshConnector:
         if self.user_function == "python":
             # reads the handle's current values at every call, so update() needs no re-install
             function = _user_function(lambda: (self.params, self._error_rate), math.cos,
-                                      _dead_zone_math)  # fmt: skip
+                                      _dead_zone_math, dead_zone_slope)  # fmt: skip
         else:
             # recorded once: the floats of p become constants of the expression tree
             rate = self._error_rate
-            recorded = _user_function(lambda: (p, rate), esym.cos, _dead_zone_symbolic)
+            recorded = _user_function(lambda: (p, rate), esym.cos, _dead_zone_symbolic,
+                                      _contact_symbolic)  # fmt: skip
             function = CreateSymbolicUserFunction(self.mbs, recorded, "springForceUserFunction",
                                                   self.object_index)  # fmt: skip
             self._symbolic = function  # exudyn evaluates it for as long as the system lives
         self.mbs.SetObjectParameter(self.object_index, "springForceUserFunction", function)
 
 
-def _user_function(values, cos, dead_zone):
+def _user_function(values, cos, dead_zone, contact):
     """exudyn's 14-argument spring-force user function around :func:`mesh_force_expression`.
 
-    ``values()`` returns ``(params, error_rate)``.
+    ``values()`` returns ``(params, error_rate)``; `contact` is the contact indicator used
+    when ``params.gap_damping`` is False.
     """
 
     def mesh_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset,
@@ -109,7 +112,8 @@ def _user_function(values, cos, dead_zone):
         p, rate = values()
         return mesh_force_expression(t, displacement, velocity, stiffness, damping, p.b,
                                      p.omega_e, p.stiffness, p.error_mean, p.error, cos,
-                                     dead_zone, rate)  # fmt: skip
+                                     dead_zone, rate,
+                                     None if p.gap_damping else contact)  # fmt: skip
 
     return mesh_force
 
@@ -127,7 +131,8 @@ def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic", 
     params : GearPairParams
         Mesh stiffness, damping, backlash, excitation and base radii.
     user_function : {"symbolic", "python", "none"}
-        Symbolic (C++-evaluated, fast) or plain Python user function; ``"none"`` leaves
+        Symbolic (C++-evaluated, fast) or plain Python user function (both honour
+        ``params.gap_damping``); ``"none"`` leaves
         exudyn's built-in *linear* spring-damper (constant k_m and c, no backlash, no
         error excitation): a linear reference and the benchmarks' speed baseline.
     driven_sense : {1, -1}

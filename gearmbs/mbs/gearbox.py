@@ -39,7 +39,7 @@ from exudyn.itemInterface import (
 
 from ..assembly import (Campbell, Modes, assemble, mode_kinds, modes_from_matrices,
                         state_space_modes, whirl_direction)
-from ..backlash import make_dead_zone, make_flank_contact, make_radial_dead_zone
+from ..backlash import dead_zone_slope, make_dead_zone, make_flank_contact, make_radial_dead_zone
 from ..beam import disc_matrices, timoshenko_element
 from ..errors import DivergenceError, GearParameterError
 from ..excitation import derivative_harmonics
@@ -51,6 +51,7 @@ MESHES = ("python", "linear")
 
 _dz = make_dead_zone(min, max)
 _two_math = make_two_flank_forces(make_flank_contact(max), step_python)
+_two_math_gated = make_two_flank_forces(make_flank_contact(max), step_python, dead_zone_slope)
 _radial = make_radial_dead_zone(math.sqrt, max)
 
 
@@ -214,6 +215,8 @@ def lateral_mesh_force(config, mesh, theta_ref=0.0, held=()):
     kh, eh, em = m.stiffness_harmonics, m.error, m.error_mean
     two = m.flanks == "two"
     cos = math.cos
+    contact = None if m.gap_damping else dead_zone_slope
+    two_forces = _two_math if m.gap_damping else _two_math_gated
 
     def force(mbs, t, itemNumber, q, q_t):
         d = dd = 0.0
@@ -230,9 +233,10 @@ def lateral_mesh_force(config, mesh, theta_ref=0.0, held=()):
             for i in (0, 1, 5, 6, 7, 11):
                 dc += vc[i] * q[i]
                 ddc += vc[i] * q_t[i]
-            fd, fc = _two_math(kk, e, e_t, d, dd, dc, ddc, c, b)
+            fd, fc = two_forces(kk, e, e_t, d, dd, dc, ddc, c, b)
             return [-fd * v[i] - fc * vc[i] for i in range(12)]
-        F = mesh_force_at_phase(phase, d, dd, km, c, b, kh, em, eh, slope, cos, _dz, rate)
+        F = mesh_force_at_phase(phase, d, dd, km, c, b, kh, em, eh, slope, cos, _dz, rate,
+                                contact)  # fmt: skip
         return [-F * vi for vi in v]
 
     return force

@@ -19,7 +19,7 @@ from exudyn.itemInterface import (
     SensorNode,
 )
 
-from ..backlash import dead_zone
+from ..backlash import dead_zone, dead_zone_slope
 from ..errors import DivergenceError, GearParameterError
 from ..excitation import derivative_harmonics, fourier_series
 from ..params import GearPairParams
@@ -163,6 +163,7 @@ class MBSResult:
             p.error,
             np.cos,
             dead_zone,
+            contact=None if p.gap_damping else dead_zone_slope,
         )
 
     @property
