@@ -174,3 +174,27 @@ def simply_supported_frequencies(n, length, outer_diameter, inner_diameter=0.0, 
             disc = bq * bq - 4 * a * c
             out.append(math.sqrt((bq - math.sqrt(disc)) / (2 * a)))
     return np.array(out)
+
+
+def pinned_shaft_frequencies(elements, length, outer_diameter, inner_diameter=0.0, modes=4,
+                             shear=True, rotary_inertia=True, **material):  # fmt: skip
+    """Bending frequencies (rad/s) of a uniform shaft of `elements` equal elements, pinned
+    at both ends, from the element matrices alone (axial and torsion left out; each
+    bending mode counted once). Compare with :func:`simply_supported_frequencies`."""
+    import scipy.linalg as sla
+
+    ne = int(elements)
+    n = 6 * (ne + 1)
+    M = np.zeros((n, n))
+    K = np.zeros((n, n))
+    Me, Ke, _ = timoshenko_element(length / ne, outer_diameter, inner_diameter, shear=shear,
+                                   rotary_inertia=rotary_inertia, **material)  # fmt: skip
+    for e in range(ne):
+        s = slice(6 * e, 6 * e + 12)
+        M[s, s] += Me
+        K[s, s] += Ke
+    fixed = {0, 1, 6 * ne, 6 * ne + 1} | {6 * j + i for j in range(ne + 1) for i in (2, 5)}
+    free = [i for i in range(n) if i not in fixed]
+    w2 = sla.eigh(K[np.ix_(free, free)], M[np.ix_(free, free)], eigvals_only=True)
+    # the two bending planes give equal pairs
+    return np.sqrt(np.sort(w2))[: 2 * modes : 2]

@@ -13,7 +13,8 @@ import pytest
 
 import gearmbs as gm
 from gearmbs.assembly import assemble, campbell, modes
-from gearmbs.beam import simply_supported_frequencies, timoshenko_element
+from gearmbs.beam import (pinned_shaft_frequencies, simply_supported_frequencies,
+                          timoshenko_element)
 from gearmbs.gearbox import GearboxConfig, lumped_pair_config
 from gearmbs.lateral import lumped_pair_matrices, secular_roots, simulate_lateral
 
@@ -127,21 +128,7 @@ def two_stage_config(excited=False):
 
 
 def _shaft_modes(ne, shear, rotary, L=1.0, do=0.1, di=0.04):
-    n = 6 * (ne + 1)
-    M = np.zeros((n, n))
-    K = np.zeros((n, n))
-    Me, Ke, Ge = timoshenko_element(L / ne, do, di, shear=shear, rotary_inertia=rotary)
-    for e in range(ne):
-        s = slice(6 * e, 6 * e + 12)
-        M[s, s] += Me
-        K[s, s] += Ke
-    # pinned ends in both planes; axial and torsion removed: bending pairs only
-    fixed = {0, 1, 6 * ne, 6 * ne + 1} | {6 * j + i for j in range(ne + 1) for i in (2, 5)}
-    free = [i for i in range(n) if i not in fixed]
-    import scipy.linalg as sla
-
-    w2 = sla.eigh(K[np.ix_(free, free)], M[np.ix_(free, free)], eigvals_only=True)
-    return np.sqrt(np.sort(w2))[:8:2]
+    return pinned_shaft_frequencies(ne, L, do, di, shear=shear, rotary_inertia=rotary)
 
 
 def test_element_matrices_symmetric_and_gyroscopic_skew():

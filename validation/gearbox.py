@@ -19,7 +19,7 @@ import gearmbs as gm
 from gearmbs.analysis import gearbox_energy_balance, signal_spectrum
 from gearmbs.assembly import assemble, campbell, modes
 from gearmbs.beam import cowper_shear_coefficient, section, simply_supported_frequencies
-from gearmbs.beam import timoshenko_element
+from gearmbs.beam import pinned_shaft_frequencies
 from gearmbs.gearbox import GearboxConfig, lumped_pair_config
 from gearmbs.lateral import lumped_pair_matrices, secular_roots, simulate_lateral
 from gearmbs.plotting import _plt
@@ -126,7 +126,8 @@ def shafts(plots):
         ref = simply_supported_frequencies(4, L, do, di, shear=shear, rotary_inertia=shear)
         errs = []
         for ne in (4, 8, 16, 32, 64):
-            errs.append(np.abs(_ss_modes(ne, shear, L, do, di) / ref - 1))
+            errs.append(np.abs(pinned_shaft_frequencies(ne, L, do, di, shear=shear,
+                                                        rotary_inertia=shear) / ref - 1))
         table[shear] = np.array(errs)
         order = np.log2(errs[-2][0] / errs[-1][0])
         name = "Timoshenko" if shear else "Euler-Bernoulli"
@@ -199,23 +200,6 @@ def shafts(plots):
                      float(np.max(np.abs(cb_ex.frequencies[:, :30] / cb_np.frequencies[:, :30] - 1))),
                      1e-6, "lowest 30 complex modes at 300 and 3000 rad/s"))  # fmt: skip
     return out
-
-
-def _ss_modes(ne, shear, L, do, di):
-    import scipy.linalg as sla
-
-    n = 6 * (ne + 1)
-    M = np.zeros((n, n))
-    K = np.zeros((n, n))
-    Me, Ke, _ = timoshenko_element(L / ne, do, di, shear=shear, rotary_inertia=shear)
-    for e in range(ne):
-        s = slice(6 * e, 6 * e + 12)
-        M[s, s] += Me
-        K[s, s] += Ke
-    fixed = {0, 1, 6 * ne, 6 * ne + 1} | {6 * j + i for j in range(ne + 1) for i in (2, 5)}
-    free = [i for i in range(n) if i not in fixed]
-    w2 = sla.eigh(K[np.ix_(free, free)], M[np.ix_(free, free)], eigvals_only=True)
-    return np.sqrt(np.sort(w2))[:8:2]
 
 
 def _single_shaft(E=2.1e11, density=7850.0, k=None, L=0.6, disc=(10.0, 0.05, 0.025), elements=8):
