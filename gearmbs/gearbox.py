@@ -17,9 +17,10 @@ TOML layout (more keys may be added, none of these renamed)::
     [[gears]]     name, shaft, position, teeth, pitch_diameter | module, pressure_angle,
                   mass, polar_inertia, diametral_inertia, face_width
     [[bearings]]  name, shaft + position | gear, kxx, kyy, kxy, kyx, cxx, cyy, cxy, cyx,
-                  clearance, kzz
+                  clearance, kzz, rigid
     [[meshes]]    name, driving, driven, stiffness, stiffness_harmonics, damping_ratio,
-                  backlash, error_mean, error, orientation, flanks, phase, centre_distance
+                  backlash, error_mean, error, orientation, flanks, phase, centre_distance,
+                  gap_damping
     [operation]   input, input_torque, input_speed, load, load_torque, drive,
                   controller_stiffness, controller_damping
 """
