@@ -102,3 +102,14 @@ def test_energy_balance_without_gap_damping():
     r = [gm.analysis.gearbox_energy_balance(simulate_lateral(cfg, 10, 100, N)).relative_residual
          for N in (128, 1024)]  # fmt: skip
     assert r[1] < 1e-3 and r[1] < r[0] / 5
+
+
+def test_a_batch_mixing_both_damper_laws_equals_separate_runs():
+    p = DP(zeta=0.05, Omega=1.3, F0=1.6, b=5.0, stiffness=[(0.2, 0.0)], error=PAPER_ERROR)
+    plist = [dataclasses.replace(p.with_value("Omega", w), gap_damping=g)
+             for w, g in ((1.1, True), (1.3, False), (1.5, True), (1.7, False))]  # fmt: skip
+    mixed = gm.simulate_batch(plist, periods=5, transient=10, steps_per_period=64, tangent=True)
+    for i, q in enumerate(plist):
+        one = gm.simulate_batch([q], periods=5, transient=10, steps_per_period=64, tangent=True)
+        assert np.array_equal(mixed.poincare_u[i], one.poincare_u[0])
+        assert mixed.lyapunov[i] == one.lyapunov[0]
