@@ -38,49 +38,64 @@ def _region(u, b):
 
 
 @numba.njit(cache=True, inline="always")
-def _gate(u, bb, gd):
-    """Damper switch: 1 with gap damping (gd = 1, the paper), else the contact indicator."""
-    return gd + (1.0 - gd) * _fslope(u, bb)
+def _free(x, u, bb):
+    # the paper's damper (Eq. 6): active in the gap too
+    return x
 
 
 @numba.njit(cache=True, inline="always")
-def _rk4_step(u, v, z2, bb, hh, k0, g0, k1, g1, k2, g2, gd):
-    """One RK4 step of Eq. 13 from (u, v); returns the new state and the stage points."""
-    half = 0.5 * hh
-    sixth = hh / 6.0
-    a1 = g0 - z2 * v * _gate(u, bb, gd) - k0 * _f(u, bb)
-    u2 = u + half * v
-    v2 = v + half * a1
-    a2 = g1 - z2 * v2 * _gate(u2, bb, gd) - k1 * _f(u2, bb)
-    u3 = u + half * v2
-    v3 = v + half * a2
-    a3 = g1 - z2 * v3 * _gate(u3, bb, gd) - k1 * _f(u3, bb)
-    u4 = u + hh * v3
-    v4 = v + hh * a3
-    a4 = g2 - z2 * v4 * _gate(u4, bb, gd) - k2 * _f(u4, bb)
-    un = u + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
-    vn = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-    return un, vn, u2, u3, u4
+def _in_contact(x, u, bb):
+    # gap_damping=False: the damper acts only in contact
+    return x * _fslope(u, bb)
 
 
-@numba.njit(cache=True, inline="always")
-def _tangent_step(p, w, u, u2, u3, u4, z2, bb, hh, k0, k1, k2, gd):
-    """The same RK4 step of the variational equation along the stage points (without
-    gap damping, the jump of the damper at contact changes is not included)."""
-    half = 0.5 * hh
-    sixth = hh / 6.0
-    c1 = -z2 * w * _gate(u, bb, gd) - k0 * _fslope(u, bb) * p
-    p2 = p + half * w
-    w2 = w + half * c1
-    c2 = -z2 * w2 * _gate(u2, bb, gd) - k1 * _fslope(u2, bb) * p2
-    p3 = p + half * w2
-    w3 = w + half * c2
-    c3 = -z2 * w3 * _gate(u3, bb, gd) - k1 * _fslope(u3, bb) * p3
-    p4 = p + hh * w3
-    w4 = w + hh * c3
-    c4 = -z2 * w4 * _gate(u4, bb, gd) - k2 * _fslope(u4, bb) * p4
-    return (p + sixth * (w + 2.0 * w2 + 2.0 * w3 + w4),
-            w + sixth * (c1 + 2.0 * c2 + 2.0 * c3 + c4))  # fmt: skip
+def _make_steps(damper):
+    """The RK4 step of Eq. 13 from (u, v) and the same step of its variational equation
+    along the stage points, for the damper law `damper` (written once, compiled for both
+    laws so the common one carries no switch). Without gap damping the jump of the damper
+    at contact changes is not in the tangent step."""
+
+    def rk4_step(u, v, z2, bb, hh, k0, g0, k1, g1, k2, g2):
+        half = 0.5 * hh
+        sixth = hh / 6.0
+        a1 = g0 - damper(z2 * v, u, bb) - k0 * _f(u, bb)
+        u2 = u + half * v
+        v2 = v + half * a1
+        a2 = g1 - damper(z2 * v2, u2, bb) - k1 * _f(u2, bb)
+        u3 = u + half * v2
+        v3 = v + half * a2
+        a3 = g1 - damper(z2 * v3, u3, bb) - k1 * _f(u3, bb)
+        u4 = u + hh * v3
+        v4 = v + hh * a3
+        a4 = g2 - damper(z2 * v4, u4, bb) - k2 * _f(u4, bb)
+        un = u + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
+        vn = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        return un, vn, u2, u3, u4
+
+    def tangent_step(p, w, u, u2, u3, u4, z2, bb, hh, k0, k1, k2):
+        half = 0.5 * hh
+        sixth = hh / 6.0
+        c1 = -damper(z2 * w, u, bb) - k0 * _fslope(u, bb) * p
+        p2 = p + half * w
+        w2 = w + half * c1
+        c2 = -damper(z2 * w2, u2, bb) - k1 * _fslope(u2, bb) * p2
+        p3 = p + half * w2
+        w3 = w + half * c2
+        c3 = -damper(z2 * w3, u3, bb) - k1 * _fslope(u3, bb) * p3
+        p4 = p + hh * w3
+        w4 = w + hh * c3
+        c4 = -damper(z2 * w4, u4, bb) - k2 * _fslope(u4, bb) * p4
+        return (p + sixth * (w + 2.0 * w2 + 2.0 * w3 + w4),
+                w + sixth * (c1 + 2.0 * c2 + 2.0 * c3 + c4))  # fmt: skip
+
+    # inlined into the cached group integrator; not cached themselves (the two laws'
+    # closures share a name)
+    jit = numba.njit(inline="always")
+    return jit(rk4_step), jit(tangent_step)
+
+
+_rk4_step, _tangent_step = _make_steps(_free)
+_rk4_step_contact, _tangent_step_contact = _make_steps(_in_contact)
 
 
 @numba.njit(cache=True, parallel=True)
@@ -128,12 +143,12 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
     hh = np.empty(L)
     ub = np.empty(L)
     sd = np.empty(L, np.int64)
-    gd = np.empty(L)
+    # one damper law per group (simulate_batch groups the sets by it)
+    gated = gapd[i0] == 0.0
     for l in range(L):
         i = i0 + min(l, used - 1)
         ub[l] = ubound[i]
         sd[l] = side[i]
-        gd[l] = gapd[i]
         for m in range(M):
             kt[m, l] = ktab[i, m]
             gt[m, l] = gtab[i, m]
@@ -169,7 +184,7 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
         if j >= 0:
             for l in range(L):
                 _observe(st, region, l, u[l], v[l], bb[l], z2[l], kt[m0, l], et[m0, l], j, sd[l],
-                         gd[l])  # fmt: skip
+                         gated)  # fmt: skip
             if record:
                 for l in range(used):
                     traj_u[i0 + l, j] = u[l]
@@ -202,23 +217,40 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
                 failed[l] = n if (bad and failed[l] < 0) else failed[l]
         m = n % N
         mn = 2 * ((m + 1) % N)
-        if tangent:
+        if tangent and gated:
             for l in range(L):
-                un[l], vn[l], s2[l], s3[l], s4[l] = _rk4_step(
+                un[l], vn[l], s2[l], s3[l], s4[l] = _rk4_step_contact(
                     u[l], v[l], z2[l], bb[l], hh[l], kt[2 * m, l], gt[2 * m, l],
-                    kt[2 * m + 1, l], gt[2 * m + 1, l], kt[mn, l], gt[mn, l], gd[l])  # fmt: skip
+                    kt[2 * m + 1, l], gt[2 * m + 1, l], kt[mn, l], gt[mn, l])  # fmt: skip
             for l in range(L):
-                p[l], w[l] = _tangent_step(p[l], w[l], u[l], s2[l], s3[l], s4[l], z2[l], bb[l],
-                                           hh[l], kt[2 * m, l], kt[2 * m + 1, l], kt[mn, l],
-                                           gd[l])  # fmt: skip
+                p[l], w[l] = _tangent_step_contact(
+                    p[l], w[l], u[l], s2[l], s3[l], s4[l], z2[l], bb[l], hh[l],
+                    kt[2 * m, l], kt[2 * m + 1, l], kt[mn, l])  # fmt: skip
             for l in range(L):
                 u[l] = un[l]
                 v[l] = vn[l]
+        elif tangent:
+            for l in range(L):
+                un[l], vn[l], s2[l], s3[l], s4[l] = _rk4_step(
+                    u[l], v[l], z2[l], bb[l], hh[l], kt[2 * m, l], gt[2 * m, l],
+                    kt[2 * m + 1, l], gt[2 * m + 1, l], kt[mn, l], gt[mn, l])  # fmt: skip
+            for l in range(L):
+                p[l], w[l] = _tangent_step(
+                    p[l], w[l], u[l], s2[l], s3[l], s4[l], z2[l], bb[l], hh[l],
+                    kt[2 * m, l], kt[2 * m + 1, l], kt[mn, l])  # fmt: skip
+            for l in range(L):
+                u[l] = un[l]
+                v[l] = vn[l]
+        elif gated:
+            for l in range(L):
+                u[l], v[l], _, _, _ = _rk4_step_contact(
+                    u[l], v[l], z2[l], bb[l], hh[l], kt[2 * m, l], gt[2 * m, l],
+                    kt[2 * m + 1, l], gt[2 * m + 1, l], kt[mn, l], gt[mn, l])  # fmt: skip
         else:
             for l in range(L):
                 u[l], v[l], _, _, _ = _rk4_step(
                     u[l], v[l], z2[l], bb[l], hh[l], kt[2 * m, l], gt[2 * m, l],
-                    kt[2 * m + 1, l], gt[2 * m + 1, l], kt[mn, l], gt[mn, l], gd[l])  # fmt: skip
+                    kt[2 * m + 1, l], gt[2 * m + 1, l], kt[mn, l], gt[mn, l])  # fmt: skip
     for l in range(used):
         i = i0 + l
         u0[i] = u[l]
@@ -229,7 +261,7 @@ def _integrate_group(i0, used, L, u0, du0, zeta, b, h, ktab, gtab, etab, n_skip,
 
 
 @numba.njit(cache=True, inline="always")
-def _observe(st, region, l, u, v, bb, z2, k, e, j, side, gd):
+def _observe(st, region, l, u, v, bb, z2, k, e, j, side, gated):
     """Statistics of lane l at a recorded sample (state at tau = n h, phase index m0);
     contact regions relative to the loaded flank `side`."""
     r = side * _region(u, bb)
@@ -243,7 +275,7 @@ def _observe(st, region, l, u, v, bb, z2, k, e, j, side, gd):
     st[STAT_XMAX, l] = max(st[STAT_XMAX, l], x)
     st[STAT_XSUM, l] += x
     st[STAT_XSQ, l] += x * x
-    force = k * _f(u, bb) + z2 * v * _gate(u, bb, gd)
+    force = k * _f(u, bb) + (_in_contact(z2 * v, u, bb) if gated else z2 * v)
     st[STAT_FMAX, l] = max(st[STAT_FMAX, l], force)
     st[STAT_FMIN, l] = min(st[STAT_FMIN, l], force)
     if j > 0:

@@ -328,15 +328,28 @@ def simulate_batch(
         lanes = min(K.LANES, B)
     elif isinstance(lanes, bool) or int(lanes) != lanes or lanes < 1:
         raise GearParameterError("lanes", lanes, "a positive integer")
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        c = slice(lo, hi)
-        K.rk4_batch(
-            u0[c], du0[c], zeta[c], b[c], h[c], ktab[c], gtab[c], etab[c], n_skip, n_rec, N,
-            tangent, traj_u[c], traj_du[c], poinc_u[c], poinc_du[c], stats[c], fail[c],
-            ubound[c], side[c], gapd[c], int(lanes),
-        )  # fmt: skip
-        if bar is not None:
-            bar.update(hi - lo)
+    ins = (u0, du0, zeta, b, h, ktab, gtab, etab)
+    outs = (traj_u, traj_du, poinc_u, poinc_du, stats, fail)
+    # a group of lanes shares one damper law: a batch mixing both runs as two (copies in
+    # and out); the usual uniform batch is integrated in place
+    uniform = bool(np.all(gapd == gapd[0]))
+    parts = [None] if uniform else [np.flatnonzero(gapd == 1.0), np.flatnonzero(gapd == 0.0)]
+    for sel in parts:
+        if sel is not None and sel.size == 0:
+            continue
+        arrays = [x if sel is None else x[sel] for x in ins + outs + (ubound, side, gapd)]
+        n_sel = B if sel is None else sel.size
+        part_edges = np.linspace(0, n_sel, min(n_chunks, n_sel) + 1).round().astype(int)
+        for lo, hi in zip(part_edges[:-1], part_edges[1:]):
+            a = [x[lo:hi] for x in arrays]
+            K.rk4_batch(a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], n_skip, n_rec, N,
+                        tangent, a[8], a[9], a[10], a[11], a[12], a[13], a[14], a[15], a[16],
+                        int(lanes))  # fmt: skip
+            if bar is not None:
+                bar.update(hi - lo)
+        if sel is not None:
+            for full, part in zip((u0, du0) + outs, arrays[:2] + arrays[8:14]):
+                full[sel] = part
     if bar is not None:
         bar.close()
 
