@@ -55,15 +55,6 @@ def import_time():
     return statistics.median(runs)
 
 
-def timed(fn, repeats):
-    times, out = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
-
-
 def c_reference(params, repeats, poinc_u):
     gcc = shutil.which("gcc")
     if gcc is None:
@@ -159,10 +150,18 @@ def main():
         return lambda: gm.simulate_batch(params, periods=100, transient=300,
                                          steps_per_period=256, tangent=tangent, lanes=lanes)  # fmt: skip
 
-    t_lanes, res = timed(sweep(None), args.repeats)
-    t_one, res1 = timed(sweep(1), args.repeats)
-    t_lanes_t, rest = timed(sweep(None, True), args.repeats)
-    t_one_t, rest1 = timed(sweep(1, True), args.repeats)
+    # the variants take turns within each repeat, so a burst of load on the shared machine
+    # falls on all of them alike
+    variants = [sweep(None), sweep(1), sweep(None, True), sweep(1, True)]
+    times = [[] for _ in variants]
+    outs = [None] * len(variants)
+    for _ in range(args.repeats):
+        for k, fn in enumerate(variants):
+            t0 = time.perf_counter()
+            outs[k] = fn()
+            times[k].append(time.perf_counter() - t0)
+    t_lanes, t_one, t_lanes_t, t_one_t = (statistics.median(t) for t in times)
+    res, res1, rest, rest1 = outs
     identical = (np.array_equal(res.poincare_u, res1.poincare_u)
                  and np.array_equal(rest.lyapunov, rest1.lyapunov)
                  and np.array_equal(res.u_rms, res1.u_rms))  # fmt: skip
