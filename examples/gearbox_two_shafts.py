@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 import gearmbs as gm
-from gearmbs.assembly import campbell, modes
+from gearmbs.assembly import campbell
 from gearmbs.gearbox import GearboxConfig
 from gearmbs.io import save_csv
 from gearmbs.lateral import simulate_lateral, simulate_lateral_batch

@@ -10,6 +10,8 @@ import math
 import sys
 from pathlib import Path
 
+from .io import save_figure
+
 PARAM_HELP = {
     "zeta": "damping ratio zeta = c / (2 m_e omega_0) (Eq. 9, 13)",
     "Omega": "frequency ratio Omega = omega_e / omega_0 (Eq. 13)",
@@ -194,7 +196,7 @@ def cmd_simulate(args):
         + (f" {c.period}" if c.period else "")
         + f", lambda = {c.lyapunov:+.4f}, impacts {c.impact}"
     )
-    fig.savefig(out / "simulation.png", dpi=120)
+    save_figure(fig, out / "simulation.png")
     plt.close(fig)
     r.to_npz(out / "simulation.npz")
     from gearmbs.io import save_csv
@@ -254,10 +256,9 @@ def cmd_sweep(args):
         if executor is not None:
             executor.shutdown()
     stem = f"sweep_{args.param}_{args.direction}"
-    b.plot().savefig(out / f"{stem}_bifurcation.png", dpi=120)
-    plot_frequency_response([b], [args.direction], measure="rms").savefig(
-        out / f"{stem}_rms.png", dpi=120
-    )
+    save_figure(b.plot(), out / f"{stem}_bifurcation.png")
+    save_figure(plot_frequency_response([b], [args.direction], measure="rms"),
+                out / f"{stem}_rms.png")  # fmt: skip
     b.to_npz(out / f"{stem}.npz")
     b.to_csv(out / f"{stem}.csv")
     print(f"wrote {out}/{stem}_bifurcation.png, {stem}_rms.png, {stem}.npz, {stem}.csv")
@@ -311,7 +312,7 @@ def cmd_gearbox(args):
         cb = campbell(gm.assembly.assemble(cfg), speeds)
         z1 = cfg.gear(cfg.meshes[0].driving).teeth if cfg.meshes else 1
         fig, _ = cb.plot(orders=[("1x", 1.0), (f"mesh ({z1}x)", float(z1))])
-        fig.savefig(out / "campbell.png", dpi=120)
+        save_figure(fig, out / "campbell.png")
         cols = {"speed_rad_s": speeds}
         for j in range(cb.frequencies.shape[1]):
             cols[f"mode{j + 1}_hz"] = cb.frequencies[:, j] / (2 * np.pi)
@@ -324,7 +325,7 @@ def cmd_gearbox(args):
                          steps_per_period=args.steps_per_period)  # fmt: skip
         res.to_npz(out / "gearbox.npz")
         fig, _ = res.plot()
-        fig.savefig(out / "gearbox.png", dpi=120)
+        save_figure(fig, out / "gearbox.png")
         d = np.atleast_2d(res.delta)
         for mesh, row in zip(cfg.meshes, d):
             print(f"{mesh.name}: DTE mean {row.mean() * 1e6:.4g} um, "

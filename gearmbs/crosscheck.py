@@ -26,6 +26,7 @@ from . import presets
 from .analysis.classify import classify
 from .analysis.energy import energy_balance
 from .sdof import simulate
+from .io import save_figure
 
 TOL_RK4 = 1e-6
 TOL_ADAPTIVE = 1e-4
@@ -238,7 +239,7 @@ def _overlay(path, case, hist):
         labels=("SDOF rk4", "exudyn 1d/symbolic"),
         title=f"{case.name}: {case.description}",
     )
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     import matplotlib.pyplot as plt
 
     plt.close(fig)

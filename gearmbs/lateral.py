@@ -20,7 +20,6 @@ from .backlash import dead_zone, dead_zone_slope, make_flank_contact
 from .errors import DivergenceError, GearParameterError
 from .excitation import derivative_harmonics, fourier_series
 from ._compile import kernel
-from .gearbox import GearboxConfig
 from .mesh import make_contact_force, make_two_flank_forces, mesh_excitation, step_numpy
 
 TABLE_POINTS = 2048

@@ -17,7 +17,7 @@ from . import presets
 from .analysis.bifurcation import bifurcation, frequency_response
 from .analysis.classify import classify_many
 from .analysis.spectrum import amplitude_spectrum
-from .io import save_npz
+from .io import save_figure, save_npz
 from .sdof import simulate
 
 #: transient and recorded mesh periods for classification (the exponent's window)
@@ -58,7 +58,7 @@ def _describe(c):
 def _save(fig, path):
     import matplotlib.pyplot as plt
 
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 

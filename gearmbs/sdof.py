@@ -311,7 +311,7 @@ def simulate_batch(
 
     # contiguous chunks: the kernel writes into views of the output arrays
     n_chunks = min(B, 20) if progress and B > 1 else 1
-    edges = np.linspace(0, B, n_chunks + 1).round().astype(int)
+
     bar = None
     if n_chunks > 1:
         from tqdm.auto import tqdm

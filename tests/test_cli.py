@@ -186,3 +186,26 @@ def test_cli_file_mistakes_give_one_line_and_exit_2(tmp_path, capsys, setup, arg
 def test_cli_gearbox_missing_config(tmp_path, capsys):
     assert main(["gearbox", str(tmp_path / "none.toml"), "modes", "--out", str(tmp_path)]) == 2
     assert "No such file" in capsys.readouterr().err
+
+
+def test_a_failed_write_leaves_the_earlier_file_intact(tmp_path, monkeypatch):
+    from gearmbs.io import load_npz, save_csv, save_npz
+
+    path = tmp_path / "run.npz"
+    save_npz(path, {"x": np.arange(3.0)}, note="first")
+    csv = save_csv(tmp_path / "run.csv", {"x": np.arange(3.0)})
+    before = csv.read_text()
+
+    def broken(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(np, "savez", broken)
+    monkeypatch.setattr(np, "savetxt", broken)
+    with pytest.raises(OSError):
+        save_npz(path, {"x": np.arange(5.0)}, note="second")
+    with pytest.raises(OSError):
+        save_csv(csv, {"x": np.arange(5.0)})
+    arrays, meta = load_npz(path)
+    assert meta["note"] == "first" and arrays["x"].size == 3
+    assert csv.read_text() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv", "run.npz"]  # no leftovers

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 import gearmbs as gm
-from gearmbs.analysis import gearbox_energy_balance, signal_spectrum
+from gearmbs.analysis import gearbox_energy_balance
 from gearmbs.assembly import assemble, campbell, modes
 from gearmbs.beam import cowper_shear_coefficient, section, simply_supported_frequencies
 from gearmbs.beam import pinned_shaft_frequencies

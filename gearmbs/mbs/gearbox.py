@@ -392,7 +392,6 @@ class GearboxModel:
                     if 6 * node + c in a.locked]  # fmt: skip
             self.mesh_objects[mspec.name] = add_lateral_mesh(
                 mbs, self.nodes[i1], self.nodes[i2], cfg, mspec, mesh or self.mesh_kind, ref, held)
-        op = cfg.operation
         s_in, s_out = cfg.sense(cfg.input_carrier), cfg.sense(cfg.load_carrier)
         mk_in = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.nodes[a.input_dof // 6], coordinate=5))
         mk_out = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.nodes[a.load_dof // 6], coordinate=5))
