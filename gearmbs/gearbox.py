@@ -28,6 +28,7 @@ TOML layout (more keys may be added, none of these renamed)::
 import dataclasses
 import difflib
 import math
+import numbers
 from dataclasses import dataclass, field
 
 from .errors import GearParameterError, warn_unusual
@@ -94,7 +95,8 @@ class Shaft:
             raise GearParameterError(f"{key}.inner_diameter", di,
                                      f"< outer_diameter = {self.outer_diameter}")  # fmt: skip
         _set(self, "inner_diameter", di)
-        if isinstance(self.elements, bool) or int(self.elements) != self.elements:
+        if (isinstance(self.elements, bool) or not isinstance(self.elements, numbers.Real)
+                or int(self.elements) != self.elements):  # fmt: skip
             raise GearParameterError(f"{key}.elements", self.elements, "a positive integer")
         if self.elements < 1:
             raise GearParameterError(f"{key}.elements", self.elements, "a positive integer")
@@ -143,7 +145,8 @@ class GearSpec:
     def __post_init__(self):
         key = f"gears[{self.name}]"
         t = self.teeth
-        if isinstance(t, bool) or not float(t).is_integer() or t < 1:
+        if (isinstance(t, bool) or not isinstance(t, numbers.Real) or not float(t).is_integer()
+                or t < 1):  # fmt: skip
             raise GearParameterError(f"{key}.teeth", t, "a positive integer")
         _set(self, "teeth", int(t))
         if self.pitch_diameter is None and self.module is None:
@@ -745,3 +748,26 @@ def lumped_pair_config(params, bearings, orientation=0.0, flanks="single", phase
                      gap_damping=params.gap_damping)],
         operation=dict(input_speed=params.input_speed, input_torque=params.T1),
     ))  # fmt: skip
+
+
+def disc_on_shaft_config(length=0.6, outer_diameter=0.03, disc=(10.0, 0.05, 0.025),
+                         bearing_stiffness=None, elements=8, E=2.1e11, density=7850.0,
+                         input_speed=100.0):  # fmt: skip
+    """A :class:`GearboxConfig` of one disc at mid-span of a shaft on two end bearings.
+
+    The Jeffcott rotor (light shaft) and the spinning rigid rotor (stiff shaft) of the
+    classical rotordynamics checks. ``disc = (mass, polar, diametral inertia)``;
+    ``bearing_stiffness=None`` pins the ends (rigid bearings), a number gives isotropic
+    bearings of that stiffness (N/m).
+    """
+    k = bearing_stiffness
+    bearing = dict(rigid=True, kxx=0, kyy=0) if k is None else dict(kxx=k, kyy=k)
+    m, Ip, Id = disc
+    return GearboxConfig.from_dict(dict(
+        shafts=[dict(name="s", length=length, outer_diameter=outer_diameter, elements=elements,
+                     E=E, density=density)],
+        gears=[dict(name="disc", shaft="s", position=length / 2, teeth=30, module=0.003,
+                    mass=m, polar_inertia=Ip, diametral_inertia=Id)],
+        bearings=[dict(name="a", shaft="s", position=0.0, **bearing),
+                  dict(name="b", shaft="s", position=length, **bearing)],
+        operation=dict(input_speed=input_speed)))  # fmt: skip

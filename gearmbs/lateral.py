@@ -269,6 +269,21 @@ def initial_state(assembly, input_speed=None, preload=True):
     return q, v
 
 
+def dimensionless_start(assembly, l=1e-6):
+    """The dimensionless state ``(u0, du0)`` of Eq. 13 at the start of a gearbox run.
+
+    The static preload with zero deflection rate, seen along the first mesh:
+    ``u0 = (v.q0 - e(0)) / l`` and ``du0 = -e'(0) / (l omega0)``; give it as
+    ``initial_state`` to the SDOF solver or the torsional exudyn model to start them in
+    the same state (the rigid-bearing comparisons do).
+    """
+    q0 = assembly.static_state()
+    m, mv = assembly.config.meshes[0], assembly.meshes[0]
+    e0 = fourier_series(0.0, m.error, m.error_mean)
+    e0_t = fourier_series(0.0, derivative_harmonics(m.error, assembly.config.mesh_frequency(m)))
+    return ((mv.v @ q0 - e0) / l, -e0_t / (l * math.sqrt(mv.km / mv.me)))
+
+
 def _controller(assembly):
     """(kc, cc, dof) of the input speed controller, or zeros for a torque drive."""
     cfg = assembly.config

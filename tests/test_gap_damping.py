@@ -82,16 +82,7 @@ def test_lateral_pure_torsion_without_gap_damping_is_the_sdof_model():
 
 
 def _start(r):
-    import math
-
-    from gearmbs.excitation import derivative_harmonics, fourier_series
-
-    a = r.assembly
-    q0 = a.static_state()
-    m, mv = a.config.meshes[0], a.meshes[0]
-    e0 = fourier_series(0.0, m.error, m.error_mean)
-    e0_t = fourier_series(0.0, derivative_harmonics(m.error, a.config.mesh_frequency(m)))
-    return np.array([(mv.v @ q0 - e0) / 1e-6, -e0_t / (1e-6 * math.sqrt(mv.km / mv.me))])
+    return gm.lateral.dimensionless_start(r.assembly)
 
 
 def test_energy_balance_without_gap_damping():

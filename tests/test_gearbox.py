@@ -15,7 +15,7 @@ import gearmbs as gm
 from gearmbs.assembly import assemble, campbell, modes
 from gearmbs.beam import (pinned_shaft_frequencies, simply_supported_frequencies,
                           timoshenko_element)
-from gearmbs.gearbox import GearboxConfig, lumped_pair_config
+from gearmbs.gearbox import GearboxConfig, disc_on_shaft_config, lumped_pair_config
 from gearmbs.lateral import lumped_pair_matrices, secular_roots, simulate_lateral
 
 SEED = gm.presets.seed_paper()
@@ -178,16 +178,7 @@ def test_timoshenko_shaft_converges_to_closed_form():
 
 
 def _single_shaft(E=2.1e11, density=7850.0, k=None, L=0.6, disc=(10.0, 0.05, 0.025), elements=8):
-    bearing = dict(rigid=True, kxx=0, kyy=0) if k is None else dict(kxx=k, kyy=k)
-    m, Ip, Id = disc
-    return dict(
-        shafts=[dict(name="s", length=L, outer_diameter=0.03, elements=elements, E=E,
-                     density=density)],
-        gears=[dict(name="disc", shaft="s", position=L / 2, teeth=30, module=0.003, mass=m,
-                    polar_inertia=Ip, diametral_inertia=Id)],
-        bearings=[dict(name="a", shaft="s", position=0.0, **bearing),
-                  dict(name="b", shaft="s", position=L, **bearing)],
-        operation=dict(input_speed=100.0))  # fmt: skip
+    return disc_on_shaft_config(L, 0.03, disc, k, elements, E, density)
 
 
 def test_jeffcott_rotor():
@@ -308,18 +299,7 @@ def test_standalone_pure_torsion_equals_the_torsional_models():
 
 
 def _sdof_start(r):
-    # the lateral run starts from the static preload with zero deflection rate; the
-    # SDOF solver's (u, du) of that state
-    a = r.assembly
-    q0 = a.static_state()
-    m = a.config.meshes[0]
-    mv = a.meshes[0]
-    from gearmbs.excitation import derivative_harmonics, fourier_series
-
-    e0 = fourier_series(0.0, m.error, m.error_mean)
-    e0_t = fourier_series(0.0, derivative_harmonics(m.error, a.config.mesh_frequency(m)))
-    omega0 = math.sqrt(mv.km / mv.me)
-    return ((mv.v @ q0 - e0) / 1e-6, -e0_t / (1e-6 * omega0))
+    return gm.lateral.dimensionless_start(r.assembly)
 
 
 def test_exudyn_lumped_pair_matches_the_standalone_solver():
@@ -590,3 +570,14 @@ def test_a_bearing_named_by_a_shaft_gear_sits_on_the_shaft_there():
     by_position = GearboxConfig.from_dict(cfg)
     assert np.allclose(modes(assemble(by_gear)).omega, modes(assemble(by_position)).omega,
                        rtol=1e-12)  # fmt: skip
+
+
+def test_tooth_and_element_counts_given_as_text_are_named():
+    cfg = two_shaft_config()
+    cfg["gears"][0]["teeth"] = "25"
+    with pytest.raises(gm.GearParameterError, match=r"gears\[pinion\].teeth"):
+        GearboxConfig.from_dict(cfg)
+    cfg = two_shaft_config()
+    cfg["shafts"][0]["elements"] = "8"
+    with pytest.raises(gm.GearParameterError, match=r"shafts\[input\].elements"):
+        GearboxConfig.from_dict(cfg)

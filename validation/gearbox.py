@@ -20,7 +20,7 @@ from gearmbs.analysis import gearbox_energy_balance
 from gearmbs.assembly import assemble, campbell, modes
 from gearmbs.beam import cowper_shear_coefficient, section, simply_supported_frequencies
 from gearmbs.beam import pinned_shaft_frequencies
-from gearmbs.gearbox import GearboxConfig, lumped_pair_config
+from gearmbs.gearbox import GearboxConfig, disc_on_shaft_config, lumped_pair_config
 from gearmbs.lateral import lumped_pair_matrices, secular_roots, simulate_lateral
 from gearmbs.plotting import _plt
 
@@ -91,12 +91,7 @@ def rigid_limit(plots):
     p = gm.presets.seed_paper(Omega=1.3, T1=300.0)
     cfg = lumped_pair_config(p, RIGID, phase="time")
     e = gm.mbs.GearboxModel(cfg).simulate(periods=100, transient=100, steps_per_period=256)
-    a = e.assembly
-    q0 = a.static_state()
-    m, mv = cfg.meshes[0], a.meshes[0]
-    e0 = gm.fourier_series(0.0, m.error, m.error_mean)
-    e0_t = gm.fourier_series(0.0, gm.excitation.derivative_harmonics(m.error, cfg.mesh_frequency(m)))
-    start = ((mv.v @ q0 - e0) / 1e-6, -e0_t / (1e-6 * p.omega0))
+    start = gm.lateral.dimensionless_start(e.assembly)
     t = gm.mbs.GearPairModel(p).simulate(100, 100, 256, initial_state=start)
     s = gm.simulate(p, 100, 100, 256, initial_state=start)
     out.append(Check("rigid bearings: exudyn gearbox = exudyn torsional model (Eq. 1)",
@@ -203,16 +198,7 @@ def shafts(plots):
 
 
 def _single_shaft(E=2.1e11, density=7850.0, k=None, L=0.6, disc=(10.0, 0.05, 0.025), elements=8):
-    bearing = dict(rigid=True, kxx=0, kyy=0) if k is None else dict(kxx=k, kyy=k)
-    m, Ip, Id = disc
-    return dict(
-        shafts=[dict(name="s", length=L, outer_diameter=0.03, elements=elements, E=E,
-                     density=density)],
-        gears=[dict(name="disc", shaft="s", position=L / 2, teeth=30, module=0.003, mass=m,
-                    polar_inertia=Ip, diametral_inertia=Id)],
-        bearings=[dict(name="a", shaft="s", position=0.0, **bearing),
-                  dict(name="b", shaft="s", position=L, **bearing)],
-        operation=dict(input_speed=100.0))  # fmt: skip
+    return disc_on_shaft_config(L, 0.03, disc, k, elements, E, density)
 
 
 def nonlinear(plots, quick):

@@ -431,10 +431,6 @@ class GearboxModel:
                                                                 "linear", self.preload)  # fmt: skip
         lin.gear_model = self.gear_model
         lin._build(speed, spin=bool(speed))
-        if not speed:
-            for name, obj in lin.shaft_objects.items():
-                lin.mbs.SetObjectParameter(obj, "dampingMatrix",
-                                           exu.MatrixContainer(np.zeros_like(lin._shaft_G[name])))  # fmt: skip
         ss = exu.SimulationSettings()
         ss.solution.file.write = False
         # with gear_model="matrix" the linearised model is linear: a larger difference
@@ -446,14 +442,9 @@ class GearboxModel:
         M, K, D = exu.solver.ComputeLinearizedSystem(lin.mbs, ss)[:3]
         M, K, D = (np.asarray(X.todense() if hasattr(X, "todense") else X) for X in (M, K, D))
         if not damped:
-            D = D - self._damping_part(speed)
+            D = D - self.assembly.C  # bearing and mesh damping of the linear model
         f = self.assembly.free
         return M[np.ix_(f, f)], K[np.ix_(f, f)], D[np.ix_(f, f)]
-
-    def _damping_part(self, speed):
-        # bearing and mesh damping of the linear model (removed for undamped analysis)
-        a = self.assembly
-        return a.C
 
     def modes(self, speed=0.0):
         """Undamped natural modes from exudyn's linearisation (rigid-body modes left out).
