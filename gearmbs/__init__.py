@@ -7,12 +7,18 @@ its physical parameters (:class:`GearPairParams`), the exudyn two-rotor model
 
 __version__ = "0.1.0"
 
-from . import assembly, beam, gearbox, geometry, io, lateral, presets  # noqa: F401  (gm.io, gm.presets, ...)
-from .backlash import dead_zone
+import importlib
+import importlib.abc
+import importlib.util
+import sys
+import warnings
+
+from . import analysis, gearbox, geometry, io, pair, periodic, presets  # noqa: F401  (gm.io, ...)
+from .pair.backlash import dead_zone
 from .errors import DivergenceError, GearParameterError, GearUnitWarning
-from .excitation import fourier_series
-from .params import DimensionlessParams, Gear, GearPairParams
-from .sdof import BatchResult, SDOFResult, simulate, simulate_batch, static_deflection
+from .pair.excitation import fourier_series
+from .pair.params import DimensionlessParams, Gear, GearPairParams
+from .pair.sdof import BatchResult, SDOFResult, simulate, simulate_batch, static_deflection
 from .periodic import (
     Branch,
     PeriodicOrbit,
@@ -60,10 +66,56 @@ __all__ = [
 ]
 
 
-def __getattr__(name):
-    # exudyn is imported only when the multibody model is asked for
-    if name == "mbs":
-        import importlib
 
-        return importlib.import_module(".mbs", __name__)
-    raise AttributeError(f"module 'gearmbs' has no attribute {name!r}")
+# Modules that moved into the family folders: the old flat names still import, as the very
+# same module objects. ``gearmbs.lateral`` is kept as a permanent short name of the gearbox
+# solver; the others warn once (DeprecationWarning) and go in the next release.
+MOVED_MODULES = {
+    "params": "gearmbs.pair.params",
+    "excitation": "gearmbs.pair.excitation",
+    "backlash": "gearmbs.pair.backlash",
+    "mesh": "gearmbs.pair.mesh",
+    "sdof": "gearmbs.pair.sdof",
+    "beam": "gearmbs.gearbox.beam",
+    "assembly": "gearmbs.gearbox.assembly",
+    "lateral": "gearmbs.gearbox.solver",
+    "periodic_gearbox": "gearmbs.periodic.gearbox",
+}
+_PERMANENT = {"lateral"}
+
+
+def _moved(short):
+    if short not in _PERMANENT:
+        warnings.warn(f"gearmbs.{short} moved to {MOVED_MODULES[short]}; the old name goes in "
+                      "the next release", DeprecationWarning, stacklevel=3)  # fmt: skip
+    return importlib.import_module(MOVED_MODULES[short])
+
+
+class _MovedModuleFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """``import gearmbs.sdof`` gives ``gearmbs.pair.sdof`` itself."""
+
+    def find_spec(self, fullname, path=None, target=None):
+        head, _, short = fullname.partition(".")
+        if head == __name__ and short in MOVED_MODULES:
+            return importlib.util.spec_from_loader(fullname, self)
+        return None
+
+    def create_module(self, spec):
+        return _moved(spec.name.partition(".")[2])
+
+    def exec_module(self, module):
+        pass
+
+
+if not any(isinstance(f, _MovedModuleFinder) for f in sys.meta_path):
+    sys.meta_path.append(_MovedModuleFinder())
+
+
+def __getattr__(name):
+    if name in MOVED_MODULES:
+        module = _moved(name)
+        globals()[name] = module
+        return module
+    if name == "mbs":  # exudyn is imported only when the multibody model is asked for
+        return importlib.import_module(f"{__name__}.mbs")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

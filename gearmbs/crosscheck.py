@@ -25,7 +25,7 @@ import numpy as np
 from . import presets
 from .analysis.classify import classify
 from .analysis.energy import energy_balance
-from .sdof import simulate
+from .pair.sdof import simulate
 from .io import save_figure
 
 TOL_RK4 = 1e-6

@@ -7,7 +7,7 @@ import dataclasses
 import math
 
 from .errors import GearParameterError
-from .params import Gear, GearPairParams
+from .pair.params import Gear, GearPairParams
 
 #: Table 1 of the paper: static transmission error harmonics (m, rad), j = 1..3
 SEED_PAPER_ERROR = ((3.45e-6, 0.0), (0.26e-6, math.pi), (0.45e-6, 0.0))
@@ -99,7 +99,7 @@ def seed_paper_geometry(Omega=0.85, method="potential-energy", harmonics=10, bor
     harmonic of fluctuation sigma. Compared with :func:`seed_paper` in
     ``validation/REPRODUCTION.md``.
     """
-    from .geometry import seed_paper_geometry as pair_of
+    from .geometry.spur import seed_paper_geometry as pair_of
 
     base = seed_paper(Omega=Omega)
     pair = pair_of(bore_diameter=bore_diameter)

@@ -18,7 +18,7 @@ from .analysis.bifurcation import bifurcation, frequency_response
 from .analysis.classify import classify_many
 from .analysis.spectrum import amplitude_spectrum
 from .io import save_figure, save_npz
-from .sdof import simulate
+from .pair.sdof import simulate
 
 #: transient and recorded mesh periods for classification (the exponent's window)
 CLASSIFY = dict(transient=300, periods=400, steps_per_period=256)

@@ -9,11 +9,11 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 MODULES = [
-    "gearmbs.backlash",
-    "gearmbs.excitation",
-    "gearmbs.geometry",
-    "gearmbs.params",
-    "gearmbs.sdof",
+    "gearmbs.pair.backlash",
+    "gearmbs.pair.excitation",
+    "gearmbs.geometry.spur",
+    "gearmbs.pair.params",
+    "gearmbs.pair.sdof",
     "gearmbs.analysis.spectrum",
     "gearmbs.analysis.classify",
     "gearmbs.mbs.model",

@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import GearParameterError
-from ..sdof import _as_dimensionless, _count, dynamic_factor, simulate_batch
+from ..pair.sdof import _as_dimensionless, _count, dynamic_factor, simulate_batch
 
 DIRECTIONS = ("up", "down", "independent")
 
@@ -101,7 +101,7 @@ class Bifurcation:
     def from_npz(cls, path):
         """Read a sweep written by :meth:`to_npz` (e.g. a partial one, to resume)."""
         from ..io import load_npz
-        from ..params import DimensionlessParams
+        from ..pair.params import DimensionlessParams
 
         a, meta = load_npz(path)
         base = meta["base"]

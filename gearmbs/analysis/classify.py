@@ -5,7 +5,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GearParameterError
-from ..sdof import _as_dimensionless, simulate_batch
+from ..pair.sdof import _as_dimensionless, simulate_batch
 
 KINDS = ("periodic", "quasi-periodic", "chaotic", "unbounded", "undetermined")
 
@@ -256,7 +256,7 @@ def classify_many(
         pu, pdu = run["poincare_u"][i], run["poincare_du"][i]
         if run["diverged"][i]:
             tau = float(run["divergence_tau"][i])
-            from ..sdof import physical_bound, static_deflection
+            from ..pair.sdof import physical_bound, static_deflection
 
             u0 = initial_state[i][0] if initial_state is not None else static_deflection(p)
             rate = np.log(physical_bound(p) / max(abs(u0), 1.0)) / max(tau, 1e-300)

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..backlash import dead_zone, dead_zone_slope
-from ..excitation import derivative_harmonics, fourier_series
-from ..sdof import forcing
+from ..pair.backlash import dead_zone, dead_zone_slope
+from ..pair.excitation import derivative_harmonics, fourier_series
+from ..pair.sdof import forcing
 
 
 @dataclass
@@ -114,7 +114,7 @@ def gearbox_energy_balance(result):
     the energy change vanishes and the residual measures integration and quadrature error.
     Torque drives only (no speed controller, no bearing clearance).
     """
-    from ..lateral import GearboxResult  # noqa: F401  (type of `result`)
+    from ..gearbox.solver import GearboxResult  # noqa: F401  (type of `result`)
 
     from scipy.integrate import simpson
 

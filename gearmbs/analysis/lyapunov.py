@@ -1,6 +1,6 @@
 """Largest Lyapunov exponent of Eq. 13 from its variational equation."""
 
-from ..sdof import _as_dimensionless, simulate_batch
+from ..pair.sdof import _as_dimensionless, simulate_batch
 
 
 def largest_lyapunov(params, periods=300, transient=300, steps_per_period=256, initial_state=None):

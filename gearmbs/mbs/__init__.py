@@ -4,7 +4,7 @@ Entry points: :class:`GearPairModel` (the whole pair), :func:`add_mesh` (the mes
 connector between rotors of your own model), :func:`add_rotor`.
 """
 
-from ..mesh import mesh_force_expression
+from ..pair.mesh import mesh_force_expression
 from .connector import USER_FUNCTIONS, MeshConnector, add_mesh
 from .model import ROTORS, SOLVERS, GearPairModel, MBSResult, Rotor, add_rotor
 from .gearbox import (

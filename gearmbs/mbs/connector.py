@@ -21,10 +21,10 @@ import exudyn as exu
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import ObjectConnectorCoordinateSpringDamperExt
 
-from ..backlash import contact_indicator_symbolic, dead_zone_slope, make_dead_zone
+from ..pair.backlash import contact_indicator_symbolic, dead_zone_slope, make_dead_zone
 from ..errors import GearParameterError
-from ..excitation import derivative_harmonics
-from ..mesh import mesh_force_expression
+from ..pair.excitation import derivative_harmonics
+from ..pair.mesh import mesh_force_expression
 
 esym = exu.symbolic
 

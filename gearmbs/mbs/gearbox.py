@@ -37,15 +37,15 @@ from exudyn.itemInterface import (
     SensorNode,
 )
 
-from ..assembly import (Campbell, Modes, assemble, mode_kinds, modes_from_matrices,
+from ..gearbox.assembly import (Campbell, Modes, assemble, mode_kinds, modes_from_matrices,
                         state_space_modes, whirl_direction)
-from ..backlash import dead_zone_slope, make_dead_zone, make_flank_contact, make_radial_dead_zone
-from ..beam import disc_matrices, timoshenko_element
+from ..pair.backlash import dead_zone_slope, make_dead_zone, make_flank_contact, make_radial_dead_zone
+from ..gearbox.beam import disc_matrices, timoshenko_element
 from ..errors import DivergenceError, GearParameterError
-from ..excitation import derivative_harmonics
-from ..gearbox import GearboxConfig
-from ..lateral import GearboxResult, _controller, check_rk4_step, initial_state
-from ..mesh import make_two_flank_forces, mesh_excitation, mesh_force_at_phase, step_python
+from ..pair.excitation import derivative_harmonics
+from ..gearbox.description import GearboxConfig
+from ..gearbox.solver import GearboxResult, _controller, check_rk4_step, initial_state
+from ..pair.mesh import make_two_flank_forces, mesh_excitation, mesh_force_at_phase, step_python
 
 MESHES = ("python", "linear")
 

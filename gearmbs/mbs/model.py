@@ -19,12 +19,12 @@ from exudyn.itemInterface import (
     SensorNode,
 )
 
-from ..backlash import dead_zone, dead_zone_slope
+from ..pair.backlash import dead_zone, dead_zone_slope
 from ..errors import DivergenceError, GearParameterError
-from ..excitation import derivative_harmonics, fourier_series
-from ..params import GearPairParams
-from ..sdof import _count, static_deflection
-from ..mesh import mesh_force_expression
+from ..pair.excitation import derivative_harmonics, fourier_series
+from ..pair.params import GearPairParams
+from ..pair.sdof import _count, static_deflection
+from ..pair.mesh import mesh_force_expression
 from .connector import add_mesh
 
 ROTORS = ("1d", "3d")

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from .errors import GearParameterError
+from ..errors import GearParameterError
 
 
 def as_harmonics(harmonics, name):

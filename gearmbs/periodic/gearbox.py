@@ -26,14 +26,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assembly import _complement, assemble
-from .backlash import dead_zone, dead_zone_slope
-from .errors import GearParameterError
-from .excitation import derivative_harmonics
-from .lateral import _controller, mesh_frequency_at
-from .mesh import make_contact_force, mesh_excitation
-from .periodic import Branch, _Basis, _newton, _samples, continuation, special_points
-from .sdof import _count
+from ..gearbox.assembly import _complement, assemble
+from ..pair.backlash import dead_zone, dead_zone_slope
+from ..errors import GearParameterError
+from ..pair.excitation import derivative_harmonics
+from ..gearbox.solver import _controller, mesh_frequency_at
+from ..pair.mesh import make_contact_force, mesh_excitation
+from .oscillator import Branch, _Basis, _newton, _samples, continuation, special_points
+from ..pair.sdof import _count
 
 
 class GearboxHB:

@@ -17,7 +17,7 @@ one-lane run, so every lane's result is bit for bit that of ``lanes=1``.
 import numba
 import numpy as np
 
-from ._stats import (
+from .stats import (
     N_STATS, STAT_BACKSIDE, STAT_BACKSTEPS, STAT_FMAX, STAT_FMIN, STAT_GAPSTEPS, STAT_LOGSUM,
     STAT_SEPARATIONS, STAT_UMAX, STAT_UMIN, STAT_USQ, STAT_USUM, STAT_XMAX, STAT_XMIN,
     STAT_XSQ, STAT_XSUM,

@@ -31,8 +31,8 @@ import math
 import numbers
 from dataclasses import dataclass, field
 
-from .errors import GearParameterError, check_keys, warn_unusual
-from .excitation import as_harmonics, series_minimum
+from ..errors import GearParameterError, check_keys, warn_unusual
+from ..pair.excitation import as_harmonics, series_minimum
 
 FLANKS = ("single", "two")
 PHASES = ("angle", "time")
@@ -435,7 +435,7 @@ def _geometry_placeholder(entry, index, from_geometry):
 
 def mesh_pair_geometry(cfg, mesh):
     """The :class:`gearmbs.geometry.GearPairGeometry` of a mesh of `cfg` (gears need face widths)."""
-    from .geometry import GearPairGeometry, SpurGear
+    from ..geometry.spur import GearPairGeometry, SpurGear
 
     gears = []
     for role in ("driving", "driven"):
@@ -449,7 +449,7 @@ def mesh_pair_geometry(cfg, mesh):
             bore = cfg.shaft(g.shaft).outer_diameter if g.shaft is not None else 0.0
         tr = g.tip_relief
         if isinstance(tr, dict):
-            from .geometry import TipRelief
+            from ..geometry.spur import TipRelief
 
             tr = TipRelief(**tr)
         try:

@@ -25,11 +25,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._compile import kernel
-from .backlash import dead_zone, dead_zone_slope
-from .errors import GearParameterError
-from .mesh import make_contact_force
-from .sdof import (_as_dimensionless, _count as _int, excitation_tables, forcing, physical_bound,
+from ..jit import kernel
+from ..pair.backlash import dead_zone, dead_zone_slope
+from ..errors import GearParameterError
+from ..pair.mesh import make_contact_force
+from ..pair.sdof import (_as_dimensionless, _count as _int, excitation_tables, forcing, physical_bound,
                    static_deflection, stiffness)
 
 _force_gap = make_contact_force(dead_zone)
@@ -158,7 +158,7 @@ class PeriodicOrbit:
 
 
 def _monodromy(p, nu, u0, du0, steps_per_period):
-    k = kernel("_kernel")
+    k = kernel("pair")
     kt, gt, _ = excitation_tables(p, steps_per_period)
     h = 2 * math.pi / p.Omega / steps_per_period
     return k.monodromy(float(u0), float(du0), p.zeta, p.b, h, kt, gt, nu * steps_per_period,
@@ -227,7 +227,7 @@ def _initial(p, H, nu, initial):
     # linear response about the static deflection, contact assumed
     X = np.zeros(2 * H + 1)
     X[0] = static_deflection(p)
-    from .excitation import error_forcing_harmonics
+    from ..pair.excitation import error_forcing_harmonics
 
     for j, (amp, ph) in enumerate(error_forcing_harmonics(p.error, p.Omega), start=1):
         hh = j * nu
@@ -294,7 +294,7 @@ def periodic_orbit(p, Omega=None, method="hb", nu=1, harmonics=15, initial=None,
     if initial is None:
         initial = harmonic_balance(p, harmonics=harmonics, subharmonic=nu, stability=False)
     x, mu, defect = shooting(p, initial, nu, steps_per_period)
-    from .sdof import simulate
+    from ..pair.sdof import simulate
 
     r = simulate(p, periods=nu, transient=0, steps_per_period=steps_per_period, initial_state=tuple(x))
     u = np.asarray(r.u)[: nu * steps_per_period]
@@ -372,14 +372,14 @@ class Branch:
                 "stable": self.stable * 1.0}  # fmt: skip
 
     def to_csv(self, path):
-        from .io import save_csv
+        from ..io import save_csv
 
         specials = "; ".join(f"{s.kind} at {self.name} = {s.value:.6g}" for s in self.special)
         return save_csv(path, self._columns(), f"gearmbs harmonic-balance branch (nu = {self.nu}, "
                         f"H = {self.harmonics}); special points: {specials or 'none'}")  # fmt: skip
 
     def to_npz(self, path):
-        from .io import save_npz
+        from ..io import save_npz
 
         arrays = self._columns()
         arrays["coefficients"] = self.coefficients
@@ -388,7 +388,7 @@ class Branch:
         return save_npz(path, arrays, **self.to_dict())
 
     def plot(self, sweep=None, measure="peak_to_peak", ax=None, title=None):
-        from .plotting import plot_branch
+        from ..plotting import plot_branch
 
         return plot_branch(self, sweep=sweep, measure=measure, ax=ax, title=title)
 
@@ -438,7 +438,7 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
     if isinstance(p, dict) or hasattr(p, "meshes"):  # a gearbox description or assembly
         if name != "Omega":
             raise GearParameterError("name", name, "'Omega' for a gearbox (the mesh frequency ratio)")
-        from .periodic_gearbox import gearbox_frequency_response_hb
+        from .gearbox import gearbox_frequency_response_hb
 
         return gearbox_frequency_response_hb(p, start, stop, harmonics=harmonics, samples=samples,
                                              subharmonic=subharmonic, step=step, min_step=min_step,

@@ -15,8 +15,8 @@ import math
 import numba
 import numpy as np
 
-from .backlash import dead_zone_slope, make_dead_zone, make_flank_contact
-from .mesh import make_contact_force, make_two_flank_forces, step_python
+from ..pair.backlash import dead_zone_slope, make_dead_zone, make_flank_contact
+from ..pair.mesh import make_contact_force, make_two_flank_forces, step_python
 
 _dead = numba.njit(cache=True, inline="always")(make_dead_zone(min, max))
 _flank = numba.njit(cache=True)(make_flank_contact(max))

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .beam import disc_matrices, timoshenko_element
-from .errors import GearParameterError
-from .gearbox import GearboxConfig
+from ..errors import GearParameterError
+from .description import GearboxConfig
 
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 #: coordinate groups used to name mode kinds
@@ -401,7 +401,7 @@ class Campbell:
 
     def plot(self, ax=None, orders=()):
         """Campbell diagram (:func:`gearmbs.plotting.plot_campbell`)."""
-        from .plotting import plot_campbell
+        from ..plotting import plot_campbell
 
         return plot_campbell(self, ax=ax, orders=orders)
 

@@ -16,11 +16,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .assembly import DOF_NAMES, assemble
-from .backlash import dead_zone, dead_zone_slope, make_flank_contact
-from .errors import DivergenceError, GearParameterError
-from .excitation import derivative_harmonics, fourier_series
-from ._compile import kernel
-from .mesh import make_contact_force, make_two_flank_forces, mesh_excitation, step_numpy
+from ..pair.backlash import dead_zone, dead_zone_slope, make_flank_contact
+from ..errors import DivergenceError, GearParameterError
+from ..pair.excitation import derivative_harmonics, fourier_series
+from ..jit import kernel
+from ..pair.mesh import make_contact_force, make_two_flank_forces, mesh_excitation, step_numpy
 
 TABLE_POINTS = 2048
 
@@ -223,7 +223,7 @@ class GearboxResult:
 
     def to_npz(self, path):
         """Save t, coordinates, delta, mesh force and the gearbox description to ``.npz``."""
-        from .io import save_npz
+        from ..io import save_npz
 
         arrays = {"t": self.t, "coordinates": self.coordinates, "velocities": self.velocities,
                   "delta": np.atleast_2d(self.delta), "mesh_force": np.atleast_2d(self.mesh_force)}  # fmt: skip
@@ -235,7 +235,7 @@ class GearboxResult:
     def plot(self, **kwargs):
         """DTE history, spectrum over mesh orders and bearing forces
         (:func:`gearmbs.plotting.plot_gearbox_result`)."""
-        from .plotting import plot_gearbox_result
+        from ..plotting import plot_gearbox_result
 
         return plot_gearbox_result(self, **kwargs)
 
@@ -437,7 +437,7 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     poinc = np.empty((B, int(periods) + 1, 2 * n))
     lyap = np.full(B, np.nan)
     fail = np.full(B, -1, np.int64)
-    kern = kernel("_lateral_kernel")
+    kern = kernel("gearbox")
     if lanes is None:
         lanes = min(kern.LANES, B)
     elif isinstance(lanes, bool) or int(lanes) != lanes or lanes < 1:

@@ -14,7 +14,7 @@ import math
 import re
 from dataclasses import dataclass, field
 
-from .errors import GearParameterError, warn_unusual
+from ..errors import GearParameterError, warn_unusual
 from .excitation import as_harmonics, series_minimum
 
 
@@ -385,7 +385,7 @@ class GearPairParams:
         inertia : (float, float), optional
             Polar inertias (kg m^2); default the blanks' (:attr:`SpurGear.inertia`).
         """
-        from .geometry import GearPairGeometry
+        from ..geometry.spur import GearPairGeometry
 
         if not isinstance(pair, GearPairGeometry):
             raise GearParameterError("pair", pair, "a gearmbs.geometry.GearPairGeometry")

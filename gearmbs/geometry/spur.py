@@ -35,10 +35,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import GearParameterError, check_keys
-from .excitation import fourier_series
-from .gearbox import _num as _number
-from .sdof import _count
+from ..errors import GearParameterError, check_keys
+from ..pair.excitation import fourier_series
+from ..gearbox.description import _num as _number
+from ..pair.sdof import _count
 
 #: ISO 6336-1 Table (Eq. 82): constants of the flexibility polynomial q', mm um / N
 ISO_Q_CONSTANTS = (0.04723, 0.15551, 0.25791, -0.00635, -0.11654, -0.00193, -0.24188,
@@ -349,7 +349,7 @@ class SpurGear:
 
     def as_gear(self, inertia=None):
         """The :class:`gearmbs.Gear` of the torsional models (inertia from the blank by default)."""
-        from .params import Gear
+        from ..pair.params import Gear
 
         return Gear(z=self.teeth, module=self.module, face_width=self.face_width,
                     inertia=self.inertia if inertia is None else inertia,
@@ -607,19 +607,19 @@ class MeshStiffness:
                 "notes": list(self.notes)}  # fmt: skip
 
     def to_csv(self, path):
-        from .io import save_csv
+        from ..io import save_csv
 
         cols = {"angle_rad": self.angle, "k_N_per_m": self.k, "pairs": self.pairs}
         return save_csv(path, cols, f"gearmbs mesh stiffness ({self.method}); mean {self.mean:.6g} N/m")
 
     def to_npz(self, path):
-        from .io import save_npz
+        from ..io import save_npz
 
         return save_npz(path, {"angle": self.angle, "k": self.k, "pairs": self.pairs},
                         **self.to_dict())  # fmt: skip
 
     def plot(self, harmonics=12):
-        from .plotting import plot_mesh_stiffness
+        from ..plotting import plot_mesh_stiffness
 
         return plot_mesh_stiffness(self, harmonics=harmonics)
 
@@ -686,7 +686,7 @@ class TransmissionError:
         return (mean if abs(mean) > floor else 0.0), h
 
     def to_csv(self, path):
-        from .io import save_csv
+        from ..io import save_csv
 
         cols = {"angle_rad": self.angle, "te_m": self.te, "k_tangent_N_per_m": self.k_tangent,
                 "model_error_m": self.model_error}  # fmt: skip
@@ -695,7 +695,7 @@ class TransmissionError:
         return save_csv(path, cols, f"gearmbs loaded static TE; torque {self.torque:g} N m")
 
     def plot(self):
-        from .plotting import plot_transmission_error
+        from ..plotting import plot_transmission_error
 
         return plot_transmission_error(self)
 

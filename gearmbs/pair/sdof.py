@@ -17,10 +17,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _stats
-from ._compile import kernel
+from . import stats as _stats
+from ..jit import kernel
 from .backlash import contact_region, dead_zone, dead_zone_branch, dead_zone_slope
-from .errors import DivergenceError, GearParameterError
+from ..errors import DivergenceError, GearParameterError
 from .excitation import error_forcing_harmonics, fourier_series
 from .mesh import mesh_force_expression
 from .params import DimensionlessParams, GearPairParams
@@ -323,7 +323,7 @@ def simulate_batch(
     # the loaded flank: u > b for a positive mean load, u < -b for a negative one
     side = np.array([1 if p.F0 >= 0 else -1 for p in plist], dtype=np.int64)
     gapd = np.array([1.0 if p.gap_damping else 0.0 for p in plist])
-    K = kernel("_kernel")
+    K = kernel("pair")
     if lanes is None:
         lanes = min(K.LANES, B)
     elif isinstance(lanes, bool) or int(lanes) != lanes or lanes < 1:
@@ -493,7 +493,7 @@ class SDOFResult:
 
     def to_npz(self, path):
         """Save the history and parameters to a NumPy ``.npz`` file."""
-        from .io import save_npz
+        from ..io import save_npz
 
         data = {"tau": self.tau, "u": self.u, "du": self.du}
         if self.physical is not None:
@@ -510,7 +510,7 @@ class SDOFResult:
 
     def plot(self, kind="overview", **kwargs):
         """Plot the run (see :func:`gearmbs.plotting.plot_result`); returns the figure."""
-        from .plotting import plot_result
+        from ..plotting import plot_result
 
         return plot_result(self, kind=kind, **kwargs)
 
