@@ -5,7 +5,7 @@ its physical parameters (:class:`GearPairParams`), the exudyn two-rotor model
 (:mod:`gearmbs.mbs`, imported on first use) and nonlinear-dynamics analysis.
 """
 
-__version__ = "0.1.0"
+from .version import __version__  # noqa: F401
 
 import importlib
 import importlib.abc

@@ -352,7 +352,7 @@ def cmd_gearbox(args):
     import numpy as np
 
     import gearmbs as gm
-    from gearmbs.assembly import campbell
+    from gearmbs.gearbox.assembly import campbell
     from gearmbs.gearbox import GearboxConfig
     from gearmbs.io import save_csv
 

@@ -6,6 +6,10 @@ and carry the likely reasons and the fix to try.
 """
 
 
+import math
+import numbers
+
+
 class GearParameterError(ValueError):
     """A parameter is outside its allowed range.
 
@@ -80,3 +84,25 @@ def check_keys(table, known, where):
             hint = f"; did you mean {near[0]!r}?" if near else ""
             raise GearParameterError(f"{where}.{k}" if where else k, table[k],
                                      f"a known key ({', '.join(known)}){hint}")  # fmt: skip
+
+
+def check_count(name, value, minimum):
+    """``value`` as an int if it is an integer >= ``minimum`` (not a bool, not 8.5), else raise."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
+        raise GearParameterError(name, value, f"an integer >= {minimum}")
+    return int(value)
+
+
+def check_number(key, value, minimum=None, strict=False):
+    """``value`` as a finite float (>= ``minimum``, or > it if ``strict``), else raise."""
+    if isinstance(value, bool):
+        raise GearParameterError(key, value, "a number")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise GearParameterError(key, value, "a number") from None
+    if not math.isfinite(v):
+        raise GearParameterError(key, value, "a finite number")
+    if minimum is not None and (v <= minimum if strict else v < minimum):
+        raise GearParameterError(key, value, f"{'>' if strict else '>='} {minimum:g}")
+    return v

@@ -46,7 +46,7 @@ def save_npz(path, arrays, **metadata):
     The metadata always carries the gearmbs version. Load with
     ``np.load(path)`` and ``json.loads(str(data["metadata"]))``.
     """
-    from . import __version__
+    from .version import __version__
 
     path = Path(path)
     meta = {"gearmbs_version": __version__}
@@ -137,7 +137,7 @@ def write_manifest(folder, command, started, status="complete", files=None):
     """
     import time
 
-    from . import __version__
+    from .version import __version__
 
     folder = Path(folder)
     if files is None:

@@ -3,7 +3,8 @@
 import numpy as np
 
 
-def _plt():
+def pyplot():
+    """matplotlib.pyplot, on the Agg backend when there is no display."""
     import matplotlib
 
     if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg") and not _has_display():
@@ -11,6 +12,9 @@ def _plt():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+_plt = pyplot
 
 
 def _has_display():

@@ -96,7 +96,7 @@ def _mesh_period_ms(Omega, sigma=0.2):
 
 def fig4(out, Omega=0.8):
     """Fig. 4a-c: sigma = 0, 0.4, 0.6 (time history, spectrum, phase portrait)."""
-    from .plotting import _plt
+    from .plotting import pyplot as _plt
 
     out = Path(out)
     sigmas = (0.0, 0.4, 0.6)
@@ -318,7 +318,7 @@ def fig7(out):
 
 def bifurcation_diagrams(out, n=300):
     """Bifurcation diagrams in Omega (up and down sweeps) and sigma, not in the paper."""
-    from .plotting import _plt
+    from .plotting import pyplot as _plt
 
     out = Path(out)
     plt = _plt()

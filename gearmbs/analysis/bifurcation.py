@@ -5,7 +5,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import GearParameterError
-from ..pair.sdof import _as_dimensionless, _count, dynamic_factor, simulate_batch
+from ..errors import check_count as _count
+from ..pair.sdof import as_dimensionless, dynamic_factor, simulate_batch
 
 DIRECTIONS = ("up", "down", "independent")
 
@@ -250,7 +251,7 @@ def bifurcation(
         On Ctrl-C or an error during a continuation sweep, with the finished values in
         ``.partial`` (resume with ``resume=exc.partial``).
     """
-    p, _ = _as_dimensionless(params)
+    p, _ = as_dimensionless(params)
     if direction not in DIRECTIONS:
         raise GearParameterError("direction", direction, f"one of {DIRECTIONS}")
     values = np.asarray(values, dtype=float)

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GearParameterError
-from ..pair.sdof import _as_dimensionless, simulate_batch
+from ..pair.sdof import as_dimensionless, simulate_batch
 
 KINDS = ("periodic", "quasi-periodic", "chaotic", "unbounded", "undetermined")
 
@@ -189,7 +189,7 @@ def classify(
     >>> c.kind, c.period, c.impact
     ('periodic', 1, 'none')
     """
-    p, _ = _as_dimensionless(params)
+    p, _ = as_dimensionless(params)
     return classify_many(
         [p],
         transient,
@@ -215,7 +215,7 @@ def classify_many(
     max_transient=None,
 ):
     """:func:`classify` for a sequence of parameter sets, integrated as one batch."""
-    plist = [_as_dimensionless(q, f"params[{i}]")[0] for i, q in enumerate(params)]
+    plist = [as_dimensionless(q, f"params[{i}]")[0] for i, q in enumerate(params)]
     if lyapunov_tol is not None and not lyapunov_tol > 0:
         raise GearParameterError("lyapunov_tol", lyapunov_tol, "> 0")
     cap = 8 * max(int(transient), 100) if max_transient is None else max_transient

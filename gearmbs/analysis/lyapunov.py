@@ -1,6 +1,6 @@
 """Largest Lyapunov exponent of Eq. 13 from its variational equation."""
 
-from ..pair.sdof import _as_dimensionless, simulate_batch
+from ..pair.sdof import as_dimensionless, simulate_batch
 
 
 def largest_lyapunov(params, periods=300, transient=300, steps_per_period=256, initial_state=None):
@@ -17,7 +17,7 @@ def largest_lyapunov(params, periods=300, transient=300, steps_per_period=256, i
         about 0 for quasi-periodic motion. The finite-time estimate carries an
         O(1 / (periods * 2 pi / Omega)) bias.
     """
-    p, _ = _as_dimensionless(params)
+    p, _ = as_dimensionless(params)
     s = simulate_batch(
         [p],
         periods,

@@ -322,7 +322,7 @@ def mode_kinds(M, shapes, n_nodes, threshold=0.95):
     return kinds, fr
 
 
-def _complement(M, R):
+def m_orthogonal_complement(M, R):
     """Orthonormal basis of the M-orthogonal complement of the columns of R."""
     if R is None or R.shape[1] == 0:
         return np.eye(M.shape[0])
@@ -339,7 +339,7 @@ def modes_from_matrices(M, K, free, n_nodes, R=None, zero_tol=1e-13):
     import scipy.linalg as sla
 
     Mr, Kr = M[np.ix_(free, free)], K[np.ix_(free, free)]
-    Z = _complement(Mr, R)
+    Z = m_orthogonal_complement(Mr, R)
     w2, vec = sla.eigh(Z.T @ Kr @ Z, Z.T @ Mr @ Z)
     keep = w2 > zero_tol * w2.max()
     w = np.sqrt(w2[keep])
@@ -356,7 +356,7 @@ def state_space_modes(M, K, D, R=None, zero_tol=1e-13):
     their eigenvectors; solved in the M-orthogonal complement of R (the rigid rotation
     neither couples to the gyroscopic nor to the mesh damping terms).
     """
-    Z = _complement(M, R)
+    Z = m_orthogonal_complement(M, R)
     Mz, Kz, Dz = (Z.T @ X @ Z for X in (M, K, D))
     m = Mz.shape[0]
     A = np.block([[np.zeros((m, m)), np.eye(m)],

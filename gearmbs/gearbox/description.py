@@ -32,25 +32,12 @@ import numbers
 from dataclasses import dataclass, field
 
 from ..errors import GearParameterError, check_keys, warn_unusual
+from ..errors import check_number as _num
 from ..pair.excitation import as_harmonics, series_minimum
 
 FLANKS = ("single", "two")
 PHASES = ("angle", "time")
 DRIVES = ("torque", "speed")
-
-
-def _num(key, value, minimum=None, strict=False):
-    if isinstance(value, bool):
-        raise GearParameterError(key, value, "a number")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise GearParameterError(key, value, "a number") from None
-    if not math.isfinite(v):
-        raise GearParameterError(key, value, "a finite number")
-    if minimum is not None and (v <= minimum if strict else v < minimum):
-        raise GearParameterError(key, value, f"{'>' if strict else '>='} {minimum:g}")
-    return v
 
 
 def _set(obj, name, value):

@@ -284,7 +284,7 @@ def dimensionless_start(assembly, l=1e-6):
     return ((mv.v @ q0 - e0) / l, -e0_t / (l * math.sqrt(mv.km / mv.me)))
 
 
-def _controller(assembly):
+def controller_gains(assembly):
     """(kc, cc, dof) of the input speed controller, or zeros for a torque drive."""
     cfg = assembly.config
     op = cfg.operation
@@ -406,7 +406,7 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     omega_e = np.empty((B, nm))
     theta_ref = np.empty((B, nm))
     ctrl = np.zeros((B, 5))
-    kc, cc, cdof = _controller(a)
+    kc, cc, cdof = controller_gains(a)
     s_in = cfg.sense(cfg.input_carrier)
     for k, s in enumerate(speeds):
         D[k] = a.reduced(Clin + a.gyroscopic(s))

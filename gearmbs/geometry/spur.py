@@ -37,8 +37,8 @@ import numpy as np
 
 from ..errors import GearParameterError, check_keys
 from ..pair.excitation import fourier_series
-from ..gearbox.description import _num as _number
-from ..pair.sdof import _count
+from ..errors import check_count as _count
+from ..errors import check_number as _number
 
 #: ISO 6336-1 Table (Eq. 82): constants of the flexibility polynomial q', mm um / N
 ISO_Q_CONSTANTS = (0.04723, 0.15551, 0.25791, -0.00635, -0.11654, -0.00193, -0.24188,

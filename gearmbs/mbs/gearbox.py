@@ -44,7 +44,7 @@ from ..gearbox.beam import disc_matrices, timoshenko_element
 from ..errors import DivergenceError, GearParameterError
 from ..pair.excitation import derivative_harmonics
 from ..gearbox.description import GearboxConfig
-from ..gearbox.solver import GearboxResult, _controller, check_rk4_step, initial_state
+from ..gearbox.solver import GearboxResult, controller_gains, check_rk4_step, initial_state
 from ..pair.mesh import make_two_flank_forces, mesh_excitation, mesh_force_at_phase, step_python
 
 MESHES = ("python", "linear")
@@ -398,7 +398,7 @@ class GearboxModel:
         self.input_load = mbs.AddLoad(LoadCoordinate(markerNumber=mk_in, load=s_in * cfg.input_torque))
         self.output_load = mbs.AddLoad(LoadCoordinate(markerNumber=mk_out, load=-s_out * cfg.load_torque))
         self.controller = None
-        kc, cc, dof = _controller(a)
+        kc, cc, dof = controller_gains(a)
         if kc or cc:
             W = s_in * input_speed
             th0 = q0[dof]

@@ -23,7 +23,8 @@ from ..pair.backlash import dead_zone, dead_zone_slope
 from ..errors import DivergenceError, GearParameterError
 from ..pair.excitation import derivative_harmonics, fourier_series
 from ..pair.params import GearPairParams
-from ..pair.sdof import _count, static_deflection
+from ..errors import check_count as _count
+from ..pair.sdof import static_deflection
 from ..pair.mesh import mesh_force_expression
 from .connector import add_mesh
 

@@ -385,9 +385,9 @@ class GearPairParams:
         inertia : (float, float), optional
             Polar inertias (kg m^2); default the blanks' (:attr:`SpurGear.inertia`).
         """
-        from ..geometry.spur import GearPairGeometry
-
-        if not isinstance(pair, GearPairGeometry):
+        # the pair is used through its methods, so the pair family does not import geometry
+        if not all(callable(getattr(pair, m, None))
+                   for m in ("mesh_stiffness", "transmission_error")):  # fmt: skip
             raise GearParameterError("pair", pair, "a gearmbs.geometry.GearPairGeometry")
         torque = _positive("torque", torque)
         if (Omega is None) == (input_speed is None):

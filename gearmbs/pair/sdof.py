@@ -21,6 +21,7 @@ from . import stats as _stats
 from ..jit import kernel
 from .backlash import contact_region, dead_zone, dead_zone_branch, dead_zone_slope
 from ..errors import DivergenceError, GearParameterError
+from ..errors import check_count as _count
 from .excitation import error_forcing_harmonics, fourier_series
 from .mesh import mesh_force_expression
 from .params import DimensionlessParams, GearPairParams
@@ -28,7 +29,8 @@ from .params import DimensionlessParams, GearPairParams
 METHODS = ("rk4", "adaptive")
 
 
-def _as_dimensionless(params, name="params"):
+def as_dimensionless(params, name="params"):
+    """(DimensionlessParams, GearPairParams or None) of a parameter set of either kind."""
     if isinstance(params, DimensionlessParams):
         return params, None
     if isinstance(params, GearPairParams):
@@ -36,12 +38,6 @@ def _as_dimensionless(params, name="params"):
     raise GearParameterError(
         name, params, "a gearmbs.DimensionlessParams or gearmbs.GearPairParams"
     )
-
-
-def _count(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise GearParameterError(name, value, f"an integer >= {minimum}")
-    return int(value)
 
 
 def stiffness(p, tau):
@@ -272,7 +268,7 @@ def simulate_batch(
         raise GearParameterError(
             "params", params, "a sequence of parameter sets (use simulate for one)"
         )
-    plist = [_as_dimensionless(p, f"params[{i}]")[0] for i, p in enumerate(params)]
+    plist = [as_dimensionless(p, f"params[{i}]")[0] for i, p in enumerate(params)]
     if not plist:
         raise GearParameterError("params", params, "at least one parameter set")
     periods = _count("periods", periods, 1)
@@ -558,7 +554,7 @@ def simulate(
     >>> r.u.shape
     (641,)
     """
-    p, phys = _as_dimensionless(params)
+    p, phys = as_dimensionless(params)
     if method not in METHODS:
         raise GearParameterError("method", method, f"one of {METHODS}")
     if method == "rk4":

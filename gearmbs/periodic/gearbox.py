@@ -26,14 +26,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..gearbox.assembly import _complement, assemble
+from ..gearbox.assembly import assemble, m_orthogonal_complement
 from ..pair.backlash import dead_zone, dead_zone_slope
 from ..errors import GearParameterError
 from ..pair.excitation import derivative_harmonics
-from ..gearbox.solver import _controller, mesh_frequency_at
+from ..gearbox.solver import controller_gains, mesh_frequency_at
 from ..pair.mesh import make_contact_force, mesh_excitation
-from .oscillator import Branch, _Basis, _newton, _samples, continuation, special_points
-from ..pair.sdof import _count
+from .oscillator import Branch, FourierBasis, newton_solve, sample_count, continuation, special_points
+from ..errors import check_count as _count
 
 
 class GearboxHB:
@@ -73,18 +73,18 @@ class GearboxHB:
         self.assembly, self.config, self.mesh, self.vectors = a, cfg, m, mv
         self.H = _count("harmonics", harmonics, 0)
         self.nu = _count("subharmonic", subharmonic, 1)
-        self.basis = _Basis(self.H, _samples(samples, self.H))
+        self.basis = FourierBasis(self.H, sample_count(samples, self.H))
         self.l = float(l)
         free = a.free
         Mr, Kr, Cr = a.reduced(a.M), a.reduced(a.K), a.reduced(a.C)
-        kc, cc, dof = _controller(a)
+        kc, cc, dof = controller_gains(a)
         if kc or cc:  # the speed controller holds the input rotation: no rigid mode
             i = int(np.flatnonzero(free == dof)[0])
             Kr[i, i] += kc
             Cr[i, i] += cc
             T = np.eye(len(free))
         else:
-            T = _complement(Mr, a.rigid_rotation())
+            T = m_orthogonal_complement(Mr, a.rigid_rotation())
         self.T, self.free = T, free
         self.M, self.K, self.C0 = T.T @ Mr @ T, T.T @ Kr @ T, T.T @ Cr @ T
         self.f = T.T @ a.reduced(a.f)
@@ -279,7 +279,7 @@ def gearbox_harmonic_balance(config, Omega, harmonics=15, samples=None, subharmo
     """
     sys_ = GearboxHB(config, harmonics, samples, subharmonic)
     X = sys_.initial(Omega) if initial is None else np.asarray(initial, float)
-    X, ok, _ = _newton(lambda Y: sys_.residual(Y, Omega), X, tol, 60)
+    X, ok, _ = newton_solve(lambda Y: sys_.residual(Y, Omega), X, tol, 60)
     if not ok:
         raise RuntimeError(f"gearbox harmonic balance did not converge at Omega = {Omega:g}; "
                            "follow the branch with gearbox_frequency_response_hb")  # fmt: skip

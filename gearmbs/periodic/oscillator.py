@@ -29,20 +29,21 @@ from ..jit import kernel
 from ..pair.backlash import dead_zone, dead_zone_slope
 from ..errors import GearParameterError
 from ..pair.mesh import make_contact_force
-from ..pair.sdof import (_as_dimensionless, _count as _int, excitation_tables, forcing, physical_bound,
-                   static_deflection, stiffness)
+from ..errors import check_count as _int
+from ..pair.sdof import (as_dimensionless, excitation_tables, forcing, physical_bound,
+                         static_deflection, stiffness)
 
 _force_gap = make_contact_force(dead_zone)
 _force_contact = make_contact_force(dead_zone, dead_zone_slope)
 
 
-def _samples(samples, H):
+def sample_count(samples, H):
     """Time samples per period: given (> 2H), or the power of two >= max(8 H, 64)."""
     default = max(64, 1 << int(math.ceil(math.log2(8 * H + 1))))
     return _int("samples", default if samples is None else samples, 2 * H + 1)
 
 
-class _Basis:
+class FourierBasis:
     """Truncated Fourier basis over one period in theta = w tau, sampled at N points."""
 
     def __init__(self, H, N):
@@ -80,7 +81,8 @@ def _residual(p, X, basis, nu, jacobian=True):
     return R, basis.P @ Jt
 
 
-def _newton(f, X, tol, max_iter):
+def newton_solve(f, X, tol, max_iter):
+    """Newton iteration on ``R, J = f(X)``: returns (X, converged, iterations)."""
     for it in range(1, max_iter + 1):
         R, J = f(X)
         try:
@@ -167,7 +169,7 @@ def _monodromy(p, nu, u0, du0, steps_per_period):
 
 def floquet_multipliers(p, orbit_or_state, nu=1, steps_per_period=512):
     """Floquet multipliers of the orbit through `orbit_or_state` (a PeriodicOrbit or (u, u'))."""
-    p, _ = _as_dimensionless(p)
+    p, _ = as_dimensionless(p)
     state = orbit_or_state.state0 if isinstance(orbit_or_state, PeriodicOrbit) else orbit_or_state
     _, _, M = _monodromy(p, nu, state[0], state[1], steps_per_period)
     return np.linalg.eigvals(M)
@@ -194,15 +196,15 @@ def harmonic_balance(p, Omega=None, harmonics=15, samples=None, subharmonic=1, i
     stability : bool
         Also the Floquet multipliers (compiled monodromy, `steps_per_period` RK4 steps).
     """
-    p, _ = _as_dimensionless(p)
+    p, _ = as_dimensionless(p)
     if Omega is not None:
         p = p.with_value("Omega", Omega)
     H = _int("harmonics", harmonics, 0)
     nu = _int("subharmonic", subharmonic, 1)
-    N = _samples(samples, H)
-    basis = _Basis(H, N)
+    N = sample_count(samples, H)
+    basis = FourierBasis(H, N)
     X = _initial(p, H, nu, initial)
-    X, ok, _ = _newton(lambda Y: _residual(p, Y, basis, nu), X, tol, max_iter)
+    X, ok, _ = newton_solve(lambda Y: _residual(p, Y, basis, nu), X, tol, max_iter)
     res = float(np.linalg.norm(_residual(p, X, basis, nu, jacobian=False)))
     orbit = PeriodicOrbit(p, nu, X, np.array([]), "harmonic-balance", res, ok)
     if not ok:
@@ -261,7 +263,7 @@ def _resample(X, nu_from, nu_to, H):
 
 def shooting(p, initial, nu=1, steps_per_period=512, tol=1e-11, max_iter=40):
     """Periodic orbit by shooting on the compiled RK4 flow: Newton on ``phi_T(x0) - x0 = 0``."""
-    p, _ = _as_dimensionless(p)
+    p, _ = as_dimensionless(p)
     x = np.array(initial.state0 if isinstance(initial, PeriodicOrbit) else initial, dtype=float)
     for _ in range(max_iter):
         u, v, M = _monodromy(p, nu, x[0], x[1], steps_per_period)
@@ -283,7 +285,7 @@ def periodic_orbit(p, Omega=None, method="hb", nu=1, harmonics=15, initial=None,
     solution; its orbit is sampled over one period by the same RK4 and expanded in
     `harmonics` harmonics for the returned :class:`PeriodicOrbit`.
     """
-    p, _ = _as_dimensionless(p)
+    p, _ = as_dimensionless(p)
     if Omega is not None:
         p = p.with_value("Omega", Omega)
     if method in ("hb", "harmonic-balance"):
@@ -444,12 +446,12 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
                                              subharmonic=subharmonic, step=step, min_step=min_step,
                                              max_step=max_step, max_points=max_points, tol=tol,
                                              stability=stability, progress=progress)  # fmt: skip
-    p, _ = _as_dimensionless(p)
+    p, _ = as_dimensionless(p)
     t0 = time.perf_counter()
     H = _int("harmonics", harmonics, 0)
     nu = _int("subharmonic", subharmonic, 1)
-    N = _samples(samples, H)
-    basis = _Basis(H, N)
+    N = sample_count(samples, H)
+    basis = FourierBasis(H, N)
     def R(X, lam, jac=True):
         return _residual(p.with_value(name, lam), X, basis, nu, jac)
 
@@ -506,14 +508,14 @@ def branch_at_period_doubling(branch, point, step=0.01, min_step=1e-5, max_step=
     """
     t0 = time.perf_counter()
     p, name, nu, H = branch.params, branch.name, branch.nu, branch.harmonics
-    basis1 = _Basis(H, branch.samples)
+    basis1 = FourierBasis(H, branch.samples)
     lam = float(point.value)
-    X1, ok, _ = _newton(lambda Y: _residual(p.with_value(name, lam), Y, basis1, nu),
+    X1, ok, _ = newton_solve(lambda Y: _residual(p.with_value(name, lam), Y, basis1, nu),
                         branch.coefficients[point.index - 1], tol, 60)  # fmt: skip
     if not ok:
         return None
     nu2, H2 = 2 * nu, 2 * H
-    basis2 = _Basis(H2, 2 * branch.samples)
+    basis2 = FourierBasis(H2, 2 * branch.samples)
     X2 = _resample(X1, nu, nu2, H2)
 
     def R2(X, lm, jac=True):
@@ -589,7 +591,7 @@ def continuation(R, X, start, stop, name="parameter", step=0.01, min_step=1e-5, 
         return (R(X, lam + d, False) - R(X, lam - d, False)) / (2 * d)
 
     if tangent is None:
-        X, ok, _ = _newton(lambda Y: R(Y, start), X, tol, 60)
+        X, ok, _ = newton_solve(lambda Y: R(Y, start), X, tol, 60)
         if not ok:
             raise RuntimeError(f"harmonic balance found no solution at {name} = {start:g} to "
                                "start the branch; start elsewhere or give `initial`")  # fmt: skip
