@@ -112,6 +112,7 @@ def test_exudyn_is_imported_only_by_the_mbs_family():
 # to_npz/to_csv/plot methods; that is the one permitted upward step.
 LAYERS = [
     {"errors", "version", "jit"},
+    {"system"},
     {"pair"},
     {"geometry"},
     {"gearbox"},

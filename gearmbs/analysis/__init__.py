@@ -4,7 +4,7 @@ Nothing here imports matplotlib; see :mod:`gearmbs.plotting` for figures.
 """
 
 from .bifurcation import Bifurcation, bifurcation, frequency_response
-from .classify import (Classification, classify, classify_many, detect_period, is_closed_curve,
+from .classify import (Classification, classify, classify_many, classify_system, detect_period, is_closed_curve,
                        period_residuals, settled)
 from .energy import EnergyBalance, GearboxEnergyBalance, energy_balance, gearbox_energy_balance
 from .lyapunov import largest_lyapunov
@@ -20,6 +20,7 @@ __all__ = [
     "bifurcation",
     "classify",
     "classify_many",
+    "classify_system",
     "detect_period",
     "energy_balance",
     "gearbox_energy_balance",

@@ -6,7 +6,9 @@ import numpy as np
 
 from ..errors import GearParameterError
 from ..errors import check_count as _count
+from ..pair.params import DimensionlessParams, GearPairParams
 from ..pair.sdof import as_dimensionless, dynamic_factor, simulate_batch
+from ..system import as_system
 
 DIRECTIONS = ("up", "down", "independent")
 
@@ -210,8 +212,10 @@ def bifurcation(
 
     Parameters
     ----------
-    params : DimensionlessParams or GearPairParams
-        Base parameter set.
+    params : DimensionlessParams, GearPairParams or any system
+        Base parameter set; a gearbox (config, dict or model) is swept over its input
+        speed (`name` ``"Omega"``, ``"input_speed"`` or ``"input_speed_rpm"``), each value
+        from its static preload (``direction="independent"``), in one compiled batch.
     name : str
         Any name accepted by :meth:`DimensionlessParams.with_value`.
     values : array_like
@@ -251,6 +255,9 @@ def bifurcation(
         On Ctrl-C or an error during a continuation sweep, with the finished values in
         ``.partial`` (resume with ``resume=exc.partial``).
     """
+    if not isinstance(params, (DimensionlessParams, GearPairParams)):
+        return _system_bifurcation(params, name, values, direction, periods, transient,
+                                   steps_per_period)  # fmt: skip
     p, _ = as_dimensionless(params)
     if direction not in DIRECTIONS:
         raise GearParameterError("direction", direction, f"one of {DIRECTIONS}")
@@ -378,3 +385,26 @@ def frequency_response(params, values, name="Omega", direction="up", **kwargs):
     Use the returned ``rms``, ``peak_to_peak`` and ``dynamic_factor`` arrays.
     """
     return bifurcation(params, name, values, direction=direction, **kwargs)
+
+
+def _system_bifurcation(system, name, values, direction, periods, transient, steps_per_period):
+    """:func:`bifurcation` of a system other than the oscillator, from its sections."""
+    sys_ = as_system(system, "params")
+    if direction != "independent":
+        raise GearParameterError("direction", direction, f"'independent' for a {sys_.kind} "
+                                 "(each run starts from its static preload)")  # fmt: skip
+    values = np.asarray(values, dtype=float)
+    if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
+        raise GearParameterError("values", values, "a non-empty 1-D array of finite numbers")
+    periods = _count("periods", periods, 1)
+    transient = _count("transient", transient, 0)
+    steps_per_period = _count("steps_per_period", steps_per_period, 4)
+    sec = sys_.sections(name, values, periods=periods, transient=transient,
+                        steps_per_period=steps_per_period)  # fmt: skip
+    nan = np.full(values.size, np.nan)
+    return Bifurcation(name, values, direction, sys_, list(sec.poincare_u),
+                       list(sec.poincare_du), sec.u_rms, sec.u_peak_to_peak, sec.u_mean,
+                       nan, nan, nan, sec.separations, sec.backside_impacts,
+                       lyapunov=sec.lyapunov, diverged=sec.diverged,
+                       settings=dict(periods=periods, transient=transient,
+                                     steps_per_period=steps_per_period, system=sys_.kind))

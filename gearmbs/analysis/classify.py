@@ -5,7 +5,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GearParameterError
+from ..pair.params import DimensionlessParams, GearPairParams
 from ..pair.sdof import as_dimensionless, simulate_batch
+from ..system import as_system
 
 KINDS = ("periodic", "quasi-periodic", "chaotic", "unbounded", "undetermined")
 
@@ -160,7 +162,9 @@ def classify(
 
     Parameters
     ----------
-    params : DimensionlessParams or GearPairParams
+    params : DimensionlessParams, GearPairParams or any system
+        A gearbox (config, dict or model) or another :class:`gearmbs.system.System` is
+        classified by :func:`classify_system` from the section of its mesh deflection.
     transient, periods, steps_per_period : int
         As for :func:`gearmbs.simulate`; the exponent is averaged over `periods`.
     initial_state : (u0, du0), optional
@@ -189,6 +193,10 @@ def classify(
     >>> c.kind, c.period, c.impact
     ('periodic', 1, 'none')
     """
+    if not isinstance(params, (DimensionlessParams, GearPairParams)):
+        return classify_system(params, transient=transient, periods=periods,
+                               steps_per_period=steps_per_period, max_period=max_period,
+                               rtol=rtol, lyapunov_tol=lyapunov_tol)  # fmt: skip
     p, _ = as_dimensionless(params)
     return classify_many(
         [p],
@@ -296,3 +304,70 @@ def classify_many(
         impact = "none" if seps == 0 else ("double-sided" if backs > 0 else "single-sided")
         out.append(Classification(kind, n, lam, impact, seps, backs, pu, pdu, why, p, int(used[i])))
     return out
+
+
+def _label(pu, pdu, lam, tol, max_period, rtol):
+    """(kind, period, why) of a stationary section and its exponent (see :func:`classify`)."""
+    n = detect_period(pu, pdu, max_period, rtol)
+    if n is not None:
+        return "periodic", n, f"Poincare section repeats every {n} mesh period(s)"
+    if lam > tol:
+        return "chaotic", None, f"no period <= {max_period} and exponent {lam:.3g} > {tol:.2g}"
+    if abs(lam) <= tol and is_closed_curve(pu, pdu):
+        return "quasi-periodic", None, (f"exponent {lam:.3g} within +-{tol:.2g} and the "
+                                        "section fills a stationary closed curve")  # fmt: skip
+    if lam < -tol:
+        return "undetermined", None, (f"attracting (exponent {lam:.3g}) and settled, but no "
+                                      f"period <= {max_period}")  # fmt: skip
+    return "undetermined", None, (f"no period <= {max_period}, exponent {lam:.3g}, section "
+                                  "not a closed curve")  # fmt: skip
+
+
+def classify_system(system, name=None, values=None, *, transient=300, periods=200,
+                    steps_per_period=256, max_period=16, rtol=1e-4, lyapunov_tol=None):
+    """Classify the response of any :class:`gearmbs.system.System` (a gearbox, ...).
+
+    The same tests as :func:`classify` on the section the system provides (for a gearbox:
+    its mesh deflection in the variables of Eq. 13), one label per value of parameter
+    `name` (default: the system at its own operating point). Runs are not extended: a
+    section that is not yet stationary is ``"undetermined"`` (raise `transient`).
+
+    Returns
+    -------
+    Classification, or a list of them when `values` is given
+    """
+    sys_ = as_system(system)
+    if isinstance(sys_, _oscillator_type()) and name is None:
+        return classify(sys_.params, transient, periods, steps_per_period, None, max_period,
+                        rtol, lyapunov_tol)  # fmt: skip
+    if name is None:
+        name = "Omega"
+    single = values is None
+    vals = [sys_.value(name)] if single else list(np.atleast_1d(values))
+    sec = sys_.sections(name, vals, periods=periods, transient=transient,
+                        steps_per_period=steps_per_period)  # fmt: skip
+    out = []
+    for i in range(len(vals)):
+        pu, pdu, lam = sec.poincare_u[i], sec.poincare_du[i], float(sec.lyapunov[i])
+        tol = lyapunov_tol or 5.0 / (periods * sec.mesh_period[i])
+        seps, backs = int(sec.separations[i]), int(sec.backside_impacts[i])
+        if sec.diverged[i]:
+            out.append(Classification("unbounded", None, float("nan"), "unbounded", -1, -1, pu,
+                                      pdu, f"the state became non-finite at tau = "
+                                      f"{sec.divergence_tau[i]:.4g}", sys_, int(transient)))
+            continue
+        if not settled(pu, pdu, max_period=max_period, period_rtol=rtol) and lam <= tol:
+            kind, n, why = "undetermined", None, (
+                f"still settling after {transient} transient mesh periods (raise `transient`)")
+        else:
+            kind, n, why = _label(pu, pdu, lam, tol, max_period, rtol)
+        impact = "none" if seps == 0 else ("double-sided" if backs > 0 else "single-sided")
+        out.append(Classification(kind, n, lam, impact, seps, backs, pu, pdu, why, sys_,
+                                  int(transient)))  # fmt: skip
+    return out[0] if single else out
+
+
+def _oscillator_type():
+    from ..pair.system import OscillatorSystem
+
+    return OscillatorSystem

@@ -65,8 +65,12 @@ from .solver import (  # noqa: F401
     LateralBatch,
     simulate_lateral,
 )
+from .system import SPEED_PARAMETERS, GearboxSystem  # noqa: F401
+from . import system  # noqa: F401  (registers gearboxes with gearmbs.system)
 
 __all__ = [
+    "GearboxSystem",
+    "SPEED_PARAMETERS",
     "Assembly",
     "BearingSpec",
     "Campbell",

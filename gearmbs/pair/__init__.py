@@ -54,8 +54,11 @@ from .sdof import (  # noqa: F401
     SDOFResult,
     simulate,
 )
+from .system import OscillatorSystem  # noqa: F401
+from . import system  # noqa: F401  (registers the oscillator with gearmbs.system)
 
 __all__ = [
+    "OscillatorSystem",
     "BatchResult",
     "DimensionlessParams",
     "Gear",

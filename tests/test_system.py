@@ -1,0 +1,71 @@
+"""The system interface: one classify / bifurcation for the oscillator and for gearboxes."""
+
+import numpy as np
+import pytest
+
+import gearmbs as gm
+from gearmbs.gearbox import GearboxSystem, lumped_pair_config
+from gearmbs.pair import OscillatorSystem
+from gearmbs.system import System, as_system
+
+STIFF = {"kxx": 1e12, "kyy": 1e12}
+
+
+def _rigid_pair():
+    phys = gm.presets.seed_paper()
+    return phys, lumped_pair_config(phys, (STIFF, STIFF))
+
+
+def test_as_system_dispatches_and_names_bad_input():
+    phys, cfg = _rigid_pair()
+    assert isinstance(as_system(phys), OscillatorSystem)
+    assert isinstance(as_system(phys.dimensionless()), OscillatorSystem)
+    g = as_system(cfg)
+    assert isinstance(g, GearboxSystem) and isinstance(g, System)
+    assert g.state_size == 12  # two gears on bearings: x, y, theta each, and their rates
+    # the gearbox's Omega is the mesh frequency over sqrt(km / me) of the mesh: the pair's
+    assert g.value("Omega") == pytest.approx(phys.dimensionless().Omega, rel=1e-12)
+    with pytest.raises(gm.GearParameterError, match="system"):
+        as_system(42)
+    with pytest.raises(gm.GearParameterError, match="name"):
+        g.speeds("zeta", [0.1])
+
+
+def test_gearbox_sections_match_the_oscillator_in_the_rigid_bearing_limit():
+    # bearings 1e12 N/m against a 1.7e9 N/m mesh: the mesh mode moves by km / kb ~ 2e-3
+    # relative, so sections away from a jump agree to a few 1e-3 of the response's
+    # peak-to-peak (measured: 4e-5 at Omega 0.6, 2e-3 at 0.85, both period 1 with impacts)
+    phys, cfg = _rigid_pair()
+    vals = [0.6, 0.85]
+    kw = dict(direction="independent", periods=20, transient=200, steps_per_period=256)
+    bg = gm.bifurcation(cfg, "Omega", vals, **kw)
+    bs = gm.bifurcation(phys, "Omega", vals, **kw)
+    for i in range(len(vals)):
+        scale = bs.peak_to_peak[i]
+        assert scale > 1.0  # a real response, not the trivial solution
+        assert np.max(np.abs(bg.points[i] - bs.points[i])) < 1e-2 * scale
+        assert bg.peak_to_peak[i] == pytest.approx(scale, rel=1e-2)
+        assert bg.separations[i] == bs.separations[i]
+    cg = gm.analysis.classify_system(cfg, "Omega", vals, transient=200, periods=40)
+    cs = gm.analysis.classify_many([phys.dimensionless().with_value("Omega", v) for v in vals],
+                                   200, 40)  # fmt: skip
+    assert [(c.kind, c.period, c.impact) for c in cg] == [(c.kind, c.period, c.impact) for c in cs]
+
+
+def test_classify_takes_a_gearbox_and_finds_the_period_of_its_dte():
+    # independent check: the period read straight off the recorded mesh deflection
+    _, cfg = _rigid_pair()
+    c = gm.classify(cfg, transient=200, periods=40)
+    r = gm.lateral.simulate_lateral(cfg, periods=8, transient=200, steps_per_period=256)
+    d = r.delta[0] if r.delta.ndim > 1 else r.delta
+    N = 256
+    def repeats(n):
+        return np.max(np.abs(d[n * N:] - d[:-n * N])) < 1e-6 * np.ptp(d)
+    period = next(n for n in range(1, 5) if repeats(n))
+    assert c.kind == "periodic" and c.period == period
+
+
+def test_gearbox_bifurcation_needs_independent_runs():
+    _, cfg = _rigid_pair()
+    with pytest.raises(gm.GearParameterError, match="direction"):
+        gm.bifurcation(cfg, "Omega", [0.8], direction="up")
