@@ -46,7 +46,7 @@ def as_harmonics(harmonics, name):
     return tuple(pairs)
 
 
-def fourier_series(phase, harmonics, mean=0.0, cos=np.cos):
+def fourier_series(phase, harmonics, mean=0.0, cos=np.cos, cache=None):
     """Evaluate ``mean + sum_j a_j cos(j * phase + phi_j)`` (Eqs. 7, 8, 13, 17).
 
     Parameters
@@ -59,6 +59,10 @@ def fourier_series(phase, harmonics, mean=0.0, cos=np.cos):
         Constant term (k_m, e_m, 1, ...).
     cos : callable
         Cosine for the argument type: ``np.cos``, ``math.cos`` or ``exudyn.symbolic.cos``.
+    cache : dict, optional
+        Cosines ``cos(j * phase + phi_j)`` by ``(j, phi_j)``, shared between calls on the
+        *same* `phase` (a batch of series that differ in their amplitudes only, such as
+        the forcing of Eq. 13 across Omega); the sum is the same to the bit.
 
     Examples
     --------
@@ -68,7 +72,11 @@ def fourier_series(phase, harmonics, mean=0.0, cos=np.cos):
     # arrays in, arrays out, even without harmonics
     total = np.full(np.shape(phase), mean, dtype=float) if isinstance(phase, np.ndarray) else mean
     for j, (amp, ph) in enumerate(harmonics, start=1):
-        term = amp * cos((phase if j == 1 else j * phase) + ph)
+        if cache is None:
+            c = cos((phase if j == 1 else j * phase) + ph)
+        elif (c := cache.get((j, ph))) is None:
+            c = cache[(j, ph)] = cos((phase if j == 1 else j * phase) + ph)
+        term = amp * c
         # a literal zero mean adds nothing (and no node to a symbolic expression tree)
         total = (
             term if (j == 1 and isinstance(total, (int, float)) and total == 0) else total + term

@@ -23,12 +23,17 @@ from .stats import (
     STAT_XSQ, STAT_XSUM,
 )  # fmt: skip
 from .backlash import dead_zone_slope, make_dead_zone
+from .mesh import make_contact_force
 
 #: trajectories integrated side by side per group (the vector width the compiler uses)
 LANES = 16
 
 _f = numba.njit(cache=True, inline="always")(make_dead_zone(min, max))
 _fslope = numba.njit(cache=True, inline="always")(dead_zone_slope)
+# the package's one mesh force, k f(u - e) + c (u' - e') [g(u - e)], in the variables of
+# Eq. 13 (e is in the forcing, so it enters as 0; c = 2 zeta)
+_force_free = numba.njit(cache=True, inline="always")(make_contact_force(_f))
+_force_gated = numba.njit(cache=True, inline="always")(make_contact_force(_f, _fslope))
 
 
 @numba.njit(cache=True, inline="always")
@@ -49,25 +54,25 @@ def _in_contact(x, u, bb):
     return x * _fslope(u, bb)
 
 
-def _make_steps(damper):
+def _make_steps(force, damper):
     """The RK4 step of Eq. 13 from (u, v) and the same step of its variational equation
-    along the stage points, for the damper law `damper` (written once, compiled for both
-    laws so the common one carries no switch). Without gap damping the jump of the damper
-    at contact changes is not in the tangent step."""
+    along the stage points, for the mesh force `force` and its damper law `damper`
+    (written once, compiled for both laws so the common one carries no switch). Without
+    gap damping the jump of the damper at contact changes is not in the tangent step."""
 
     def rk4_step(u, v, z2, bb, hh, k0, g0, k1, g1, k2, g2):
         half = 0.5 * hh
         sixth = hh / 6.0
-        a1 = g0 - damper(z2 * v, u, bb) - k0 * _f(u, bb)
+        a1 = g0 - force(k0, 0.0, 0.0, u, v, z2, bb)
         u2 = u + half * v
         v2 = v + half * a1
-        a2 = g1 - damper(z2 * v2, u2, bb) - k1 * _f(u2, bb)
+        a2 = g1 - force(k1, 0.0, 0.0, u2, v2, z2, bb)
         u3 = u + half * v2
         v3 = v + half * a2
-        a3 = g1 - damper(z2 * v3, u3, bb) - k1 * _f(u3, bb)
+        a3 = g1 - force(k1, 0.0, 0.0, u3, v3, z2, bb)
         u4 = u + hh * v3
         v4 = v + hh * a3
-        a4 = g2 - damper(z2 * v4, u4, bb) - k2 * _f(u4, bb)
+        a4 = g2 - force(k2, 0.0, 0.0, u4, v4, z2, bb)
         un = u + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
         vn = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         return un, vn, u2, u3, u4
@@ -94,8 +99,8 @@ def _make_steps(damper):
     return jit(rk4_step), jit(tangent_step)
 
 
-_rk4_step, _tangent_step = _make_steps(_free)
-_rk4_step_contact, _tangent_step_contact = _make_steps(_in_contact)
+_rk4_step, _tangent_step = _make_steps(_force_free, _free)
+_rk4_step_contact, _tangent_step_contact = _make_steps(_force_gated, _in_contact)
 
 
 @numba.njit(cache=True, parallel=True)
@@ -275,7 +280,8 @@ def _observe(st, region, l, u, v, bb, z2, k, e, j, side, gated):
     st[STAT_XMAX, l] = max(st[STAT_XMAX, l], x)
     st[STAT_XSUM, l] += x
     st[STAT_XSQ, l] += x * x
-    force = k * _f(u, bb) + (_in_contact(z2 * v, u, bb) if gated else z2 * v)
+    force = (_force_gated(k, 0.0, 0.0, u, v, z2, bb) if gated
+             else _force_free(k, 0.0, 0.0, u, v, z2, bb))  # fmt: skip
     st[STAT_FMAX, l] = max(st[STAT_FMAX, l], force)
     st[STAT_FMIN, l] = min(st[STAT_FMIN, l], force)
     if j > 0:

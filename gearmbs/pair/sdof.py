@@ -23,7 +23,7 @@ from .backlash import contact_region, dead_zone, dead_zone_branch, dead_zone_slo
 from ..errors import DivergenceError, GearParameterError
 from ..errors import check_count as _count
 from .excitation import error_forcing_harmonics, fourier_series
-from .mesh import mesh_force_expression
+from .mesh import make_contact_force, mesh_force_expression
 from .params import DimensionlessParams, GearPairParams
 
 METHODS = ("rk4", "adaptive")
@@ -88,7 +88,7 @@ def excitation_tables_batch(plist, steps_per_period):
 
     Members with equal stiffness or error harmonics share one evaluation of their series;
     the forcing of Eq. 13 (whose amplitudes scale with Omega^2) shares the cosines of equal
-    harmonic phases and adds the terms in the order :func:`fourier_series` does.
+    harmonic phases (:func:`fourier_series` with a cache).
     """
     N = steps_per_period
     B = len(plist)
@@ -104,13 +104,8 @@ def excitation_tables_batch(plist, steps_per_period):
         if p.error not in e_cache:
             e_cache[p.error] = fourier_series(phase, p.error, 0.0)
         etab[i] = e_cache[p.error]
-        g = np.full(2 * N, p.F0, dtype=float)
-        for j, (amp, ph) in enumerate(error_forcing_harmonics(p.error, p.Omega), start=1):
-            key = (j, ph)
-            if key not in cos_cache:
-                cos_cache[key] = np.cos((phase if j == 1 else j * phase) + ph)
-            g = g + amp * cos_cache[key]
-        gtab[i] = g
+        gtab[i] = fourier_series(phase, error_forcing_harmonics(p.error, p.Omega), p.F0,
+                                 cache=cos_cache)  # fmt: skip
     return ktab, gtab, etab
 
 
@@ -600,13 +595,17 @@ def _adaptive(p, periods, transient, N, initial_state, rtol, atol):
     forcing_h = error_forcing_harmonics(p.error, p.Omega)
     two_zeta, b, Om = 2.0 * p.zeta, p.b, p.Omega
 
+    # the one mesh force on the smooth branch of each region; without gap damping the
+    # damper acts on the contact branches only
+    branch_force = {r: make_contact_force(lambda x, bb, r=r: dead_zone_branch(x, bb, r),
+                                          None if p.gap_damping else (lambda x, bb, r=r: abs(r)))
+                    for r in (-1, 0, 1)}  # fmt: skip
+
     def rhs(tau, y, region):
         ph = Om * tau
         k = fourier_series(ph, p.stiffness, 1.0, math.cos)
         g = fourier_series(ph, forcing_h, p.F0, math.cos)
-        # without gap damping the damper acts on the contact branches only
-        damp = two_zeta if (p.gap_damping or region != 0) else 0.0
-        return [y[1], g - damp * y[1] - k * dead_zone_branch(y[0], b, region)]
+        return [y[1], g - branch_force[region](k, 0.0, 0.0, y[0], y[1], two_zeta, b)]
 
     def boundary(level, direction):
         def ev(tau, y, region):
