@@ -100,13 +100,13 @@ int main(int argc, char **argv) {
                     double k0 = K[a * LANES + l], g0 = G[a * LANES + l], k1 = K[c * LANES + l];
                     double g1 = G[c * LANES + l], k2 = K[d * LANES + l], g2 = G[d * LANES + l];
                     double U = u[l], V = v[l];
-                    double a1 = g0 - (k0 * dz(U, Bk) + Z * V);
+                    double a1 = g0 - Z * V - k0 * dz(U, Bk);
                     double u2 = U + half * V, v2 = V + half * a1;
-                    double a2 = g1 - (k1 * dz(u2, Bk) + Z * v2);
+                    double a2 = g1 - Z * v2 - k1 * dz(u2, Bk);
                     double u3 = U + half * v2, v3 = V + half * a2;
-                    double a3 = g1 - (k1 * dz(u3, Bk) + Z * v3);
+                    double a3 = g1 - Z * v3 - k1 * dz(u3, Bk);
                     double u4 = U + H * v3, v4 = V + H * a3;
-                    double a4 = g2 - (k2 * dz(u4, Bk) + Z * v4);
+                    double a4 = g2 - Z * v4 - k2 * dz(u4, Bk);
                     u[l] = U + sixth * (V + 2.0 * v2 + 2.0 * v3 + v4);
                     v[l] = V + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
                 }

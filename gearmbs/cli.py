@@ -193,7 +193,8 @@ def cmd_simulate(args):
     p, physical = build_params(args)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    r = gm.simulate(physical or p, args.periods, args.transient, args.steps, method=args.method)
+    r = gm.simulate(physical or p, periods=args.periods, transient=args.transient,
+                    steps_per_period=args.steps, method=args.method)
     c = classify(
         p, transient=args.transient, periods=max(args.periods, 200), steps_per_period=args.steps
     )

@@ -140,13 +140,13 @@ def run_case(case, variants=VARIANTS, with_adaptive=True):
     ph = case.params
     d = ph.dimensionless()
     N = case.steps_per_period
-    ref = simulate(d, case.periods, case.transient, N)
+    ref = simulate(d, periods=case.periods, transient=case.transient, steps_per_period=N)
     amp = float(np.ptp(ref.u))
     res = CaseResult(case.name, case.description, case.chaotic, amp)
     histories = {"SDOF rk4": ref}
     for rotors, uf in variants:
         model = GearPairModel(ph, rotors=rotors, user_function=uf)
-        m = model.simulate(case.periods, case.transient, N)
+        m = model.simulate(periods=case.periods, transient=case.transient, steps_per_period=N)
         key = f"exudyn {rotors}/{uf}"
         histories[key] = m
         res.wall_times[key] = m.wall_time
@@ -157,7 +157,8 @@ def run_case(case, variants=VARIANTS, with_adaptive=True):
     res.energy_residual = energy_balance(d, m.tau, m.u, m.du).relative_residual
     if not case.chaotic:
         if with_adaptive:
-            a = simulate(d, case.periods, case.transient, N, method="adaptive")
+            a = simulate(d, periods=case.periods, transient=case.transient, steps_per_period=N,
+                         method="adaptive")
             res.error_adaptive = float(np.max(np.abs(a.u - ref.u)) / amp)
             worst_mbs_vs_adaptive = max(
                 float(np.max(np.abs(h.u - a.u)) / amp)
@@ -174,17 +175,18 @@ def run_case(case, variants=VARIANTS, with_adaptive=True):
         return res, histories
 
     # chaotic: a short pointwise horizon from the same start, then invariants
-    short = simulate(d, 5, 0, N)
+    short = simulate(d, periods=5, transient=0, steps_per_period=N)
     model = GearPairModel(ph, rotors="1d", user_function="symbolic")
-    m_short = model.simulate(5, 0, N)
+    m_short = model.simulate(periods=5, transient=0, steps_per_period=N)
     res.invariants["pointwise, first 5 periods"] = float(
         np.max(np.abs(m_short.u - short.u)) / np.ptp(short.u)
     )
     c = classify(d, transient=case.transient, periods=case.periods, steps_per_period=N)
     res.invariants["SDOF Lyapunov exponent"] = c.lyapunov
     u0 = short.u[0]
-    m_pert = model.simulate(60, 0, N, initial_state=(u0 + 1e-9, 0.0))
-    m_base = model.simulate(60, 0, N)
+    m_pert = model.simulate(periods=60, transient=0, steps_per_period=N,
+                            initial_state=(u0 + 1e-9, 0.0))
+    m_base = model.simulate(periods=60, transient=0, steps_per_period=N)
     res.invariants["exudyn divergence rate"] = _divergence_rate(m_base, m_pert, amp)
     ok = res.invariants["pointwise, first 5 periods"] <= TOL_RK4
     ok &= (res.invariants["SDOF Lyapunov exponent"] > 0) and (

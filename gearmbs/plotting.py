@@ -334,3 +334,58 @@ def plot_branch(branch, sweep=None, measure="peak_to_peak", ax=None, title=None)
     ax.legend(fontsize=8)
     ax.set_title(title or "Periodic orbits by harmonic balance with Floquet stability")
     return fig, ax
+
+
+def plot_fields(result, title=None):
+    """The table of any result (:meth:`gearmbs.results.Result.columns`) against its first
+    column, one panel per quantity; for results without a figure of their own."""
+    plt = _plt()
+    cols = result.columns()
+    if len(cols) < 2:
+        raise ValueError(f"{type(result).__name__} has no table to plot; see describe()")
+    names = list(cols)
+    x = names[0]
+    fig, axes = plt.subplots(len(names) - 1, 1, figsize=(7, 1.8 + 1.6 * (len(names) - 1)),
+                             sharex=True, squeeze=False, layout="constrained")  # fmt: skip
+    for ax, name in zip(axes[:, 0], names[1:]):
+        ax.plot(cols[x], cols[name], ".-", ms=3)
+        ax.set_ylabel(name)
+    axes[-1, 0].set_xlabel(x)
+    fig.suptitle(title or type(result).__name__)
+    return fig, axes[:, 0]
+
+
+def plot_section(result, title=None):
+    """Poincare section of a classification (u, du/dtau once per mesh period)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5, 4.2), layout="constrained")
+    ax.plot(result.poincare_u, result.poincare_du, ".", ms=4)
+    ax.set_xlabel("u (mesh deflection / l)")
+    ax.set_ylabel("du/dtau")
+    period = f", period {result.period}" if result.period else ""
+    ax.set_title(title or f"{result.kind}{period}, impacts: {result.impact}", fontsize=10)
+    return fig, ax
+
+
+def plot_spectrum(spectrum, max_order=8, title=None):
+    """Amplitude against frequency in mesh orders."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 3.2), layout="constrained")
+    keep = spectrum.order <= max_order
+    ax.semilogy(spectrum.order[keep], np.maximum(spectrum.amplitude[keep], 1e-16))
+    ax.set_xlabel("frequency / mesh frequency")
+    ax.set_ylabel("amplitude")
+    ax.set_title(title or "amplitude spectrum", fontsize=10)
+    return fig, ax
+
+
+def plot_energy_balance(balance, title=None):
+    """The terms of an energy balance as bars (supplied positive, dissipated negative)."""
+    plt = _plt()
+    terms = {k: float(v) for k, v in vars(balance).items()
+             if isinstance(v, (int, float, np.floating))}  # fmt: skip
+    fig, ax = plt.subplots(figsize=(6, 3.2), layout="constrained")
+    ax.barh(list(terms), list(terms.values()))
+    ax.set_xlabel("energy over the window")
+    ax.set_title(title or f"residual {balance.relative_residual:.2e} (relative)", fontsize=10)
+    return fig, ax

@@ -29,10 +29,11 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from .errors import GearParameterError
+from .results import Result
 
 
 @dataclass(frozen=True)
-class Sections:
+class Sections(Result):
     """A batch of runs of one system over values of one parameter.
 
     Attributes

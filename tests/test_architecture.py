@@ -111,7 +111,8 @@ def test_exudyn_is_imported_only_by_the_mbs_family():
 # a lower layer (the applications of the top layer call each other). Results reach the presentation services (io, plotting) lazily, inside their
 # to_npz/to_csv/plot methods; that is the one permitted upward step.
 LAYERS = [
-    {"errors", "version", "jit"},
+    {"errors", "version", "jit", "deprecation"},
+    {"results"},
     {"system"},
     {"pair"},
     {"geometry"},

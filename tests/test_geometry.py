@@ -270,7 +270,7 @@ def test_from_geometry_error_from_tip_relief():
     g1 = G.SpurGear(teeth=25, module=4e-3, face_width=0.02, tip_relief=rel, bore_diameter=0.04)
     g2 = G.SpurGear(teeth=40, module=4e-3, face_width=0.02, tip_relief=rel, bore_diameter=0.06)
     pair = G.GearPairGeometry(g1, g2)
-    p = gm.GearPairParams.from_geometry(pair, 150.0, 0.05, input_speed=1000.0)
+    p = gm.GearPairParams.from_geometry(pair, 150.0, 0.05, input_speed_rpm=1000.0)
     assert p.error  # relief makes an error the models see
     te = pair.transmission_error(150.0)
     mean, h = te.model_error_series(10)

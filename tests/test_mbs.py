@@ -181,7 +181,8 @@ def test_initial_angles_and_speeds():
 
 def test_generalized_alpha_is_available_and_close():
     ph = S(sigma=0.0, error=((0.3e-6, 0.0),))
-    ga = GearPairModel(ph).simulate(4, 20, 256, solver="generalized-alpha")
+    ga = GearPairModel(ph).simulate(periods=4, transient=20, steps_per_period=256,
+                                    method="generalized-alpha")
     rk = GearPairModel(ph).simulate(4, 20, 256)
     # implicit, second order, numerically damped: only a loose agreement is expected
     assert np.max(np.abs(ga.u - rk.u)) / np.ptp(rk.u) < 0.05
@@ -201,8 +202,8 @@ def test_model_argument_errors(kw, fragment):
 
 def test_simulate_argument_errors():
     m = GearPairModel(S())
-    with pytest.raises(gm.GearParameterError, match="`solver`"):
-        m.simulate(1, 0, 16, solver="euler")
+    with pytest.raises(gm.GearParameterError, match="`method`"):
+        m.simulate(periods=1, transient=0, steps_per_period=16, method="euler")
     with pytest.raises(gm.GearParameterError, match="`steps_per_period`"):
         m.simulate(1, 0, 1)
     with pytest.raises(gm.GearParameterError, match="`params`"):

@@ -55,8 +55,10 @@ def test_forces_and_dimensionless_group():
 def test_with_frequency_ratio_and_speed():
     p = pair()
     assert p.with_frequency_ratio(1.7).Omega == pytest.approx(1.7)
-    q = p.with_input_speed(1500)
+    q = p.with_input_speed_rpm(1500)
     assert q.omega_e == pytest.approx(1500 * 2 * math.pi / 60 * 20)
+    # rad/s without a suffix, as the input_speed property reads it back
+    assert p.with_input_speed(157.0).input_speed == pytest.approx(157.0, rel=1e-15)
 
 
 def test_seed_paper_preset():

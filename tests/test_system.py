@@ -33,23 +33,39 @@ def test_as_system_dispatches_and_names_bad_input():
 
 def test_gearbox_sections_match_the_oscillator_in_the_rigid_bearing_limit():
     # bearings 1e12 N/m against a 1.7e9 N/m mesh: the mesh mode moves by km / kb ~ 2e-3
-    # relative, so sections away from a jump agree to a few 1e-3 of the response's
-    # peak-to-peak (measured: 4e-5 at Omega 0.6, 2e-3 at 0.85, both period 1 with impacts)
+    # relative, so the sections agree to a few 1e-3 of the response's peak-to-peak
+    # (measured: up to 5e-3 of it). Both start from the same state (the gearbox's preload,
+    # dimensionless_start): the seed pair has coexisting orbits at several of these
+    # ratios, and the static deflection of Eq. 13 lies in another basin than the preload.
+    from gearmbs.gearbox import assemble
+    from gearmbs.gearbox.solver import dimensionless_start
+
     phys, cfg = _rigid_pair()
-    vals = [0.6, 0.85]
-    kw = dict(direction="independent", periods=20, transient=200, steps_per_period=256)
-    bg = gm.bifurcation(cfg, "Omega", vals, **kw)
-    bs = gm.bifurcation(phys, "Omega", vals, **kw)
-    for i in range(len(vals)):
-        scale = bs.peak_to_peak[i]
+    vals = [0.6, 0.8, 1.6, 2.0]
+    sec = as_system(cfg).sections("Omega", vals, periods=20, transient=200, steps_per_period=256)
+    for i, v in enumerate(vals):
+        ph = phys.with_frequency_ratio(v)
+        u0 = dimensionless_start(assemble(lumped_pair_config(ph, (STIFF, STIFF))))
+        ref = gm.simulate_batch([ph.dimensionless()], periods=20, transient=200,
+                                steps_per_period=256, initial_state=[u0])  # fmt: skip
+        scale = float(ref.u_max[0] - ref.u_min[0])
         assert scale > 1.0  # a real response, not the trivial solution
-        assert np.max(np.abs(bg.points[i] - bs.points[i])) < 1e-2 * scale
-        assert bg.peak_to_peak[i] == pytest.approx(scale, rel=1e-2)
-        assert bg.separations[i] == bs.separations[i]
-    cg = gm.analysis.classify_system(cfg, "Omega", vals, transient=200, periods=40)
-    cs = gm.analysis.classify_many([phys.dimensionless().with_value("Omega", v) for v in vals],
-                                   200, 40)  # fmt: skip
+        assert np.max(np.abs(sec.poincare_u[i] - ref.poincare_u[0])) < 1e-2 * scale
+        assert np.max(np.abs(sec.poincare_du[i] - ref.poincare_du[0])) < 1e-2 * scale
+        assert sec.u_peak_to_peak[i] == pytest.approx(scale, rel=1e-2)
+        assert sec.separations[i] == ref.separations[0]
+    # classification, here from each solver's own start, at ratios with one attractor
+    robust = [0.6, 0.8]
+    cg = gm.analysis.classify_system(cfg, "Omega", robust, transient=200, periods=40)
+    cs = gm.analysis.classify_many([phys.dimensionless().with_value("Omega", v) for v in robust],
+                                   transient=200, periods=40)  # fmt: skip
     assert [(c.kind, c.period, c.impact) for c in cg] == [(c.kind, c.period, c.impact) for c in cs]
+    bg = gm.bifurcation(cfg, "Omega", robust, direction="independent", periods=10,
+                        transient=200)  # fmt: skip
+    bs = gm.bifurcation(phys, "Omega", robust, direction="independent", periods=10,
+                        transient=200)  # fmt: skip
+    for a, b, pp in zip(bg.points, bs.points, bs.peak_to_peak):
+        assert np.max(np.abs(a - b)) < 1e-2 * pp
 
 
 def test_classify_takes_a_gearbox_and_finds_the_period_of_its_dte():

@@ -5,16 +5,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import GearParameterError
+from ..deprecation import positional_for_now
 from ..errors import check_count as _count
 from ..pair.params import DimensionlessParams, GearPairParams
 from ..pair.sdof import as_dimensionless, dynamic_factor, simulate_batch
 from ..system import as_system
+from ..results import Result
 
 DIRECTIONS = ("up", "down", "independent")
 
 
 @dataclass
-class Bifurcation:
+class Bifurcation(Result):
     """Result of a sweep of one dimensionless parameter.
 
     Attributes
@@ -190,7 +192,8 @@ class SweepInterrupted(Exception):
 
 
 def _run_chunk(plist, periods, transient, steps_per_period, tangent):
-    return simulate_batch(plist, periods, transient, steps_per_period, tangent=tangent,
+    return simulate_batch(plist, periods=periods, transient=transient,
+                          steps_per_period=steps_per_period, tangent=tangent,
                           on_divergence="mark")  # fmt: skip
 
 
@@ -277,7 +280,8 @@ def bifurcation(
         plist = [p.with_value(name, v) for v in values]
         if executor is None:
             results = [
-                simulate_batch(plist, periods, transient, N, tangent=tangent, progress=progress,
+                simulate_batch(plist, periods=periods, transient=transient, steps_per_period=N,
+                               tangent=tangent, progress=progress,
                                on_divergence="mark")  # fmt: skip
             ]
         else:
@@ -306,7 +310,8 @@ def bifurcation(
                       total=len(plist))  # fmt: skip
         try:
             for k in it:
-                r = simulate_batch([plist[k]], periods, transient, N, initial_state=state,
+                r = simulate_batch([plist[k]], periods=periods, transient=transient,
+                                   steps_per_period=N, initial_state=state,
                                    tangent=tangent, on_divergence="mark")  # fmt: skip
                 # a diverged value is marked (NaN) and the next starts afresh from the
                 # static deflection
@@ -379,10 +384,12 @@ def _assemble(name, values_sorted, direction, p, results, tangent, settings, sta
     )
 
 
-def frequency_response(params, values, name="Omega", direction="up", **kwargs):
+@positional_for_now("name", "direction")
+def frequency_response(params, values, *, name="Omega", direction="up", **kwargs):
     """Frequency-response curve: :func:`bifurcation` over `name` (default Omega).
 
-    Use the returned ``rms``, ``peak_to_peak`` and ``dynamic_factor`` arrays.
+    Use the returned ``rms``, ``peak_to_peak`` and ``dynamic_factor`` arrays. Any system
+    :func:`bifurcation` takes (a gearbox with ``direction="independent"``) works too.
     """
     return bifurcation(params, name, values, direction=direction, **kwargs)
 

@@ -4,15 +4,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..deprecation import positional_for_now
 from ..errors import GearParameterError
 from ..pair.params import DimensionlessParams, GearPairParams
 from ..pair.sdof import as_dimensionless, simulate_batch
 from ..system import as_system
+from ..results import Result
 
 KINDS = ("periodic", "quasi-periodic", "chaotic", "unbounded", "undetermined")
 
 
-def period_residuals(pu, pdu, max_period=16):
+def period_residuals(pu, pdu, *, max_period=16):
     """``r_n = max_k |P_{k+n} - P_k|`` for n = 1..max_period, relative to the section's spread.
 
     Points are compared in the (u, u') plane, scaled by the larger of the two peak-to-peak
@@ -24,7 +26,8 @@ def period_residuals(pu, pdu, max_period=16):
     return np.array([np.max(np.abs(pts[n:] - pts[:-n])) / scale for n in range(1, top + 1)])
 
 
-def detect_period(pu, pdu, max_period=16, rtol=1e-4):
+@positional_for_now("max_period", "rtol")
+def detect_period(pu, pdu, *, max_period=16, rtol=1e-4):
     """The period n <= `max_period` that best explains a Poincare section, else None.
 
     The best hypothesis is the n with the smallest residual :func:`period_residuals`;
@@ -33,7 +36,7 @@ def detect_period(pu, pdu, max_period=16, rtol=1e-4):
     tolerance instead reads a slowly turning spiral of a converging orbit, whose points n
     apart happen to nearly coincide, as period n.)
     """
-    r = period_residuals(pu, pdu, max_period)
+    r = period_residuals(pu, pdu, max_period=max_period)
     if len(r) == 0:
         return None
     best = int(np.argmin(r)) + 1
@@ -42,7 +45,8 @@ def detect_period(pu, pdu, max_period=16, rtol=1e-4):
     return next(d for d in range(1, best + 1) if best % d == 0 and r[d - 1] < rtol)
 
 
-def settled(pu, pdu, rtol=0.1, floor=1e-4, max_period=16, period_rtol=1e-4):
+@positional_for_now("rtol", "floor", "max_period", "period_rtol")
+def settled(pu, pdu, *, rtol=0.1, floor=1e-4, max_period=16, period_rtol=1e-4):
     """Whether a recorded section is stationary rather than still converging.
 
     Two signs of a transient: the section's two halves differ in extent by more than
@@ -59,16 +63,17 @@ def settled(pu, pdu, rtol=0.1, floor=1e-4, max_period=16, period_rtol=1e-4):
         if max(a, b) > floor * scale and abs(a - b) > rtol * max(a, b):
             return False
     if h > 2 * max_period:
-        r = period_residuals(pu, pdu, max_period)
-        first = period_residuals(pu[:h], pdu[:h], max_period) * max(np.ptp(pu[:h]), np.ptp(pdu[:h]), 1.0) / scale
-        second = period_residuals(pu[h:], pdu[h:], max_period) * max(np.ptp(pu[h:]), np.ptp(pdu[h:]), 1.0) / scale
+        r = period_residuals(pu, pdu, max_period=max_period)
+        first = period_residuals(pu[:h], pdu[:h], max_period=max_period) * max(np.ptp(pu[:h]), np.ptp(pdu[:h]), 1.0) / scale
+        second = period_residuals(pu[h:], pdu[h:], max_period=max_period) * max(np.ptp(pu[h:]), np.ptp(pdu[h:]), 1.0) / scale
         near = r[: len(first)] < 1e-2
         if np.any(near & (first > period_rtol / 10) & (second < 0.5 * first)):
             return False
     return True
 
 
-def is_closed_curve(pu, pdu, flatness=0.25, neighbours=6):
+@positional_for_now("flatness", "neighbours")
+def is_closed_curve(pu, pdu, *, flatness=0.25, neighbours=6):
     """Whether Poincare points lie on smooth curves (the section of a torus).
 
     Each point's `neighbours` nearest neighbours (in coordinates scaled by their
@@ -97,7 +102,7 @@ def is_closed_curve(pu, pdu, flatness=0.25, neighbours=6):
 
 
 @dataclass
-class Classification:
+class Classification(Result):
     """What kind of steady response a parameter set shows, with the evidence.
 
     Attributes
@@ -126,6 +131,8 @@ class Classification:
         section was not yet stationary and the run was extended.
     """
 
+    plot_function = "plot_section"
+
     kind: str
     period: int
     lyapunov: float
@@ -139,8 +146,11 @@ class Classification:
     transient: int = None
 
 
+@positional_for_now("transient", "periods", "steps_per_period", "initial_state", "max_period",
+                    "rtol", "lyapunov_tol", "max_transient")
 def classify(
     params,
+    *,
     transient=300,
     periods=200,
     steps_per_period=256,
@@ -200,19 +210,22 @@ def classify(
     p, _ = as_dimensionless(params)
     return classify_many(
         [p],
-        transient,
-        periods,
-        steps_per_period,
-        None if initial_state is None else [initial_state],
-        max_period,
-        rtol,
-        lyapunov_tol,
-        max_transient,
+        transient=transient,
+        periods=periods,
+        steps_per_period=steps_per_period,
+        initial_state=None if initial_state is None else [initial_state],
+        max_period=max_period,
+        rtol=rtol,
+        lyapunov_tol=lyapunov_tol,
+        max_transient=max_transient,
     )[0]
 
 
+@positional_for_now("transient", "periods", "steps_per_period", "initial_state", "max_period",
+                    "rtol", "lyapunov_tol", "max_transient")
 def classify_many(
     params,
+    *,
     transient=300,
     periods=200,
     steps_per_period=256,
@@ -229,7 +242,8 @@ def classify_many(
     cap = 8 * max(int(transient), 100) if max_transient is None else max_transient
     if isinstance(cap, bool) or int(cap) != cap or cap < transient:
         raise GearParameterError("max_transient", max_transient, f"an integer >= transient = {transient}")
-    s = simulate_batch(plist, periods, transient, steps_per_period, initial_state=initial_state,
+    s = simulate_batch(plist, periods=periods, transient=transient,
+                       steps_per_period=steps_per_period, initial_state=initial_state,
                        tangent=True, on_divergence="mark")  # fmt: skip
     B = len(plist)
     keys = ("poincare_u", "poincare_du", "lyapunov", "separations", "backside_impacts",
@@ -250,7 +264,8 @@ def classify_many(
         extra = min(max(total, 100), cap - total - periods)
         if extra < 0:
             break
-        s2 = simulate_batch([plist[i] for i in pending], periods, extra, steps_per_period,
+        s2 = simulate_batch([plist[i] for i in pending], periods=periods, transient=extra,
+                            steps_per_period=steps_per_period,
                             initial_state=np.column_stack([run["final_u"][pending],
                                                            run["final_du"][pending]]),
                             tangent=True, on_divergence="mark")  # fmt: skip
@@ -284,7 +299,7 @@ def classify_many(
                 f"still settling after {used[i]} transient mesh periods: the section's extent "
                 f"changed by {change:.0%} between its halves (raise `max_transient`)")
         else:
-            n = detect_period(pu, pdu, max_period, rtol)
+            n = detect_period(pu, pdu, max_period=max_period, rtol=rtol)
             if n is not None:
                 kind, why = "periodic", f"Poincare section repeats every {n} mesh period(s)"
             elif lam > tol:
@@ -308,7 +323,7 @@ def classify_many(
 
 def _label(pu, pdu, lam, tol, max_period, rtol):
     """(kind, period, why) of a stationary section and its exponent (see :func:`classify`)."""
-    n = detect_period(pu, pdu, max_period, rtol)
+    n = detect_period(pu, pdu, max_period=max_period, rtol=rtol)
     if n is not None:
         return "periodic", n, f"Poincare section repeats every {n} mesh period(s)"
     if lam > tol:
@@ -338,8 +353,9 @@ def classify_system(system, name=None, values=None, *, transient=300, periods=20
     """
     sys_ = as_system(system)
     if isinstance(sys_, _oscillator_type()) and name is None:
-        return classify(sys_.params, transient, periods, steps_per_period, None, max_period,
-                        rtol, lyapunov_tol)  # fmt: skip
+        return classify(sys_.params, transient=transient, periods=periods,
+                        steps_per_period=steps_per_period, max_period=max_period, rtol=rtol,
+                        lyapunov_tol=lyapunov_tol)  # fmt: skip
     if name is None:
         name = "Omega"
     single = values is None

@@ -12,14 +12,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import GearParameterError
 from ..pair.backlash import dead_zone, dead_zone_slope
 from ..pair.excitation import derivative_harmonics, fourier_series
 from ..pair.sdof import forcing
+from ..results import Result
 
 
 @dataclass
-class EnergyBalance:
+class EnergyBalance(Result):
     """Terms of the balance over the analysed window (per unit ``k_m l^2``)."""
+
+    plot_function = "plot_energy_balance"
 
     dissipated: float
     forcing_work: float
@@ -44,12 +48,14 @@ class EnergyBalance:
         return abs(self.residual) / scale
 
 
-def energy_balance(params, tau, u, du):
-    """Evaluate the energy balance of Eq. 13 on a sampled trajectory.
+def energy_balance(params, tau=None, u=None, du=None):
+    """Evaluate the energy balance of Eq. 13 on a sampled trajectory (or of any result).
 
     Parameters
     ----------
-    params : DimensionlessParams
+    params : DimensionlessParams, or a result
+        With a result alone: an SDOF or exudyn pair result (``r.params``/``r.tau``/``r.u``/
+        ``r.du``), or a gearbox result (:func:`gearbox_energy_balance`).
     tau, u, du : ndarray
         Uniformly sampled trajectory (e.g. ``r.tau, r.u, r.du`` of either solver).
 
@@ -61,6 +67,20 @@ def energy_balance(params, tau, u, du):
     """
     from scipy.integrate import simpson
 
+    if tau is None and u is None and du is None:
+        result = params
+        if hasattr(result, "assembly") and hasattr(result, "delta"):
+            return gearbox_energy_balance(result)
+        if all(hasattr(result, k) for k in ("tau", "u", "du")):
+            p = getattr(result, "params", None)
+            if hasattr(p, "dimensionless"):
+                p = p.dimensionless()
+            return energy_balance(p, result.tau, result.u, result.du)
+        raise GearParameterError("params", result, "DimensionlessParams with tau, u, du, or a "
+                                 "result of simulate / GearPairModel / GearboxModel")  # fmt: skip
+    if tau is None or u is None or du is None:
+        raise GearParameterError("tau, u, du", "partly given", "all three arrays, or none "
+                                 "with a result as the first argument")  # fmt: skip
     p = params
     f = dead_zone(u, p.b)
     k = fourier_series(p.Omega * tau, p.stiffness, 1.0)
@@ -76,7 +96,7 @@ def energy_balance(params, tau, u, du):
 
 
 @dataclass
-class GearboxEnergyBalance:
+class GearboxEnergyBalance(Result):
     """Power terms of a gearbox run integrated over the window (J).
 
     ``supplied``: work of the input and load torques (and the speed controller, if any,
@@ -85,6 +105,8 @@ class GearboxEnergyBalance:
     ``-oint k f(q) e' dt``; ``parametric_work``: ``oint k' f(q)^2 / 2 dt`` of the varying
     stiffness; ``energy_change``: kinetic plus potential energy at the end minus start.
     """
+
+    plot_function = "plot_energy_balance"
 
     supplied: float
     dissipated: float

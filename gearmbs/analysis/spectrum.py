@@ -5,10 +5,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GearParameterError
+from ..results import Result
 
 
 @dataclass
-class Spectrum:
+class Spectrum(Result):
     """One-sided amplitude spectrum.
 
     Attributes
@@ -19,6 +20,8 @@ class Spectrum:
         Amplitude of each component (units of the signal; a pure cosine of amplitude A
         on a bin shows as A).
     """
+
+    plot_function = "plot_spectrum"
 
     order: np.ndarray
     amplitude: np.ndarray

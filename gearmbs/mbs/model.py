@@ -20,6 +20,7 @@ from exudyn.itemInterface import (
 )
 
 from ..pair.backlash import dead_zone, dead_zone_slope
+from ..deprecation import positional_for_now, renamed
 from ..errors import DivergenceError, GearParameterError
 from ..pair.excitation import derivative_harmonics, fourier_series
 from ..pair.params import GearPairParams
@@ -27,6 +28,7 @@ from ..errors import check_count as _count
 from ..pair.sdof import static_deflection
 from ..pair.mesh import mesh_force_expression
 from .connector import add_mesh
+from ..results import Result
 
 ROTORS = ("1d", "3d")
 SOLVERS = {
@@ -46,7 +48,8 @@ class Rotor:
     sense: int = 1
 
 
-def add_rotor(mbs, inertia, kind="1d", angle=0.0, speed=0.0, ground_marker=None, sense=1,
+@positional_for_now("kind", "angle", "speed", "ground_marker", "sense", "mass")
+def add_rotor(mbs, inertia, *, kind="1d", angle=0.0, speed=0.0, ground_marker=None, sense=1,
               mass=1.0):  # fmt: skip
     """Add a rigid gear rotor turning about its axis (z for ``"3d"``).
 
@@ -94,7 +97,7 @@ def add_rotor(mbs, inertia, kind="1d", angle=0.0, speed=0.0, ground_marker=None,
 
 
 @dataclass
-class MBSResult:
+class MBSResult(Result):
     """Recorded part of an exudyn gear-pair run.
 
     Attributes
@@ -249,9 +252,9 @@ class GearPairModel:
         # minus its running angle), so the mesh and load act on it with that sign
         masses = [7850.0 * math.pi * g.pitch_radius**2 * g.face_width
                   for g in (params.gear1, params.gear2)]  # fmt: skip
-        self.rotor1 = add_rotor(mbs, params.gear1.inertia, rotors, ground_marker=ground,
+        self.rotor1 = add_rotor(mbs, params.gear1.inertia, kind=rotors, ground_marker=ground,
                                 mass=masses[0])  # fmt: skip
-        self.rotor2 = add_rotor(mbs, params.gear2.inertia, rotors, ground_marker=ground,
+        self.rotor2 = add_rotor(mbs, params.gear2.inertia, kind=rotors, ground_marker=ground,
                                 sense=-1, mass=masses[1])  # fmt: skip
         s2 = self.rotor2.sense
         self.load1 = mbs.AddLoad(LoadCoordinate(markerNumber=self.rotor1.marker, load=params.T1))
@@ -309,12 +312,16 @@ class GearPairModel:
         # initial values take effect only after Assemble (exudyn 1.13)
         self.mbs.Assemble()
 
+    @renamed(solver="method")
+    @positional_for_now("periods", "transient", "steps_per_period", "method", "initial_state",
+                        "initial_angles", "initial_speeds")
     def simulate(
         self,
+        *,
         periods=100,
         transient=300,
         steps_per_period=256,
-        solver="rk4",
+        method="rk4",
         initial_state=None,
         initial_angles=None,
         initial_speeds=None,
@@ -327,8 +334,9 @@ class GearPairModel:
             Mesh periods recorded, and integrated first and discarded.
         steps_per_period : int
             Fixed time steps per mesh period ``2 pi / omega_e`` (default as the SDOF solver).
-        solver : {"rk4", "generalized-alpha"}
-            Explicit RK44 (default) or implicit generalized-alpha.
+        method : {"rk4", "generalized-alpha"}
+            Explicit RK44 (default) or implicit generalized-alpha (``solver=`` in earlier
+            releases).
         initial_state : None or (u0, du0)
             Dimensionless initial q and dq/dtau; default: the static deflection, at rest
             relative to the nominal rotation (same as the SDOF solver).
@@ -342,8 +350,8 @@ class GearPairModel:
         periods = _count("periods", periods, 1)
         transient = _count("transient", transient, 0)
         N = _count("steps_per_period", steps_per_period, 4)
-        if solver not in SOLVERS:
-            raise GearParameterError("solver", solver, f"one of {sorted(SOLVERS)}")
+        if method not in SOLVERS:
+            raise GearParameterError("method", method, f"one of {sorted(SOLVERS)}")
         p = self.params
         d = p.dimensionless()
         if initial_angles is not None or initial_speeds is not None:
@@ -378,9 +386,9 @@ class GearPairModel:
         ti.numberOfSteps = steps
         ti.endTime = steps * (T / N)
         ti.verboseMode = 0
-        ti.solverType = SOLVERS[solver]
+        ti.solverType = SOLVERS[method]
         ti.automaticStepSize = False
-        if solver == "generalized-alpha":
+        if method == "generalized-alpha":
             ti.newton.useModifiedNewton = True
             # exudyn 1.13's analytic Jacobian of SpringDamperExt ignores factor0/factor1
             ti.newton.numericalDifferentiation.forODE2 = True
@@ -389,7 +397,7 @@ class GearPairModel:
         ss.show.computationTime = False
         ss.show.statistics = False
         t0 = time.perf_counter()
-        ok = self.mbs.SolveDynamic(ss, solverType=SOLVERS[solver])
+        ok = self.mbs.SolveDynamic(ss, solverType=SOLVERS[method])
         wall = time.perf_counter() - t0
         data = [self.mbs.GetSensorStoredData(s) for s in self._sensors]
         t = data[0][:, 0]

@@ -23,7 +23,7 @@ from .stats import (
     STAT_XSQ, STAT_XSUM,
 )  # fmt: skip
 from .backlash import dead_zone_slope, make_dead_zone
-from .mesh import make_contact_force
+from .mesh import make_contact_force, make_net_load
 
 #: trajectories integrated side by side per group (the vector width the compiler uses)
 LANES = 16
@@ -31,9 +31,12 @@ LANES = 16
 _f = numba.njit(cache=True, inline="always")(make_dead_zone(min, max))
 _fslope = numba.njit(cache=True, inline="always")(dead_zone_slope)
 # the package's one mesh force, k f(u - e) + c (u' - e') [g(u - e)], in the variables of
-# Eq. 13 (e is in the forcing, so it enters as 0; c = 2 zeta)
+# Eq. 13 (e is in the forcing, so it enters as 0; c = 2 zeta); the step takes the forcing
+# less that force (mesh.make_net_load)
 _force_free = numba.njit(cache=True, inline="always")(make_contact_force(_f))
 _force_gated = numba.njit(cache=True, inline="always")(make_contact_force(_f, _fslope))
+_net_free = numba.njit(cache=True, inline="always")(make_net_load(_f))
+_net_gated = numba.njit(cache=True, inline="always")(make_net_load(_f, _fslope))
 
 
 @numba.njit(cache=True, inline="always")
@@ -54,25 +57,25 @@ def _in_contact(x, u, bb):
     return x * _fslope(u, bb)
 
 
-def _make_steps(force, damper):
+def _make_steps(net, damper):
     """The RK4 step of Eq. 13 from (u, v) and the same step of its variational equation
-    along the stage points, for the mesh force `force` and its damper law `damper`
+    along the stage points, for the forcing less the mesh force `net` and its damper law `damper`
     (written once, compiled for both laws so the common one carries no switch). Without
     gap damping the jump of the damper at contact changes is not in the tangent step."""
 
     def rk4_step(u, v, z2, bb, hh, k0, g0, k1, g1, k2, g2):
         half = 0.5 * hh
         sixth = hh / 6.0
-        a1 = g0 - force(k0, 0.0, 0.0, u, v, z2, bb)
+        a1 = net(g0, k0, u, v, z2, bb)
         u2 = u + half * v
         v2 = v + half * a1
-        a2 = g1 - force(k1, 0.0, 0.0, u2, v2, z2, bb)
+        a2 = net(g1, k1, u2, v2, z2, bb)
         u3 = u + half * v2
         v3 = v + half * a2
-        a3 = g1 - force(k1, 0.0, 0.0, u3, v3, z2, bb)
+        a3 = net(g1, k1, u3, v3, z2, bb)
         u4 = u + hh * v3
         v4 = v + hh * a3
-        a4 = g2 - force(k2, 0.0, 0.0, u4, v4, z2, bb)
+        a4 = net(g2, k2, u4, v4, z2, bb)
         un = u + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
         vn = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         return un, vn, u2, u3, u4
@@ -99,8 +102,8 @@ def _make_steps(force, damper):
     return jit(rk4_step), jit(tangent_step)
 
 
-_rk4_step, _tangent_step = _make_steps(_force_free, _free)
-_rk4_step_contact, _tangent_step_contact = _make_steps(_force_gated, _in_contact)
+_rk4_step, _tangent_step = _make_steps(_net_free, _free)
+_rk4_step_contact, _tangent_step_contact = _make_steps(_net_gated, _in_contact)
 
 
 @numba.njit(cache=True, parallel=True)

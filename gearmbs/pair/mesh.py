@@ -105,6 +105,27 @@ def make_contact_force(dead_zone, contact=None):
     return contact_force
 
 
+def make_net_load(dead_zone, contact=None):
+    """Return ``A(g, k, x, x_t, c, b) = g - c x_t [g(x)] - k f(x)``: a load less the mesh force.
+
+    The mesh force of :func:`make_contact_force` with the error folded into the load
+    (``e = e_t = 0``), subtracted term by term in the order the compiled oscillator kernel
+    and the event-located solver have always used, so their results stay the same to the
+    bit: the right-hand side of Eq. 13 is ``g(tau) - 2 zeta u' - k(tau) f(u)``.
+    """
+    if contact is None:
+
+        def net_load(g, k, x, x_t, c, b):
+            return g - c * x_t - k * dead_zone(x, b)
+
+    else:
+
+        def net_load(g, k, x, x_t, c, b):
+            return g - c * x_t * contact(x, b) - k * dead_zone(x, b)
+
+    return net_load
+
+
 def make_two_flank_forces(flank_contact, step, contact=None):
     """Return the drive- and coast-flank forces of a two-flank mesh, ``(F_d, F_c)``.
 

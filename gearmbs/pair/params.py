@@ -14,6 +14,7 @@ import math
 import re
 from dataclasses import dataclass, field
 
+from ..deprecation import positional_for_now
 from ..errors import GearParameterError, warn_unusual
 from .excitation import as_harmonics, series_minimum
 
@@ -350,15 +351,26 @@ class GearPairParams:
         """Copy whose mesh frequency gives the frequency ratio `Omega`."""
         return dataclasses.replace(self, omega_e=_positive("Omega", Omega) * self.omega0)
 
-    def with_input_speed(self, rpm):
+    def with_input_speed(self, input_speed):
+        """Copy with the input (gear 1) speed `input_speed` in rad/s (as :attr:`input_speed`).
+
+        Earlier releases took rpm here; that is :meth:`with_input_speed_rpm` now.
+        """
+        speed = _positive("input_speed", input_speed)
+        return dataclasses.replace(self, omega_e=speed * self.gear1.z)
+
+    def with_input_speed_rpm(self, input_speed_rpm):
         """Copy with the input (gear 1) speed in revolutions per minute."""
-        rpm = _positive("rpm", rpm)
+        rpm = _positive("input_speed_rpm", input_speed_rpm)
         return dataclasses.replace(self, omega_e=rpm * 2.0 * math.pi / 60.0 * self.gear1.z)
 
     @classmethod
-    def from_geometry(cls, pair, torque, zeta, Omega=None, input_speed=None,
-                      method="potential-energy", harmonics=10, error=True, b=None,
-                      inertia=None, l=1e-6, samples=256, gap_damping=True):  # fmt: skip
+    @positional_for_now("Omega", "input_speed", "method", "harmonics", "error", "b", "inertia",
+                        "l", "samples", "gap_damping")
+    def from_geometry(cls, pair, torque, zeta, *, Omega=None, input_speed=None,
+                      input_speed_rpm=None, method="potential-energy", harmonics=10,
+                      error=True, b=None, inertia=None, l=1e-6, samples=256,
+                      gap_damping=True):  # fmt: skip
         """Parameters of a gear pair known by its teeth (:mod:`gearmbs.geometry`).
 
         The mean stiffness and its harmonics come from
@@ -375,8 +387,9 @@ class GearPairParams:
             Input torque on gear 1 (N m), > 0.
         zeta : float
             Mesh damping ratio.
-        Omega, input_speed : float
-            Frequency ratio, or input speed in rpm (exactly one of them).
+        Omega, input_speed, input_speed_rpm : float
+            Frequency ratio, or the input speed in rad/s, or in rpm (exactly one of them).
+            (Earlier releases read `input_speed` in rpm here.)
         method : {"potential-energy", "iso6336"}
         harmonics : int
             Stiffness and error harmonics kept.
@@ -390,8 +403,11 @@ class GearPairParams:
                    for m in ("mesh_stiffness", "transmission_error")):  # fmt: skip
             raise GearParameterError("pair", pair, "a gearmbs.geometry.GearPairGeometry")
         torque = _positive("torque", torque)
-        if (Omega is None) == (input_speed is None):
-            raise GearParameterError("Omega", Omega, "given, or else `input_speed` (exactly one)")
+        given = [k for k, v in (("Omega", Omega), ("input_speed", input_speed),
+                                ("input_speed_rpm", input_speed_rpm)) if v is not None]  # fmt: skip
+        if len(given) != 1:
+            raise GearParameterError("Omega", Omega, "given, or else `input_speed` (rad/s) or "
+                                     f"`input_speed_rpm` (exactly one; given: {given})")  # fmt: skip
         ms = pair.mesh_stiffness(method, torque=torque, samples=samples, harmonics=harmonics)
         error_mean, error_h = 0.0, ()
         if error:
@@ -414,7 +430,9 @@ class GearPairParams:
         )
         if Omega is not None:
             return params.with_frequency_ratio(Omega)
-        return params.with_input_speed(input_speed)
+        if input_speed is not None:
+            return params.with_input_speed(input_speed)
+        return params.with_input_speed_rpm(input_speed_rpm)
 
     def dimensionless(self):
         """The dimensionless group of Eq. 13 (tau = omega_0 t, q = l u)."""

@@ -22,9 +22,11 @@ from ..jit import kernel
 from .backlash import contact_region, dead_zone, dead_zone_branch, dead_zone_slope
 from ..errors import DivergenceError, GearParameterError
 from ..errors import check_count as _count
+from ..deprecation import positional_for_now
 from .excitation import error_forcing_harmonics, fourier_series
-from .mesh import make_contact_force, mesh_force_expression
+from .mesh import make_net_load, mesh_force_expression
 from .params import DimensionlessParams, GearPairParams
+from ..results import Result
 
 METHODS = ("rk4", "adaptive")
 
@@ -110,7 +112,7 @@ def excitation_tables_batch(plist, steps_per_period):
 
 
 @dataclass
-class BatchResult:
+class BatchResult(Result):
     """Per-set summaries of a batched RK4 run (no step-by-step history).
 
     Attributes
@@ -207,8 +209,11 @@ def dynamic_factor(force_max, F0):
     return np.where(F0 != 0, np.asarray(force_max) / safe, np.nan)
 
 
+@positional_for_now("periods", "transient", "steps_per_period", "initial_state", "tangent",
+                    "record", "progress", "lanes", "on_divergence")
 def simulate_batch(
     params,
+    *,
     periods=100,
     transient=300,
     steps_per_period=256,
@@ -397,7 +402,7 @@ def simulate_batch(
 
 
 @dataclass
-class SDOFResult:
+class SDOFResult(Result):
     """Time history of one run of Eq. 13, after the transient.
 
     Attributes
@@ -506,8 +511,11 @@ class SDOFResult:
         return plot_result(self, kind=kind, **kwargs)
 
 
+@positional_for_now("periods", "transient", "steps_per_period", "method", "initial_state",
+                    "rtol", "atol")
 def simulate(
     params,
+    *,
     periods=100,
     transient=300,
     steps_per_period=256,
@@ -555,9 +563,9 @@ def simulate(
     if method == "rk4":
         s = simulate_batch(
             [p],
-            periods,
-            transient,
-            steps_per_period,
+            periods=periods,
+            transient=transient,
+            steps_per_period=steps_per_period,
             initial_state=None if initial_state is None else [initial_state],
             record=True,
         )
@@ -597,15 +605,15 @@ def _adaptive(p, periods, transient, N, initial_state, rtol, atol):
 
     # the one mesh force on the smooth branch of each region; without gap damping the
     # damper acts on the contact branches only
-    branch_force = {r: make_contact_force(lambda x, bb, r=r: dead_zone_branch(x, bb, r),
-                                          None if p.gap_damping else (lambda x, bb, r=r: abs(r)))
-                    for r in (-1, 0, 1)}  # fmt: skip
+    branch_load = {r: make_net_load(lambda x, bb, r=r: dead_zone_branch(x, bb, r),
+                                    None if p.gap_damping else (lambda x, bb, r=r: abs(r)))
+                   for r in (-1, 0, 1)}  # fmt: skip
 
     def rhs(tau, y, region):
         ph = Om * tau
         k = fourier_series(ph, p.stiffness, 1.0, math.cos)
         g = fourier_series(ph, forcing_h, p.F0, math.cos)
-        return [y[1], g - branch_force[region](k, 0.0, 0.0, y[0], y[1], two_zeta, b)]
+        return [y[1], branch_load[region](g, k, y[0], y[1], two_zeta, b)]
 
     def boundary(level, direction):
         def ev(tau, y, region):

@@ -38,7 +38,8 @@ class OscillatorSystem:
     def sections(self, name, values, *, periods, transient, steps_per_period,
                  initial_states=None):  # fmt: skip
         plist = self.at(name, values)
-        s = simulate_batch(plist, periods, transient, steps_per_period,
+        s = simulate_batch(plist, periods=periods, transient=transient,
+                           steps_per_period=steps_per_period,
                            initial_state=initial_states, tangent=True,
                            on_divergence="mark")  # fmt: skip
         return Sections(name, np.asarray(values, float), s.poincare_u, s.poincare_du,
