@@ -32,12 +32,35 @@ class Node:
     index: int
 
 
+def loaded_flank_offset(mesh, loaded):
+    """Offset (m) of the linear mesh force ``km (line.q - offset)`` with flank `loaded`
+    (``"drive"`` or ``"coast"``) of `mesh` (a :class:`gearmbs.gearbox.MeshSpec`) in contact.
+
+    Drive contact ``e_m + b`` (``q_d = delta - e``); coast contact of two flanks
+    ``b - e_m`` along ``v_c`` (``q_c = delta_c + e``); the one-line model in back contact
+    along its (coast) line ``e_m - b`` (``f(q) = q + b`` for ``q < -b``).
+    """
+    if loaded == "drive":
+        return mesh.error_mean + mesh.backlash
+    if mesh.flanks == "two":
+        return mesh.backlash - mesh.error_mean
+    return mesh.error_mean - mesh.backlash
+
+
 @dataclass
 class MeshVectors:
     """Mesh kinematics on the global coordinates (length n each).
 
     ``delta = v.q`` (drive flank), ``delta_c = vc.q`` (coast flank); ``phase_dof`` is the
     driving gear's rotation coordinate, ``phase_sign`` its running sense.
+
+    ``loaded`` is the flank that carries the mean load, ``"drive"`` or ``"coast"``
+    (reversed load: a negative torque, or the input on the mesh's driven gear). The
+    one-line model (``flanks = "single"``) follows it: under a reversed load its line is
+    the coast line, ``v = -v_c`` and ``vc = -v_d`` (so ``v.q`` equals the drive deflection
+    in pure torsion and every formula of the one-line model is unchanged). The linear
+    model is the loaded flank in contact: ``F = km (w.q - offset)``, generalised force
+    ``-F w``, with ``w`` = :attr:`line` and ``offset`` = :attr:`offset`.
     """
 
     name: str
@@ -50,6 +73,25 @@ class MeshVectors:
     phase_sign: int
     teeth: int
     me: float
+    loaded: str = "drive"
+    two_flanks: bool = False
+
+    @property
+    def line(self):
+        """Line vector of the loaded flank in the linear model (``v``, or ``vc`` for a
+        two-flank mesh loaded on its coast flank)."""
+        return self.vc if self.two_flanks and self.loaded == "coast" else self.v
+
+    def offset(self, mesh):
+        """``offset`` of the linear loaded-flank force ``km (line.q - offset)`` (m), for
+        its :class:`gearmbs.gearbox.MeshSpec` `mesh` (:func:`loaded_flank_offset`)."""
+        return loaded_flank_offset(mesh, self.loaded)
+
+    @property
+    def sign(self):
+        """+1, or -1 where the linear force is the coast force ``F_c`` of two flanks: the
+        mesh force in the drive convention (``F_d - F_c``) is ``sign * km (line.q - offset)``."""
+        return -1.0 if self.two_flanks and self.loaded == "coast" else 1.0
 
 
 @dataclass
@@ -126,38 +168,37 @@ class Assembly:
         return A[np.ix_(f, f)] if A.ndim == 2 else A[f]
 
     def linear_mesh_offset(self):
-        """Load vector of the meshes' dead-zone and mean-error offsets in drive contact.
-
-        ``F = km (delta - e_m - b)`` gives ``-F v = -km v v^T q + km (e_m + b) v``.
-        """
+        """Load vector of the meshes' dead-zone and mean-error offsets, loaded flanks in
+        contact: ``F = km (w.q - offset)`` gives ``-F w = -km w w^T q + km offset w``
+        (:class:`MeshVectors`)."""
         out = np.zeros(self.n)
         for mv, m in zip(self.meshes, self.config.meshes):
-            out += mv.km * (m.error_mean + m.backlash) * mv.v
+            out += mv.km * mv.offset(m) * mv.line
         return out
 
     def static_state(self):
-        """Static deflection under the mean torques, meshes in drive-flank contact.
+        """Static deflection under the mean torques, each mesh's loaded flank in contact.
 
         The rigid rotation is fixed by holding the input coordinate (its reaction is the
         input torque that balances the load). Returns the full coordinate vector (m, rad).
-        With no load torque the meshes are not loaded and the result is zero.
+        With no load torque the meshes are not loaded and the result is zero. The loaded
+        flank (:attr:`MeshVectors.loaded`) touches beyond the backlash, so the state is
+        an equilibrium of the nonlinear model too.
         """
         q = np.zeros(self.n)
         load = self.config.load_torque
         if load == 0.0 and self.config.input_torque == 0.0:
             return q
-        side = 1.0 if load >= 0 else -1.0
-        f = self.f.copy()
-        for mv, m in zip(self.meshes, self.config.meshes):
-            f += mv.km * (m.error_mean + side * m.backlash) * mv.v
+        f = self.f + self.linear_mesh_offset()
         keep = np.setdiff1d(self.free, [self.input_dof])
         Kr = self.K[np.ix_(keep, keep)]
         q[keep] = np.linalg.solve(Kr, f[keep])
         return q
 
     def mesh_forces(self, q):
-        """Linear (drive-contact) mesh forces ``km (v.q - e_m - b)`` at the state q (N)."""
-        return np.array([mv.km * (mv.v @ q - m.error_mean - m.backlash)
+        """Linear mesh forces at the state q (N), loaded flanks in contact, in the drive
+        convention: ``F_d - F_c`` (negative when the coast flank carries the load)."""
+        return np.array([mv.sign * mv.km * (mv.line @ q - mv.offset(m))
                          for mv, m in zip(self.meshes, self.config.meshes)])  # fmt: skip
 
 
@@ -179,6 +220,27 @@ def _stations(shaft, config):
 def _node_at(nodes, carrier, z):
     best = min((nd for nd in nodes if nd.carrier == carrier), key=lambda nd: abs(nd.z - z))
     return best.index
+
+
+def _loaded_flanks(K, f, locked, input_dof, specs, lines):
+    """The flank of each mesh that carries the mean load: ``"drive"`` or ``"coast"``.
+
+    In a gear train without closed loops the static mesh forces follow from the torques
+    alone, whatever the stiffnesses: solve the drive-contact static problem under the
+    torques (input coordinate held, no offsets) and read the sign of each mesh force.
+    An unloaded mesh (force below 1e-9 of the largest) counts as drive.
+    """
+    if not specs or not np.any(f):
+        return ["drive"] * len(specs)
+    Kd = K.copy()
+    for m, (v, _, _, _) in zip(specs, lines):
+        Kd += m.stiffness * np.outer(v, v)
+    keep = np.setdiff1d(np.arange(len(f)), list(locked) + [input_dof])
+    q = np.zeros(len(f))
+    q[keep] = np.linalg.solve(Kd[np.ix_(keep, keep)], f[keep])
+    F = np.array([m.stiffness * (v @ q) for m, (v, _, _, _) in zip(specs, lines)])
+    tol = 1e-9 * np.abs(F).max()
+    return ["coast" if Fj < -tol else "drive" for Fj in F]
 
 
 def assemble(config):
@@ -231,7 +293,7 @@ def assemble(config):
         mine = [b for b in config.bearings if b.shaft == s.name]
         if not any(b.kzz > 0 for b in mine):
             locked.append(6 * _node_at(nodes, s.name, mine[0].position) + 2)
-    meshes = []
+    lines = []
     for m in config.meshes:
         (nx, ny), sense, rb1, rb2 = config.mesh_geometry(m)
         i1, i2 = gear_node[m.driving], gear_node[m.driven]
@@ -246,11 +308,7 @@ def assemble(config):
         v[[6 * i2, 6 * i2 + 1, 6 * i2 + 5]] += (-nx, -ny, sense * rb2)
         vc[[6 * i1, 6 * i1 + 1, 6 * i1 + 5]] = (ncx, ncy, -sense * rb1)
         vc[[6 * i2, 6 * i2 + 1, 6 * i2 + 5]] += (-ncx, -ncy, -sense * rb2)
-        c = config.mesh_damping(m)
-        K += m.stiffness * np.outer(v, v)
-        C += c * np.outer(v, v)
-        meshes.append(MeshVectors(m.name, v, vc, m.stiffness, c, (i1, i2), 6 * i1 + 5, sense,
-                                  config.gear(m.driving).teeth, config.equivalent_mass(m)))  # fmt: skip
+        lines.append((v, vc, sense, (i1, i2)))
     op = config.operation
     input_node = (gear_node[op.input] if op.input in gear_node else
                   _node_at(nodes, op.input, op.input_position) if op.input else
@@ -263,6 +321,19 @@ def assemble(config):
     s_out = config.sense(config.load_carrier)
     f[6 * input_node + 5] += s_in * config.input_torque
     f[6 * load_node + 5] -= s_out * config.load_torque
+    loaded = _loaded_flanks(K, f, locked, 6 * input_node + 5, config.meshes, lines)
+    meshes = []
+    for m, (v, vc, sense, (i1, i2)), side in zip(config.meshes, lines, loaded):
+        two = m.flanks == "two"
+        if side == "coast" and not two:
+            # the one-line model follows the loaded flank: its line is the coast line
+            v, vc = -vc, -v
+        mv = MeshVectors(m.name, v, vc, m.stiffness, config.mesh_damping(m), (i1, i2),
+                         6 * i1 + 5, sense, config.gear(m.driving).teeth,
+                         config.equivalent_mass(m), side, two)  # fmt: skip
+        K += mv.km * np.outer(mv.line, mv.line)
+        C += mv.c * np.outer(mv.line, mv.line)
+        meshes.append(mv)
     if np.any(np.diag(M)[np.setdiff1d(np.arange(n), locked)] <= 0):
         raise GearParameterError("config", "a massless coordinate",
                                  "every free coordinate with mass (check inertias)")  # fmt: skip

@@ -384,8 +384,8 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     Klin = a.K.copy()
     Clin = a.C.copy()
     for mv in a.meshes:
-        Klin -= mv.km * np.outer(mv.v, mv.v)
-        Clin -= mv.c * np.outer(mv.v, mv.v)
+        Klin -= mv.km * np.outer(mv.line, mv.line)
+        Clin -= mv.c * np.outer(mv.line, mv.line)
     brg = [(b, i) for b, i in a.bearings if b.clearance > 0]
     for b, i in brg:
         xy = [6 * i, 6 * i + 1]

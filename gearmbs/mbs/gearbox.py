@@ -37,8 +37,8 @@ from exudyn.itemInterface import (
     SensorNode,
 )
 
-from ..assembly import (Campbell, Modes, assemble, mode_kinds, modes_from_matrices,
-                        state_space_modes, whirl_direction)
+from ..assembly import (Campbell, Modes, assemble, loaded_flank_offset, mode_kinds,
+                        modes_from_matrices, state_space_modes, whirl_direction)
 from ..backlash import dead_zone_slope, make_dead_zone, make_flank_contact, make_radial_dead_zone
 from ..beam import disc_matrices, timoshenko_element
 from ..errors import DivergenceError, GearParameterError
@@ -183,8 +183,12 @@ def add_bearing(mbs, node, bearing, ground_marker=None):
                                            forceUserFunction=force))  # fmt: skip
 
 
-def _mesh_lines(config, m, held):
-    """Drive and coast line vectors over the 12 coordinates of the two gear nodes."""
+def _mesh_lines(config, m, held, loaded="drive"):
+    """Drive and coast line vectors over the 12 coordinates of the two gear nodes.
+
+    The one-line model under a reversed load (`loaded` ``"coast"``) takes the coast line,
+    ``v = -v_c`` (as :class:`gearmbs.assembly.MeshVectors`).
+    """
     (nx, ny), s, rb1, rb2 = config.mesh_geometry(m)
     psi = math.radians(m.orientation)
     ex, ey = math.cos(psi), math.sin(psi)
@@ -194,10 +198,12 @@ def _mesh_lines(config, m, held):
     vc = [ncx, ncy, 0.0, 0.0, 0.0, -s * rb1, -ncx, -ncy, 0.0, 0.0, 0.0, -s * rb2]
     for i in held:
         v[i] = vc[i] = 0.0
+    if loaded == "coast" and m.flanks != "two":
+        v, vc = [-x for x in vc], [-x for x in v]
     return v, vc, s
 
 
-def lateral_mesh_force(config, mesh, theta_ref=0.0, held=()):
+def lateral_mesh_force(config, mesh, theta_ref=0.0, held=(), loaded="drive"):
     """The Python ``forceUserFunction(mbs, t, itemNumber, q, q_t)`` of the lateral mesh.
 
     Returns ``-F v`` (one flank) or ``-F_d v - F_c v_c`` (two flanks) over the 12
@@ -205,7 +211,7 @@ def lateral_mesh_force(config, mesh, theta_ref=0.0, held=()):
     """
     config = GearboxConfig.from_dict(config)
     m = mesh if not isinstance(mesh, str) else config.mesh(mesh)
-    v, vc, s = _mesh_lines(config, m, held)
+    v, vc, s = _mesh_lines(config, m, held, _check_loaded(loaded))
     km, b = m.stiffness, m.backlash
     c = config.mesh_damping(m)
     z = config.gear(m.driving).teeth
@@ -242,8 +248,14 @@ def lateral_mesh_force(config, mesh, theta_ref=0.0, held=()):
     return force
 
 
+def _check_loaded(loaded):
+    if loaded not in ("drive", "coast"):
+        raise GearParameterError("loaded", loaded, "'drive' or 'coast'")
+    return loaded
+
+
 def add_lateral_mesh(mbs, node1, node2, config, mesh, user_function="python", theta_ref=0.0,
-                     held=()):  # fmt: skip
+                     held=(), loaded="drive"):  # fmt: skip
     """Add the lateral-torsional mesh between two gear nodes (``NodeRigidBodyRxyz``).
 
     ``delta = n.(u1 - u2) + s (rb1 theta1 + rb2 theta2)`` along the drive-side line of
@@ -256,28 +268,33 @@ def add_lateral_mesh(mbs, node1, node2, config, mesh, user_function="python", th
     config : GearboxConfig
     mesh : MeshSpec or str
     user_function : {"python", "linear"}
-        ``"linear"``: ``km v v^T`` and ``c v v^T`` with the drive-contact offset
-        ``km (e_m + b) v`` as a constant force (no k(t), e(t) or backlash).
+        ``"linear"``: ``km w w^T`` and ``c w w^T`` with the loaded flank's offset
+        ``km offset w`` as a constant force (no k(t), e(t) or backlash), ``w`` the loaded
+        flank's line (:func:`gearmbs.assembly.loaded_flank_offset`).
     held : sequence of int
         Local coordinates (0-11 over the two nodes) held at zero by constraints: the mesh
         puts no force on them (exudyn 1.13's RK44 lets forces on coordinates it eliminates
         leak into the motion; see the tests).
+    loaded : {"drive", "coast"}
+        The flank that carries the mean load (:attr:`gearmbs.assembly.MeshVectors.loaded`):
+        the linear mesh is that flank in contact, and the one-line model's line follows it.
     """
     if user_function not in MESHES:
         raise GearParameterError("user_function", user_function, f"one of {MESHES}")
     config = GearboxConfig.from_dict(config)
     m = mesh if not isinstance(mesh, str) else config.mesh(mesh)
-    v, vc, s = _mesh_lines(config, m, held)
-    km, b = m.stiffness, m.backlash
+    v, vc, s = _mesh_lines(config, m, held, _check_loaded(loaded))
+    km = m.stiffness
     c = config.mesh_damping(m)
     zero = exu.MatrixContainer(np.zeros((12, 12)))
     if user_function == "linear":
-        vv = np.outer(v, v)
+        w = np.array(vc if (loaded == "coast" and m.flanks == "two") else v)
+        vv = np.outer(w, w)
         return mbs.AddObject(ObjectGenericODE2(
             nodeNumbers=[node1, node2], massMatrix=zero,
             stiffnessMatrix=exu.MatrixContainer(km * vv), dampingMatrix=exu.MatrixContainer(c * vv),
-            forceVector=list(km * (m.error_mean + b) * np.array(v))))  # fmt: skip
-    force = lateral_mesh_force(config, m, theta_ref, held)
+            forceVector=list(km * loaded_flank_offset(m, loaded) * w)))  # fmt: skip
+    force = lateral_mesh_force(config, m, theta_ref, held, loaded)
     return mbs.AddObject(ObjectGenericODE2(nodeNumbers=[node1, node2], massMatrix=zero,
                                            forceUserFunction=force))  # fmt: skip
 
@@ -293,7 +310,8 @@ class GearboxModel:
     mesh : {"python", "linear"}
         Nonlinear mesh (Python user function) or the linear matrix mesh.
     preload : bool
-        Start from the static deflection under the mean torques (meshes in drive contact).
+        Start from the static deflection under the mean torques (each mesh on its loaded
+        flank, :meth:`gearmbs.assembly.Assembly.static_state`).
     gear_model : {"matrix", "rigid-body"}
         How gears enter (:func:`add_gear_body`).
 
@@ -391,7 +409,8 @@ class GearboxModel:
             held = [6 * j + c for j, node in enumerate((i1, i2)) for c in range(6)
                     if 6 * node + c in a.locked]  # fmt: skip
             self.mesh_objects[mspec.name] = add_lateral_mesh(
-                mbs, self.nodes[i1], self.nodes[i2], cfg, mspec, mesh or self.mesh_kind, ref, held)
+                mbs, self.nodes[i1], self.nodes[i2], cfg, mspec, mesh or self.mesh_kind, ref, held,
+                mv.loaded)
         s_in, s_out = cfg.sense(cfg.input_carrier), cfg.sense(cfg.load_carrier)
         mk_in = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.nodes[a.input_dof // 6], coordinate=5))
         mk_out = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.nodes[a.load_dof // 6], coordinate=5))
@@ -422,8 +441,8 @@ class GearboxModel:
     def linearized(self, speed=0.0, damped=False):
         """exudyn's linearisation ``(M, K, D)`` on the free coordinates, at input `speed`.
 
-        Built on a copy of the model with the linear matrix mesh (mean stiffness in drive
-        contact), at the given spin (exudyn's rigid bodies give their gyroscopic terms;
+        Built on a copy of the model with the linear matrix mesh (mean stiffness, each
+        mesh's loaded flank in contact: the coast line under a reversed load), at the given spin (exudyn's rigid bodies give their gyroscopic terms;
         the shafts' spin-times-G damping matrices are set for that speed).
         """
         lin = GearboxModel.__new__(GearboxModel)
