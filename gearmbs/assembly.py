@@ -162,6 +162,47 @@ class Assembly:
             r[6 * nd.index + 5] = self.config.speed_ratio(nd.carrier)
         return r[self.free][:, None]
 
+    def rigid_modes(self):
+        """The rigid-body modes the kinematics predict, on the free coordinates (columns).
+
+        Each carrier moves as a rigid body (translations, tilts ``ux = ry z``,
+        ``uy = -rx z``, spin); the combinations that deflect no bearing (rows and columns
+        of its stiffness, ``kzz``), no mesh (the loaded flank's line) and no locked
+        coordinate are the rigid modes: the gear train's rotation, plus e.g. the tilt of
+        a shaft on one bearing. A rank decision on this small, scaled constraint matrix
+        (rows of unit length, tilts in lengths of the largest shaft or gear), not on
+        eigenvalues, so stiff parts next to soft modes cannot confuse it.
+        """
+        cfg = self.config
+        carriers = list(cfg.carriers)
+        size = max([s.length for s in cfg.shafts] + [g.pitch_radius for g in cfg.gears])
+        T = np.zeros((self.n, 6 * len(carriers)))
+        for nd in self.nodes:
+            i, j = 6 * nd.index, 6 * carriers.index(nd.carrier)
+            for c in range(3):
+                T[i + c, j + c] = 1.0
+            for c in range(3, 6):
+                T[i + c, j + c] = 1.0 / size
+            T[i + 1, j + 3] = -nd.z / size
+            T[i, j + 4] = nd.z / size
+        rows = [np.eye(self.n)[k] for k in self.locked]
+        for b, i in self.bearings:
+            Kb = np.array(b.K)
+            for r in (*Kb, *Kb.T):
+                row = np.zeros(self.n)
+                row[[6 * i, 6 * i + 1]] = r
+                rows.append(row)
+            if b.kzz > 0:
+                rows.append(np.eye(self.n)[6 * i + 2])
+        rows += [mv.line for mv in self.meshes]
+        A = np.array([r / np.linalg.norm(r) for r in rows if np.any(r)]).reshape(-1, self.n)
+        if A.shape[0] == 0:
+            return T[self.free]
+        _, sv, vt = np.linalg.svd(A @ T)
+        rank = int(np.sum(sv > 1e-9 * sv.max())) if sv.size else 0
+        R = T @ vt[rank:].T
+        return R[self.free]
+
     def reduced(self, A):
         """`A` restricted to the free coordinates (matrix or vector)."""
         f = self.free
@@ -341,27 +382,48 @@ def assemble(config):
                     meshes, bearings, 6 * input_node + 5, 6 * load_node + 5)  # fmt: skip
 
 
+class SoftModeWarning(RuntimeWarning):
+    """A natural mode so soft against the stiffest one that round-off limits its accuracy
+    (``omega^2 < 1e-10 omega_max^2``: relative error about ``1e-16 omega_max^2 / omega^2``),
+    or a mode with ``omega^2 <= 0`` that the train's kinematics do not predict."""
+
+
 @dataclass
 class Modes:
-    """Undamped natural modes (rigid-body modes left out).
+    """Undamped natural modes (the rigid-body modes the kinematics predict left out).
 
     Attributes
     ----------
     omega : ndarray
-        Natural frequencies (rad/s), ascending.
+        Natural frequencies (rad/s), ascending: ``Re sqrt(lambda)``.
     shapes : ndarray
-        Mode shapes on all coordinates (columns, mass-normalised on the free ones).
+        Mode shapes on all coordinates (columns, mass-normalised on the free ones;
+        complex where :attr:`is_complex`).
     kind : list of str
         ``"torsional"``, ``"lateral"``, ``"axial"`` or ``"coupled"`` (no group holds 95 % of
         the mode's kinetic energy).
     fractions : ndarray
         Kinetic-energy fraction per group (columns: lateral, axial, torsional).
+    eigenvalues : ndarray
+        ``lambda = omega^2`` of ``K phi = lambda M phi`` (complex dtype: with a
+        non-symmetric K, e.g. cross-coupled bearings ``kxy != kyx``, they may be complex).
+    is_complex : bool
+        Some eigenvalue has ``|Im lambda| > 1e-8 |lambda|``: the modes are complex
+        (circulatory stiffness); then ``Im sqrt(lambda)`` is a growth/decay rate.
+    rigid : int
+        Rigid-body modes left out (:meth:`Assembly.rigid_modes`).
+    note : str
+        Plain-text remark (complex modes, soft modes near round-off), empty if none.
     """
 
     omega: np.ndarray
     shapes: np.ndarray
     kind: list
     fractions: np.ndarray
+    eigenvalues: np.ndarray = None
+    is_complex: bool = False
+    rigid: int = 0
+    note: str = ""
 
     @property
     def frequency_hz(self):
@@ -372,6 +434,8 @@ class Modes:
         lines = ["mode  f (Hz)        kind        lateral  axial  torsional"]
         for i, (f, k, fr) in enumerate(zip(self.frequency_hz, self.kind, self.fractions), 1):
             lines.append(f"{i:4d}  {f:12.4f}  {k:10s}  {fr[0]:.3f}    {fr[1]:.3f}  {fr[2]:.3f}")
+        if self.note:
+            lines.append(f"note: {self.note}")
         return "\n".join(lines)
 
 
@@ -380,12 +444,12 @@ def mode_kinds(M, shapes, n_nodes, threshold=0.95):
     fr = np.zeros((shapes.shape[1], 3))
     for j in range(shapes.shape[1]):
         phi = shapes[:, j]
-        total = phi @ M @ phi
+        total = np.real(np.conj(phi) @ M @ phi)
         for g, idx in enumerate(GROUPS.values()):
             sel = np.zeros_like(phi)
             cols = [6 * k + i for k in range(n_nodes) for i in idx]
             sel[cols] = phi[cols]
-            fr[j, g] = (sel @ M @ phi) / total
+            fr[j, g] = np.real(np.conj(sel) @ M @ phi) / total
     kinds = []
     for row in fr:
         g = int(np.argmax(row))
@@ -401,23 +465,65 @@ def _complement(M, R):
     return vt[R.shape[1]:].T
 
 
-def modes_from_matrices(M, K, free, n_nodes, R=None, zero_tol=1e-13):
+def modes_from_matrices(M, K, free, n_nodes, R=None, soft_tol=1e-10):
     """Undamped modes of ``(K, M)`` on the `free` coordinates without the rigid modes R.
 
-    R (free coordinates x r) is projected out exactly; any further mode with
-    ``omega^2 < zero_tol * omega_max^2`` (a direction with no support) is dropped too.
+    R (free coordinates x r, K R = 0 and R^T K = 0) is projected out exactly: every mode
+    with ``lambda != 0`` is M-orthogonal to it. Nothing else is dropped. A symmetric K
+    (to 1e-13 of its largest entry) takes the symmetric solver; otherwise the general
+    problem (``scipy.linalg.eig``), as cross-coupled bearings or a numerical
+    linearisation make K non-symmetric, and the modes may be complex
+    (:attr:`Modes.is_complex`). A mode with ``|lambda| < soft_tol lambda_max`` (or
+    ``lambda <= 0``) warns (:class:`SoftModeWarning`): it is soft enough for round-off
+    to matter, or a rigid mode the kinematics did not predict.
     """
+    import warnings
+
     import scipy.linalg as sla
 
     Mr, Kr = M[np.ix_(free, free)], K[np.ix_(free, free)]
     Z = _complement(Mr, R)
-    w2, vec = sla.eigh(Z.T @ Kr @ Z, Z.T @ Mr @ Z)
-    keep = w2 > zero_tol * w2.max()
-    w = np.sqrt(w2[keep])
-    shapes = np.zeros((M.shape[0], keep.sum()))
-    shapes[free] = Z @ vec[:, keep]
+    Kz, Mz = Z.T @ Kr @ Z, Z.T @ Mr @ Z
+    scale = np.abs(Kz).max() if Kz.size else 0.0
+    notes = []
+    if Kz.shape[0] == 0:
+        w2, vec = np.zeros(0, complex), np.zeros((0, 0), complex)
+    elif np.abs(Kz - Kz.T).max() <= 1e-13 * scale:
+        w2, vec = sla.eigh(0.5 * (Kz + Kz.T), 0.5 * (Mz + Mz.T))
+        w2 = w2.astype(complex)
+    else:
+        w2, vec = sla.eig(Kz, Mz)
+        order = np.lexsort((w2.imag, w2.real))
+        w2, vec = w2[order], vec[:, order]
+    big = np.abs(w2).max() if w2.size else 0.0
+    cplx = np.abs(w2.imag) > 1e-8 * np.abs(w2)
+    is_complex = bool(np.any(cplx))
+    if is_complex:
+        notes.append(f"{int(cplx.sum())} complex eigenvalues (non-symmetric stiffness): "
+                     "omega = Re sqrt(lambda), Im sqrt(lambda) a growth/decay rate")  # fmt: skip
+    else:
+        w2, vec = w2.real.astype(complex), vec.real
+    soft = (np.abs(w2) < soft_tol * big) | (w2.real <= 0)
+    if np.any(soft):
+        msg = (f"{int(soft.sum())} mode(s) with omega^2 below {soft_tol:g} of the largest "
+               f"({big:.3g} rad^2/s^2) or <= 0, beyond the {R.shape[1] if R is not None else 0} "
+               "rigid mode(s) the kinematics predict: round-off limits their accuracy "
+               "(relative error about 1e-16 omega_max^2 / omega^2); check very stiff parts "
+               "(a huge G or bearing stiffness) or an unsupported direction")  # fmt: skip
+        notes.append(msg)
+        warnings.warn(msg, SoftModeWarning, stacklevel=3)
+    w = np.sqrt(w2).real if is_complex else np.sqrt(np.maximum(w2.real, 0.0))
+    if is_complex:
+        order = np.argsort(w, kind="stable")
+        w, w2, vec = w[order], w2[order], vec[:, order]
+    phi = Z @ vec
+    norm = np.sqrt(np.real(np.einsum("ij,ik,kj->j", np.conj(phi), Mr, phi)))
+    phi = phi / np.where(norm > 0, norm, 1.0)
+    shapes = np.zeros((M.shape[0], len(w)), complex if is_complex else float)
+    shapes[free] = phi
     kinds, fr = mode_kinds(M, shapes, n_nodes)
-    return Modes(w, shapes, kinds, fr)
+    return Modes(w, shapes, kinds, fr, w2, is_complex, 0 if R is None else R.shape[1],
+                 "; ".join(notes))
 
 
 def state_space_modes(M, K, D, R=None, zero_tol=1e-13):
@@ -446,7 +552,7 @@ def modes(assembly, speed=0.0):
     if speed != 0.0:
         raise GearParameterError("speed", speed, "0 for undamped real modes; use campbell()")
     return modes_from_matrices(assembly.M, assembly.K, assembly.free, len(assembly.nodes),
-                               assembly.rigid_rotation())  # fmt: skip
+                               assembly.rigid_modes())  # fmt: skip
 
 
 @dataclass

@@ -308,8 +308,10 @@ def max_frequency(assembly):
     step limit ``h omega_max < 2.78``."""
     import scipy.linalg as sla
 
-    w2 = sla.eigh(assembly.reduced(assembly.K), assembly.reduced(assembly.M), eigvals_only=True)
-    return float(np.sqrt(w2.max()))
+    # general problem: cross-coupled bearings make K non-symmetric (eigh would read one
+    # triangle); the largest |lambda| bounds the explicit step either way
+    w2 = sla.eigvals(assembly.reduced(assembly.K), assembly.reduced(assembly.M))
+    return float(np.sqrt(np.abs(w2).max()))
 
 
 def mesh_frequency_at(config, mesh, input_speed):

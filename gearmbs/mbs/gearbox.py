@@ -480,7 +480,7 @@ class GearboxModel:
         if speed == 0.0:
             Kfull = np.zeros((a.n, a.n))
             Kfull[np.ix_(f, f)] = K
-            return modes_from_matrices(Mfull, Kfull, f, len(a.nodes), a.rigid_rotation())
+            return modes_from_matrices(Mfull, Kfull, f, len(a.nodes), a.rigid_modes())
         lam, vec = state_space_modes(M, K, D, a.rigid_rotation())
         shapes = np.zeros((a.n, len(lam)))
         shapes[f] = vec.real
