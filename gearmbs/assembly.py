@@ -304,7 +304,8 @@ def assemble(config):
         idx = [nd.index for nd in nodes if nd.carrier == s.name]
         for a, b in zip(idx[:-1], idx[1:]):
             Me, Ke, Ge = timoshenko_element(nodes[b].z - nodes[a].z, s.outer_diameter,
-                                            s.inner_diameter, s.E, s.G, s.density)  # fmt: skip
+                                            s.inner_diameter, s.E, s.G, s.density,
+                                            poisson=s.poisson)  # fmt: skip
             sl = np.r_[6 * a:6 * a + 6, 6 * b:6 * b + 6]
             M[np.ix_(sl, sl)] += Me
             K[np.ix_(sl, sl)] += Ke

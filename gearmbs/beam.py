@@ -91,7 +91,7 @@ def _row(indices, coeffs, signs=None):
 
 
 def timoshenko_element(length, outer_diameter, inner_diameter=0.0, E=2.1e11, G=8.077e10,
-                       density=7850.0, shear=True, rotary_inertia=True):  # fmt: skip
+                       density=7850.0, shear=True, rotary_inertia=True, poisson=None):  # fmt: skip
     """Mass, stiffness and gyroscopic matrices (12x12) of a circular Timoshenko element.
 
     Parameters
@@ -99,9 +99,13 @@ def timoshenko_element(length, outer_diameter, inner_diameter=0.0, E=2.1e11, G=8
     length, outer_diameter, inner_diameter : float
         m.
     E, G, density : float
-        Pa, Pa, kg/m^3. Poisson's ratio for Cowper's coefficient is ``E / (2 G) - 1``.
+        Pa, Pa, kg/m^3.
     shear, rotary_inertia : bool
         Switch off shear deformation (Euler-Bernoulli stiffness) or rotary inertia.
+    poisson : float, optional
+        Poisson's ratio for Cowper's coefficient; default ``E / (2 G) - 1`` (consistent
+        with E and G; it tends to -1 for a very large G, so give it when G is not the
+        material's, as :class:`gearmbs.gearbox.Shaft` does with its ``poisson`` key).
 
     Returns
     -------
@@ -110,7 +114,8 @@ def timoshenko_element(length, outer_diameter, inner_diameter=0.0, E=2.1e11, G=8
     """
     L = float(length)
     A, I_, J = section(outer_diameter, inner_diameter)
-    kappa = cowper_shear_coefficient(outer_diameter, inner_diameter, E / (2 * G) - 1)
+    nu = E / (2 * G) - 1 if poisson is None else poisson
+    kappa = cowper_shear_coefficient(outer_diameter, inner_diameter, nu)
     phi = 12 * E * I_ / (kappa * G * A * L * L) if shear else 0.0
     M = np.zeros((12, 12))
     K = np.zeros((12, 12))
@@ -150,16 +155,18 @@ def disc_matrices(mass, polar_inertia, diametral_inertia):
 
 
 def simply_supported_frequencies(n, length, outer_diameter, inner_diameter=0.0, E=2.1e11,
-                                 G=8.077e10, density=7850.0, shear=True, rotary_inertia=True):  # fmt: skip
+                                 G=8.077e10, density=7850.0, shear=True, rotary_inertia=True,
+                                 poisson=None):  # fmt: skip
     """Closed-form bending frequencies (rad/s) of a simply supported shaft, modes 1..n.
 
     Timoshenko's frequency equation with ``k = j pi / L``:
     ``(rho^2 I / (kappa G)) w^4 - (rho A + rho I k^2 (1 + E / (kappa G))) w^2
     + E I k^4 = 0`` (lower root); Euler-Bernoulli ``w = k^2 sqrt(E I / (rho A))`` with
-    neither shear nor rotary inertia.
+    neither shear nor rotary inertia. `poisson` as in :func:`timoshenko_element`.
     """
     A, I_, _ = section(outer_diameter, inner_diameter)
-    kappa = cowper_shear_coefficient(outer_diameter, inner_diameter, E / (2 * G) - 1)
+    nu = E / (2 * G) - 1 if poisson is None else poisson
+    kappa = cowper_shear_coefficient(outer_diameter, inner_diameter, nu)
     out = []
     for j in range(1, n + 1):
         k = j * math.pi / length

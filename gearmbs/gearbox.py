@@ -13,7 +13,7 @@ driven gear. Harmonic phases are in radians, as in the rest of the package.
 
 TOML layout (more keys may be added, none of these renamed)::
 
-    [[shafts]]    name, length, outer_diameter, inner_diameter, elements, E, G, density
+    [[shafts]]    name, length, outer_diameter, inner_diameter, elements, E, G, poisson, density
     [[gears]]     name, shaft, position, teeth, pitch_diameter | module, pressure_angle,
                   mass, polar_inertia, diametral_inertia, face_width
     [[bearings]]  name, shaft + position | gear, kxx, kyy, kxy, kyx, cxx, cyy, cxy, cyx,
@@ -73,7 +73,11 @@ class Shaft:
         (the mesh is refined to put a node at every gear and bearing position).
     E, G, density : float
         Young's and shear modulus (Pa), density (kg/m^3). ``G`` defaults to
-        ``E / (2 (1 + 0.3))``.
+        ``E / (2 (1 + poisson))``.
+    poisson : float
+        Poisson's ratio (default 0.3), its own key: it sets Cowper's shear coefficient
+        only, so a very large ``G`` (a way to switch shear deformation off) leaves the
+        coefficient at its value (``E / (2 G) - 1`` would drive it towards 0).
     """
 
     name: str
@@ -84,6 +88,7 @@ class Shaft:
     E: float = 2.1e11
     G: float = None
     density: float = 7850.0
+    poisson: float = 0.3
 
     def __post_init__(self):
         key = f"shafts[{self.name}]"
@@ -102,7 +107,11 @@ class Shaft:
             raise GearParameterError(f"{key}.elements", self.elements, "a positive integer")
         _set(self, "elements", int(self.elements))
         _set(self, "E", _num(f"{key}.E", self.E, 0.0, strict=True))
-        G = self.E / 2.6 if self.G is None else self.G
+        nu = _num(f"{key}.poisson", self.poisson)
+        if not -1.0 < nu < 0.5:
+            raise GearParameterError(f"{key}.poisson", self.poisson, "in (-1, 0.5)")
+        _set(self, "poisson", nu)
+        G = self.E / (2 * (1 + nu)) if self.G is None else self.G
         _set(self, "G", _num(f"{key}.G", G, 0.0, strict=True))
         _set(self, "density", _num(f"{key}.density", self.density, 0.0, strict=True))
 
@@ -276,8 +285,14 @@ class MeshSpec:
         Static transmission error (m; m, rad), Eq. 8.
     orientation : float
         Line of centres from +x (degrees), driving to driven gear.
-    flanks : {"single", "two"}
-        One line of action with the symmetric dead zone, or drive and coast lines.
+    flanks : {"two", "single"}
+        ``"two"`` (default): drive and coast lines of action, each with its own contact
+        (back-side impacts push the centres apart, as they do). ``"single"``: one line of
+        action with the symmetric dead zone (the torsional model's Eq. 10 along one
+        line; exact in pure torsion, but back-side contact acts along the loaded line,
+        so with lateral motion its radial force points the wrong way). Under a reversed
+        load (negative torque, or the input on the driven gear) the one line is the
+        coast line (:class:`gearmbs.assembly.MeshVectors`).
     phase : {"angle", "time"}
         Mesh phase from the driving gear's rotation (``z1 |theta1|``) or ``omega_e t``.
     centre_distance : float, optional
@@ -297,7 +312,7 @@ class MeshSpec:
     error_mean: float = 0.0
     error: tuple = ()
     orientation: float = 0.0
-    flanks: str = "single"
+    flanks: str = "two"
     phase: str = "angle"
     centre_distance: float = None
     gap_damping: bool = True
@@ -824,6 +839,10 @@ def lumped_pair_config(params, bearings, orientation=0.0, flanks="single", phase
         Keys of :class:`BearingSpec` for gear 1 and gear 2 (kxx, kyy, ...).
     orientation : float
         Line of centres (degrees).
+    flanks : {"single", "two"}
+        Default ``"single"`` here, unlike a gearbox description: this is the paper's
+        torsional pair put on bearings, compared with the torsional models and the
+        harmonic balance (which takes one line); the two agree in pure torsion.
     masses : (float, float), optional
         Gear masses (kg); default solid steel discs of pitch diameter and face width.
     """

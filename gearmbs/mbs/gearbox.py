@@ -129,7 +129,8 @@ def add_shaft(mbs, shaft, stations, position=(0.0, 0.0), spin=0.0, initial=None,
     G = np.zeros((n, n))
     for e in range(len(stations) - 1):
         Me, Ke, Ge = timoshenko_element(stations[e + 1] - stations[e], shaft.outer_diameter,
-                                        shaft.inner_diameter, shaft.E, shaft.G, shaft.density)  # fmt: skip
+                                        shaft.inner_diameter, shaft.E, shaft.G, shaft.density,
+                                        poisson=shaft.poisson)  # fmt: skip
         sl = slice(6 * e, 6 * e + 12)
         M[sl, sl] += Me
         K[sl, sl] += Ke
