@@ -266,11 +266,14 @@ def test_rigid_bearing_limit_frequency():
 
 
 def test_static_bearing_reactions_resolve_the_mesh_force():
+    # expected direction written out from the notes, not from the code's mesh_geometry:
+    # n = (sin(alpha - psi), cos(alpha - psi)), F = T1 / rb1 with rb1 = m z1 cos(alpha) / 2
     cfg = lumped_pair_config(SEED, ANISO, orientation=35)
     asm = assemble(cfg)
     q = asm.static_state()
-    (nx, ny), _, _, _ = cfg.mesh_geometry(cfg.meshes[0])
-    F = SEED.Fm
+    alpha, psi = math.radians(20), math.radians(35)
+    nx, ny = math.sin(alpha - psi), math.cos(alpha - psi)
+    F = SEED.T1 / (0.5 * 2.5e-3 * 62 * math.cos(alpha))
     assert asm.mesh_forces(q)[0] == pytest.approx(F, rel=1e-10)
     for (b, i), sign in zip(asm.bearings, (-1, 1)):
         u = q[[6 * i, 6 * i + 1]]
@@ -332,12 +335,27 @@ def test_exudyn_rigid_bearings_equal_the_torsional_model():
 
 def test_two_flanks_differ_from_one_with_lateral_motion_and_backside_contact():
     # an impacting lateral case reaches the back flank: the one-line model pulls the
-    # centres together there, the two-line model pushes them apart
+    # centres together there, the two-line model pushes them apart. The mesh force on
+    # gear 1 from gear 1's own equation of motion (m1 u1'' + K_b1 u1, no bearing damping;
+    # u1'' by central differences of the recorded velocity: 0.5 % measured, 2 % allowed),
+    # at deep back contact (|F| > 0.3 of its peak), against the lines written out for
+    # psi = 0: one line -F n with F < 0, x part +|F| sin(alpha) (towards gear 2); the
+    # coast line -F_c n_c, n_c = (sin(alpha), -cos(alpha)), x part -F_c sin(alpha);
+    # both give +|F| cos(alpha) along y
     p = gm.presets.seed_paper(Omega=0.85, T1=5.0)
-    one = simulate_lateral(lumped_pair_config(p, ANISO, phase="time"), 20, 100, 128)
-    two = simulate_lateral(lumped_pair_config(p, ANISO, phase="time", flanks="two"), 20, 100, 128)
-    assert np.min(one.q) < -p.b  # back-side contact happens
-    assert np.max(np.abs(two.delta - one.delta)) > 1e-3 * np.ptp(one.delta)
+    alpha = math.radians(20)
+    for flanks, radial in (("single", 1.0), ("two", -1.0)):
+        cfg = lumped_pair_config(p, ANISO, phase="time", flanks=flanks)
+        r = simulate_lateral(cfg, 20, 100, 128)
+        F = r.mesh_force
+        assert np.min(r.q) < -p.b  # back-side contact happens
+        acc = np.gradient(r.velocities[:, [0, 1]], r.t, axis=0)
+        f1 = cfg.gears[0].mass * acc + r.gear_displacements["gear1"] @ np.array(cfg.bearings[0].K).T
+        back = F < -0.3 * np.abs(F.min())
+        assert back.sum() > 50
+        mag = np.abs(F[back])
+        assert np.allclose(f1[back, 0] / (mag * math.sin(alpha)), radial, rtol=0, atol=2e-2)
+        assert np.allclose(f1[back, 1] / (mag * math.cos(alpha)), 1.0, rtol=0, atol=2e-2)
 
 
 def test_angle_phase_equals_time_phase_to_the_order_of_the_speed_ripple():
