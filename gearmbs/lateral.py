@@ -123,7 +123,9 @@ class GearboxResult:
 
     @property
     def delta(self):
-        """Drive-flank mesh deflection ``v.q`` (m), per mesh."""
+        """Mesh deflection ``v.q`` (m), per mesh: the drive flank's (for the one-line
+        model under a reversed load, along its coast line, ``-v_c.q``; see
+        :class:`gearmbs.assembly.MeshVectors`)."""
         return self._squeeze(np.array([self.coordinates @ mv.v for mv in self.assembly.meshes]))
 
     x = delta
