@@ -248,9 +248,9 @@ def test_a_very_large_G_keeps_the_bending_modes_and_warns():
     # equal to the shear-free (Rayleigh) closed form of the pinned shaft within the
     # round-off bound eps lambda_max / lambda (1e-2 on lambda, 5e-3 on omega)
     L, do = 1.0, 0.05
+    pin = dict(shaft="s", rigid=True, kxx=0, kyy=0)
     cfg = dict(shafts=[dict(name="s", length=L, outer_diameter=do, elements=16, G=1e20)],
-               bearings=[dict(name="a", shaft="s", position=0.0, rigid=True, kxx=0, kyy=0),
-                         dict(name="b", shaft="s", position=L, rigid=True, kxx=0, kyy=0)])  # fmt: skip
+               bearings=[dict(name="a", position=0.0, **pin), dict(name="b", position=L, **pin)])
     with pytest.warns(SoftModeWarning, match="round-off"):
         md = modes(assemble(cfg))
     lat = np.array([w for w, kd in zip(md.omega, md.kind) if kd == "lateral"])
