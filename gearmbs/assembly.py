@@ -385,7 +385,8 @@ def assemble(config):
 
 class SoftModeWarning(RuntimeWarning):
     """A natural mode so soft against the stiffest one that round-off limits its accuracy
-    (``omega^2 < 1e-10 omega_max^2``: relative error about ``1e-16 omega_max^2 / omega^2``),
+    (``omega^2 < 1e-11 omega_max^2``: relative error about ``1e-16 omega_max^2 / omega^2``,
+    1e-5 or more),
     or a mode with ``omega^2 <= 0`` that the train's kinematics do not predict."""
 
 
@@ -466,7 +467,7 @@ def _complement(M, R):
     return vt[R.shape[1]:].T
 
 
-def modes_from_matrices(M, K, free, n_nodes, R=None, soft_tol=1e-10):
+def modes_from_matrices(M, K, free, n_nodes, R=None, soft_tol=1e-11):
     """Undamped modes of ``(K, M)`` on the `free` coordinates without the rigid modes R.
 
     R (free coordinates x r, K R = 0 and R^T K = 0) is projected out exactly: every mode
@@ -527,20 +528,37 @@ def modes_from_matrices(M, K, free, n_nodes, R=None, soft_tol=1e-10):
                  "; ".join(notes))
 
 
-def state_space_modes(M, K, D, R=None, zero_tol=1e-13):
+def state_space_modes(M, K, D, R=None, zero_tol=1e-13, rigid_extra=0):
     """Complex modes of ``M q'' + D q' + K q = 0`` without the rigid modes R.
 
     Eigenvalues with positive imaginary part, ascending, and the displacement parts of
     their eigenvectors; solved in the M-orthogonal complement of R (the rigid rotation
-    neither couples to the gyroscopic nor to the mesh damping terms).
+    neither couples to the gyroscopic nor to the mesh damping terms). `rigid_extra`
+    further rigid modes the kinematics predict (e.g. a shaft tilting on one bearing,
+    which gyroscopics couple, so it stays in) give up to ``2 rigid_extra`` roots with
+    ``|lambda|^2 < zero_tol |lambda|_max^2``: those are left out, nothing else. A kept
+    root below 1e-11 of the largest warns (:class:`SoftModeWarning`).
     """
+    import warnings
+
     Z = _complement(M, R)
     Mz, Kz, Dz = (Z.T @ X @ Z for X in (M, K, D))
     m = Mz.shape[0]
     A = np.block([[np.zeros((m, m)), np.eye(m)],
                   [-np.linalg.solve(Mz, Kz), -np.linalg.solve(Mz, Dz)]])  # fmt: skip
     lam, vec = np.linalg.eig(A)
-    keep = (lam.imag > 0) & (np.abs(lam) ** 2 > zero_tol * np.abs(lam).max() ** 2)
+    mod2 = np.abs(lam) ** 2
+    big = mod2.max() if mod2.size else 0.0
+    small = np.flatnonzero(mod2 < zero_tol * big)
+    drop = np.zeros(len(lam), bool)
+    drop[small[np.argsort(mod2[small])][:2 * int(rigid_extra)]] = True
+    near = ~drop & (mod2 < 1e-11 * big)
+    if np.any(near):
+        warnings.warn(f"{int(near.sum())} root(s) with |lambda|^2 below 1e-11 of the largest "
+                      f"({big:.3g} 1/s^2) beyond the rigid modes the kinematics predict: "
+                      "round-off limits their accuracy (very stiff parts, or an unsupported "
+                      "direction)", SoftModeWarning, stacklevel=3)  # fmt: skip
+    keep = (lam.imag > 0) & ~drop
     lam, vec = lam[keep], Z @ vec[:m, keep]
     order = np.argsort(lam.imag)
     return lam[order], vec[:, order]
@@ -617,10 +635,11 @@ def campbell(assembly, speeds, damped=False):
     Kr = assembly.reduced(assembly.K)
     Cr = assembly.reduced(assembly.C) if damped else np.zeros_like(Mr)
     R = assembly.rigid_rotation()
+    extra = assembly.rigid_modes().shape[1] - R.shape[1]
     rows_f, rows_d, rows_w = [], [], []
     for s in speeds:
         Gr = assembly.reduced(assembly.gyroscopic(s))
-        lam, vec = state_space_modes(Mr, Kr, Cr + Gr, R)
+        lam, vec = state_space_modes(Mr, Kr, Cr + Gr, R, rigid_extra=extra)
         full = np.zeros((assembly.n, vec.shape[1]), complex)
         full[free] = vec
         rows_f.append(lam.imag)

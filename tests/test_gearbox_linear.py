@@ -19,7 +19,7 @@ import pytest
 import scipy.linalg as sla
 
 import gearmbs as gm
-from gearmbs.assembly import SoftModeWarning, assemble, modes
+from gearmbs.assembly import SoftModeWarning, assemble, campbell, modes
 from gearmbs.beam import simply_supported_frequencies, section, timoshenko_element
 from gearmbs.gearbox import GearboxConfig, lumped_pair_config
 from gearmbs.lateral import simulate_lateral
@@ -284,3 +284,25 @@ def test_two_flanks_are_the_default_of_a_gearbox_mesh():
     d = lumped_pair_config(SEED, CROSS).to_dict()
     d["meshes"][0].pop("flanks")
     assert GearboxConfig.from_dict(d).meshes[0].flanks == "two"
+
+
+def test_campbell_keeps_soft_modes_and_leaves_out_only_predicted_rigid_ones():
+    # at rest the Campbell roots are the real modes: the G = 1e20 bending pair stays (a
+    # 1e-13 cut on |lambda|^2 dropped it, silently) and warns; a shaft tilting on one
+    # bearing has 2 rigid modes beyond the spin (4 zero roots at rest), left out exactly
+    L, do = 1.0, 0.05
+    pin = dict(shaft="s", rigid=True, kxx=0, kyy=0)
+    cfg = dict(shafts=[dict(name="s", length=L, outer_diameter=do, elements=16, G=1e20)],
+               bearings=[dict(name="a", position=0.0, **pin), dict(name="b", position=L, **pin)])
+    with pytest.warns(SoftModeWarning):
+        cb = campbell(assemble(cfg), [0.0])
+    ref = simply_supported_frequencies(1, L, do, shear=False, rotary_inertia=True)[0]
+    assert cb.frequencies[0][0] == pytest.approx(ref, rel=5e-3)
+    assert cb.frequencies[0][1] == pytest.approx(ref, rel=5e-3)
+    a = assemble(_shaft([(0.0, dict(kxx=1e8, kyy=1e8))]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SoftModeWarning)
+        md = modes(a)
+        cb = campbell(a, [0.0])
+    assert cb.frequencies.shape[1] == len(md.omega) == len(a.free) - 3
+    assert np.allclose(cb.frequencies[0], md.omega, rtol=1e-8)

@@ -482,7 +482,8 @@ class GearboxModel:
             Kfull = np.zeros((a.n, a.n))
             Kfull[np.ix_(f, f)] = K
             return modes_from_matrices(Mfull, Kfull, f, len(a.nodes), a.rigid_modes())
-        lam, vec = state_space_modes(M, K, D, a.rigid_rotation())
+        lam, vec = state_space_modes(M, K, D, a.rigid_rotation(),
+                                     rigid_extra=a.rigid_modes().shape[1] - 1)
         shapes = np.zeros((a.n, len(lam)))
         shapes[f] = vec.real
         kinds, fr = mode_kinds(Mfull, shapes, len(a.nodes))
@@ -493,10 +494,11 @@ class GearboxModel:
         exudyn's linearisation (:class:`gearmbs.assembly.Campbell`)."""
         speeds = np.atleast_1d(np.asarray(speeds, float))
         a = self.assembly
+        extra = a.rigid_modes().shape[1] - 1
         rows = []
         for s in speeds:
             M, K, D = self.linearized(s, damped)
-            lam, vec = state_space_modes(M, K, D, a.rigid_rotation())
+            lam, vec = state_space_modes(M, K, D, a.rigid_rotation(), rigid_extra=extra)
             full = np.zeros((a.n, vec.shape[1]), complex)
             full[a.free] = vec
             rows.append((lam.imag, -lam.real / np.abs(lam),
