@@ -306,3 +306,21 @@ def test_campbell_keeps_soft_modes_and_leaves_out_only_predicted_rigid_ones():
         cb = campbell(a, [0.0])
     assert cb.frequencies.shape[1] == len(md.omega) == len(a.free) - 3
     assert np.allclose(cb.frequencies[0], md.omega, rtol=1e-8)
+
+
+@pytest.mark.parametrize("flanks", ["two", "single"])
+def test_reversed_load_nonlinear_runs_exudyn_equal_the_standalone_solver(flanks):
+    # negative torque, cross-coupled bearings, excitation on: the exudyn Python mesh and
+    # the compiled kernel take the same loaded line (the one-line model's coast line) and
+    # start from the same preload; same RK4 steps, so they agree to round-off (1e-6 of
+    # the peak-to-peak allowed, as the forward-load comparison in test_gearbox.py). A
+    # periodic response (largest Lyapunov exponent -5 1/s, two flanks; -21, one line)
+    # that leaves contact: the dead zone is exercised
+    p = gm.presets.seed_paper(Omega=0.7, T1=-150.0)
+    cfg = lumped_pair_config(p, CROSS, orientation=35, flanks=flanks)
+    assert assemble(cfg).meshes[0].loaded == "coast"
+    e = gm.mbs.GearboxModel(cfg).simulate(periods=4, transient=10, steps_per_period=128)
+    s = simulate_lateral(cfg, periods=4, transient=10, steps_per_period=128)
+    assert np.max(np.abs(e.delta - s.delta)) < 1e-6 * np.ptp(s.delta)
+    assert np.max(np.abs(e.mesh_force - s.mesh_force)) < 1e-6 * np.ptp(s.mesh_force)
+    assert np.mean(s.mesh_force) < 0 and np.max(s.q) > -p.b
