@@ -278,7 +278,9 @@ def _loaded_flanks(K, f, locked, input_dof, specs, lines):
         Kd += m.stiffness * np.outer(v, v)
     keep = np.setdiff1d(np.arange(len(f)), list(locked) + [input_dof])
     q = np.zeros(len(f))
-    q[keep] = np.linalg.solve(Kd[np.ix_(keep, keep)], f[keep])
+    # least squares: a part free to tilt (one bearing) leaves K singular, while the
+    # torques, and so the mesh forces, stay determined
+    q[keep] = np.linalg.lstsq(Kd[np.ix_(keep, keep)], f[keep], rcond=None)[0]
     F = np.array([m.stiffness * (v @ q) for m, (v, _, _, _) in zip(specs, lines)])
     tol = 1e-9 * np.abs(F).max()
     return ["coast" if Fj < -tol else "drive" for Fj in F]

@@ -240,6 +240,24 @@ def test_rigid_modes_are_the_ones_the_kinematics_predict():
         assert np.all(np.abs(lam[:count]) < 1e-6 * lam[count])
         assert np.allclose(md.omega, np.sqrt(lam[count:]), rtol=1e-7, atol=0)
     assert assemble(_pair()).rigid_modes().shape[1] == 1
+    # geared: the input shaft on one bearing keeps its tilts (rx, ry) and both spins, and
+    # the mesh holds one combination of the four: 3 rigid modes, also under a reversed
+    # load (its flank found although K is singular)
+    d = _pair().to_dict()
+    two = dict(shafts=[dict(name="in", length=0.3, outer_diameter=0.04, elements=3),
+                       dict(name="out", length=0.3, outer_diameter=0.05, elements=3)],
+               gears=[dict(d["gears"][0], shaft="in", position=0.15),
+                      dict(d["gears"][1], shaft="out", position=0.15)],
+               bearings=[dict(name="a", shaft="in", position=0.0, **k),
+                         dict(name="b", shaft="out", position=0.0, **k),
+                         dict(name="c", shaft="out", position=0.3, **k)],
+               meshes=d["meshes"], operation=dict(input_torque=-100.0))  # fmt: skip
+    a = assemble(two)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SoftModeWarning)
+        md = modes(a)
+    assert md.rigid == 3 and len(md.omega) == len(a.free) - 3
+    assert a.meshes[0].loaded == "coast"
 
 
 def test_a_very_large_G_keeps_the_bending_modes_and_warns():
