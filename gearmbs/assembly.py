@@ -185,7 +185,8 @@ class Assembly:
                 T[i + c, j + c] = 1.0 / size
             T[i + 1, j + 3] = -nd.z / size
             T[i, j + 4] = nd.z / size
-        rows = [np.eye(self.n)[k] for k in self.locked]
+        eye = np.eye(self.n)
+        rows = [eye[k] for k in self.locked]
         for b, i in self.bearings:
             Kb = np.array(b.K)
             for r in (*Kb, *Kb.T):
@@ -193,7 +194,7 @@ class Assembly:
                 row[[6 * i, 6 * i + 1]] = r
                 rows.append(row)
             if b.kzz > 0:
-                rows.append(np.eye(self.n)[6 * i + 2])
+                rows.append(eye[6 * i + 2])
         rows += [mv.line for mv in self.meshes]
         A = np.array([r / np.linalg.norm(r) for r in rows if np.any(r)]).reshape(-1, self.n)
         if A.shape[0] == 0:
