@@ -32,12 +32,35 @@ class Node:
     index: int
 
 
+def loaded_flank_offset(mesh, loaded):
+    """Offset (m) of the linear mesh force ``km (line.q - offset)`` with flank `loaded`
+    (``"drive"`` or ``"coast"``) of `mesh` (a :class:`gearmbs.gearbox.MeshSpec`) in contact.
+
+    Drive contact ``e_m + b`` (``q_d = delta - e``); coast contact of two flanks
+    ``b - e_m`` along ``v_c`` (``q_c = delta_c + e``); the one-line model in back contact
+    along its (coast) line ``e_m - b`` (``f(q) = q + b`` for ``q < -b``).
+    """
+    if loaded == "drive":
+        return mesh.error_mean + mesh.backlash
+    if mesh.flanks == "two":
+        return mesh.backlash - mesh.error_mean
+    return mesh.error_mean - mesh.backlash
+
+
 @dataclass
 class MeshVectors:
     """Mesh kinematics on the global coordinates (length n each).
 
     ``delta = v.q`` (drive flank), ``delta_c = vc.q`` (coast flank); ``phase_dof`` is the
     driving gear's rotation coordinate, ``phase_sign`` its running sense.
+
+    ``loaded`` is the flank that carries the mean load, ``"drive"`` or ``"coast"``
+    (reversed load: a negative torque, or the input on the mesh's driven gear). The
+    one-line model (``flanks = "single"``) follows it: under a reversed load its line is
+    the coast line, ``v = -v_c`` and ``vc = -v_d`` (so ``v.q`` equals the drive deflection
+    in pure torsion and every formula of the one-line model is unchanged). The linear
+    model is the loaded flank in contact: ``F = km (w.q - offset)``, generalised force
+    ``-F w``, with ``w`` = :attr:`line` and ``offset`` = :attr:`offset`.
     """
 
     name: str
@@ -50,6 +73,25 @@ class MeshVectors:
     phase_sign: int
     teeth: int
     me: float
+    loaded: str = "drive"
+    two_flanks: bool = False
+
+    @property
+    def line(self):
+        """Line vector of the loaded flank in the linear model (``v``, or ``vc`` for a
+        two-flank mesh loaded on its coast flank)."""
+        return self.vc if self.two_flanks and self.loaded == "coast" else self.v
+
+    def offset(self, mesh):
+        """``offset`` of the linear loaded-flank force ``km (line.q - offset)`` (m), for
+        its :class:`gearmbs.gearbox.MeshSpec` `mesh` (:func:`loaded_flank_offset`)."""
+        return loaded_flank_offset(mesh, self.loaded)
+
+    @property
+    def sign(self):
+        """+1, or -1 where the linear force is the coast force ``F_c`` of two flanks: the
+        mesh force in the drive convention (``F_d - F_c``) is ``sign * km (line.q - offset)``."""
+        return -1.0 if self.two_flanks and self.loaded == "coast" else 1.0
 
 
 @dataclass
@@ -120,44 +162,85 @@ class Assembly:
             r[6 * nd.index + 5] = self.config.speed_ratio(nd.carrier)
         return r[self.free][:, None]
 
+    def rigid_modes(self):
+        """The rigid-body modes the kinematics predict, on the free coordinates (columns).
+
+        Each carrier moves as a rigid body (translations, tilts ``ux = ry z``,
+        ``uy = -rx z``, spin); the combinations that deflect no bearing (rows and columns
+        of its stiffness, ``kzz``), no mesh (the loaded flank's line) and no locked
+        coordinate are the rigid modes: the gear train's rotation, plus e.g. the tilt of
+        a shaft on one bearing. A rank decision on this small, scaled constraint matrix
+        (rows of unit length, tilts in lengths of the largest shaft or gear), not on
+        eigenvalues, so stiff parts next to soft modes cannot confuse it.
+        """
+        cfg = self.config
+        carriers = list(cfg.carriers)
+        size = max([s.length for s in cfg.shafts] + [g.pitch_radius for g in cfg.gears])
+        T = np.zeros((self.n, 6 * len(carriers)))
+        for nd in self.nodes:
+            i, j = 6 * nd.index, 6 * carriers.index(nd.carrier)
+            for c in range(3):
+                T[i + c, j + c] = 1.0
+            for c in range(3, 6):
+                T[i + c, j + c] = 1.0 / size
+            T[i + 1, j + 3] = -nd.z / size
+            T[i, j + 4] = nd.z / size
+        eye = np.eye(self.n)
+        rows = [eye[k] for k in self.locked]
+        for b, i in self.bearings:
+            Kb = np.array(b.K)
+            for r in (*Kb, *Kb.T):
+                row = np.zeros(self.n)
+                row[[6 * i, 6 * i + 1]] = r
+                rows.append(row)
+            if b.kzz > 0:
+                rows.append(eye[6 * i + 2])
+        rows += [mv.line for mv in self.meshes]
+        A = np.array([r / np.linalg.norm(r) for r in rows if np.any(r)]).reshape(-1, self.n)
+        if A.shape[0] == 0:
+            return T[self.free]
+        _, sv, vt = np.linalg.svd(A @ T)
+        rank = int(np.sum(sv > 1e-9 * sv.max())) if sv.size else 0
+        R = T @ vt[rank:].T
+        return R[self.free]
+
     def reduced(self, A):
         """`A` restricted to the free coordinates (matrix or vector)."""
         f = self.free
         return A[np.ix_(f, f)] if A.ndim == 2 else A[f]
 
     def linear_mesh_offset(self):
-        """Load vector of the meshes' dead-zone and mean-error offsets in drive contact.
-
-        ``F = km (delta - e_m - b)`` gives ``-F v = -km v v^T q + km (e_m + b) v``.
-        """
+        """Load vector of the meshes' dead-zone and mean-error offsets, loaded flanks in
+        contact: ``F = km (w.q - offset)`` gives ``-F w = -km w w^T q + km offset w``
+        (:class:`MeshVectors`)."""
         out = np.zeros(self.n)
         for mv, m in zip(self.meshes, self.config.meshes):
-            out += mv.km * (m.error_mean + m.backlash) * mv.v
+            out += mv.km * mv.offset(m) * mv.line
         return out
 
     def static_state(self):
-        """Static deflection under the mean torques, meshes in drive-flank contact.
+        """Static deflection under the mean torques, each mesh's loaded flank in contact.
 
         The rigid rotation is fixed by holding the input coordinate (its reaction is the
         input torque that balances the load). Returns the full coordinate vector (m, rad).
-        With no load torque the meshes are not loaded and the result is zero.
+        With no load torque the meshes are not loaded and the result is zero. The loaded
+        flank (:attr:`MeshVectors.loaded`) touches beyond the backlash, so the state is
+        an equilibrium of the nonlinear model too.
         """
         q = np.zeros(self.n)
         load = self.config.load_torque
         if load == 0.0 and self.config.input_torque == 0.0:
             return q
-        side = 1.0 if load >= 0 else -1.0
-        f = self.f.copy()
-        for mv, m in zip(self.meshes, self.config.meshes):
-            f += mv.km * (m.error_mean + side * m.backlash) * mv.v
+        f = self.f + self.linear_mesh_offset()
         keep = np.setdiff1d(self.free, [self.input_dof])
         Kr = self.K[np.ix_(keep, keep)]
         q[keep] = np.linalg.solve(Kr, f[keep])
         return q
 
     def mesh_forces(self, q):
-        """Linear (drive-contact) mesh forces ``km (v.q - e_m - b)`` at the state q (N)."""
-        return np.array([mv.km * (mv.v @ q - m.error_mean - m.backlash)
+        """Linear mesh forces at the state q (N), loaded flanks in contact, in the drive
+        convention: ``F_d - F_c`` (negative when the coast flank carries the load)."""
+        return np.array([mv.sign * mv.km * (mv.line @ q - mv.offset(m))
                          for mv, m in zip(self.meshes, self.config.meshes)])  # fmt: skip
 
 
@@ -181,6 +264,29 @@ def _node_at(nodes, carrier, z):
     return best.index
 
 
+def _loaded_flanks(K, f, locked, input_dof, specs, lines):
+    """The flank of each mesh that carries the mean load: ``"drive"`` or ``"coast"``.
+
+    In a gear train without closed loops the static mesh forces follow from the torques
+    alone, whatever the stiffnesses: solve the drive-contact static problem under the
+    torques (input coordinate held, no offsets) and read the sign of each mesh force.
+    An unloaded mesh (force below 1e-9 of the largest) counts as drive.
+    """
+    if not specs or not np.any(f):
+        return ["drive"] * len(specs)
+    Kd = K.copy()
+    for m, (v, _, _, _) in zip(specs, lines):
+        Kd += m.stiffness * np.outer(v, v)
+    keep = np.setdiff1d(np.arange(len(f)), list(locked) + [input_dof])
+    q = np.zeros(len(f))
+    # least squares: a part free to tilt (one bearing) leaves K singular, while the
+    # torques, and so the mesh forces, stay determined
+    q[keep] = np.linalg.lstsq(Kd[np.ix_(keep, keep)], f[keep], rcond=None)[0]
+    F = np.array([m.stiffness * (v @ q) for m, (v, _, _, _) in zip(specs, lines)])
+    tol = 1e-9 * np.abs(F).max()
+    return ["coast" if Fj < -tol else "drive" for Fj in F]
+
+
 def assemble(config):
     """Assemble the linear system of `config` (dict, TOML layout, or GearboxConfig)."""
     config = GearboxConfig.from_dict(config)
@@ -201,7 +307,8 @@ def assemble(config):
         idx = [nd.index for nd in nodes if nd.carrier == s.name]
         for a, b in zip(idx[:-1], idx[1:]):
             Me, Ke, Ge = timoshenko_element(nodes[b].z - nodes[a].z, s.outer_diameter,
-                                            s.inner_diameter, s.E, s.G, s.density)  # fmt: skip
+                                            s.inner_diameter, s.E, s.G, s.density,
+                                            poisson=s.poisson)  # fmt: skip
             sl = np.r_[6 * a:6 * a + 6, 6 * b:6 * b + 6]
             M[np.ix_(sl, sl)] += Me
             K[np.ix_(sl, sl)] += Ke
@@ -231,7 +338,7 @@ def assemble(config):
         mine = [b for b in config.bearings if b.shaft == s.name]
         if not any(b.kzz > 0 for b in mine):
             locked.append(6 * _node_at(nodes, s.name, mine[0].position) + 2)
-    meshes = []
+    lines = []
     for m in config.meshes:
         (nx, ny), sense, rb1, rb2 = config.mesh_geometry(m)
         i1, i2 = gear_node[m.driving], gear_node[m.driven]
@@ -246,11 +353,7 @@ def assemble(config):
         v[[6 * i2, 6 * i2 + 1, 6 * i2 + 5]] += (-nx, -ny, sense * rb2)
         vc[[6 * i1, 6 * i1 + 1, 6 * i1 + 5]] = (ncx, ncy, -sense * rb1)
         vc[[6 * i2, 6 * i2 + 1, 6 * i2 + 5]] += (-ncx, -ncy, -sense * rb2)
-        c = config.mesh_damping(m)
-        K += m.stiffness * np.outer(v, v)
-        C += c * np.outer(v, v)
-        meshes.append(MeshVectors(m.name, v, vc, m.stiffness, c, (i1, i2), 6 * i1 + 5, sense,
-                                  config.gear(m.driving).teeth, config.equivalent_mass(m)))  # fmt: skip
+        lines.append((v, vc, sense, (i1, i2)))
     op = config.operation
     input_node = (gear_node[op.input] if op.input in gear_node else
                   _node_at(nodes, op.input, op.input_position) if op.input else
@@ -263,6 +366,19 @@ def assemble(config):
     s_out = config.sense(config.load_carrier)
     f[6 * input_node + 5] += s_in * config.input_torque
     f[6 * load_node + 5] -= s_out * config.load_torque
+    loaded = _loaded_flanks(K, f, locked, 6 * input_node + 5, config.meshes, lines)
+    meshes = []
+    for m, (v, vc, sense, (i1, i2)), side in zip(config.meshes, lines, loaded):
+        two = m.flanks == "two"
+        if side == "coast" and not two:
+            # the one-line model follows the loaded flank: its line is the coast line
+            v, vc = -vc, -v
+        mv = MeshVectors(m.name, v, vc, m.stiffness, config.mesh_damping(m), (i1, i2),
+                         6 * i1 + 5, sense, config.gear(m.driving).teeth,
+                         config.equivalent_mass(m), side, two)  # fmt: skip
+        K += mv.km * np.outer(mv.line, mv.line)
+        C += mv.c * np.outer(mv.line, mv.line)
+        meshes.append(mv)
     if np.any(np.diag(M)[np.setdiff1d(np.arange(n), locked)] <= 0):
         raise GearParameterError("config", "a massless coordinate",
                                  "every free coordinate with mass (check inertias)")  # fmt: skip
@@ -270,27 +386,49 @@ def assemble(config):
                     meshes, bearings, 6 * input_node + 5, 6 * load_node + 5)  # fmt: skip
 
 
+class SoftModeWarning(RuntimeWarning):
+    """A natural mode so soft against the stiffest one that round-off limits its accuracy
+    (``omega^2 < 1e-11 omega_max^2``: relative error about ``1e-16 omega_max^2 / omega^2``,
+    1e-5 or more),
+    or a mode with ``omega^2 <= 0`` that the train's kinematics do not predict."""
+
+
 @dataclass
 class Modes:
-    """Undamped natural modes (rigid-body modes left out).
+    """Undamped natural modes (the rigid-body modes the kinematics predict left out).
 
     Attributes
     ----------
     omega : ndarray
-        Natural frequencies (rad/s), ascending.
+        Natural frequencies (rad/s), ascending: ``Re sqrt(lambda)``.
     shapes : ndarray
-        Mode shapes on all coordinates (columns, mass-normalised on the free ones).
+        Mode shapes on all coordinates (columns, mass-normalised on the free ones;
+        complex where :attr:`is_complex`).
     kind : list of str
         ``"torsional"``, ``"lateral"``, ``"axial"`` or ``"coupled"`` (no group holds 95 % of
         the mode's kinetic energy).
     fractions : ndarray
         Kinetic-energy fraction per group (columns: lateral, axial, torsional).
+    eigenvalues : ndarray
+        ``lambda = omega^2`` of ``K phi = lambda M phi`` (complex dtype: with a
+        non-symmetric K, e.g. cross-coupled bearings ``kxy != kyx``, they may be complex).
+    is_complex : bool
+        Some eigenvalue has ``|Im lambda| > 1e-8 |lambda|``: the modes are complex
+        (circulatory stiffness); then ``Im sqrt(lambda)`` is a growth/decay rate.
+    rigid : int
+        Rigid-body modes left out (:meth:`Assembly.rigid_modes`).
+    note : str
+        Plain-text remark (complex modes, soft modes near round-off), empty if none.
     """
 
     omega: np.ndarray
     shapes: np.ndarray
     kind: list
     fractions: np.ndarray
+    eigenvalues: np.ndarray = None
+    is_complex: bool = False
+    rigid: int = 0
+    note: str = ""
 
     @property
     def frequency_hz(self):
@@ -301,6 +439,8 @@ class Modes:
         lines = ["mode  f (Hz)        kind        lateral  axial  torsional"]
         for i, (f, k, fr) in enumerate(zip(self.frequency_hz, self.kind, self.fractions), 1):
             lines.append(f"{i:4d}  {f:12.4f}  {k:10s}  {fr[0]:.3f}    {fr[1]:.3f}  {fr[2]:.3f}")
+        if self.note:
+            lines.append(f"note: {self.note}")
         return "\n".join(lines)
 
 
@@ -309,12 +449,12 @@ def mode_kinds(M, shapes, n_nodes, threshold=0.95):
     fr = np.zeros((shapes.shape[1], 3))
     for j in range(shapes.shape[1]):
         phi = shapes[:, j]
-        total = phi @ M @ phi
+        total = np.real(np.conj(phi) @ M @ phi)
         for g, idx in enumerate(GROUPS.values()):
             sel = np.zeros_like(phi)
             cols = [6 * k + i for k in range(n_nodes) for i in idx]
             sel[cols] = phi[cols]
-            fr[j, g] = (sel @ M @ phi) / total
+            fr[j, g] = np.real(np.conj(sel) @ M @ phi) / total
     kinds = []
     for row in fr:
         g = int(np.argmax(row))
@@ -330,39 +470,98 @@ def m_orthogonal_complement(M, R):
     return vt[R.shape[1]:].T
 
 
-def modes_from_matrices(M, K, free, n_nodes, R=None, zero_tol=1e-13):
+def modes_from_matrices(M, K, free, n_nodes, R=None, soft_tol=1e-11):
     """Undamped modes of ``(K, M)`` on the `free` coordinates without the rigid modes R.
 
-    R (free coordinates x r) is projected out exactly; any further mode with
-    ``omega^2 < zero_tol * omega_max^2`` (a direction with no support) is dropped too.
+    R (free coordinates x r, K R = 0 and R^T K = 0) is projected out exactly: every mode
+    with ``lambda != 0`` is M-orthogonal to it. Nothing else is dropped. A symmetric K
+    (to 1e-13 of its largest entry) takes the symmetric solver; otherwise the general
+    problem (``scipy.linalg.eig``), as cross-coupled bearings or a numerical
+    linearisation make K non-symmetric, and the modes may be complex
+    (:attr:`Modes.is_complex`). A mode with ``|lambda| < soft_tol lambda_max`` (or
+    ``lambda <= 0``) warns (:class:`SoftModeWarning`): it is soft enough for round-off
+    to matter, or a rigid mode the kinematics did not predict.
     """
+    import warnings
+
     import scipy.linalg as sla
 
     Mr, Kr = M[np.ix_(free, free)], K[np.ix_(free, free)]
     Z = m_orthogonal_complement(Mr, R)
-    w2, vec = sla.eigh(Z.T @ Kr @ Z, Z.T @ Mr @ Z)
-    keep = w2 > zero_tol * w2.max()
-    w = np.sqrt(w2[keep])
-    shapes = np.zeros((M.shape[0], keep.sum()))
-    shapes[free] = Z @ vec[:, keep]
+    Kz, Mz = Z.T @ Kr @ Z, Z.T @ Mr @ Z
+    scale = np.abs(Kz).max() if Kz.size else 0.0
+    notes = []
+    if Kz.shape[0] == 0:
+        w2, vec = np.zeros(0, complex), np.zeros((0, 0), complex)
+    elif np.abs(Kz - Kz.T).max() <= 1e-13 * scale:
+        w2, vec = sla.eigh(0.5 * (Kz + Kz.T), 0.5 * (Mz + Mz.T))
+        w2 = w2.astype(complex)
+    else:
+        w2, vec = sla.eig(Kz, Mz)
+        order = np.lexsort((w2.imag, w2.real))
+        w2, vec = w2[order], vec[:, order]
+    big = np.abs(w2).max() if w2.size else 0.0
+    cplx = np.abs(w2.imag) > 1e-8 * np.abs(w2)
+    is_complex = bool(np.any(cplx))
+    if is_complex:
+        notes.append(f"{int(cplx.sum())} complex eigenvalues (non-symmetric stiffness): "
+                     "omega = Re sqrt(lambda), Im sqrt(lambda) a growth/decay rate")  # fmt: skip
+    else:
+        w2, vec = w2.real.astype(complex), vec.real
+    soft = (np.abs(w2) < soft_tol * big) | (w2.real <= 0)
+    if np.any(soft):
+        msg = (f"{int(soft.sum())} mode(s) with omega^2 below {soft_tol:g} of the largest "
+               f"({big:.3g} rad^2/s^2) or <= 0, beyond the {R.shape[1] if R is not None else 0} "
+               "rigid mode(s) the kinematics predict: round-off limits their accuracy "
+               "(relative error about 1e-16 omega_max^2 / omega^2); check very stiff parts "
+               "(a huge G or bearing stiffness) or an unsupported direction")  # fmt: skip
+        notes.append(msg)
+        warnings.warn(msg, SoftModeWarning, stacklevel=3)
+    w = np.sqrt(w2).real if is_complex else np.sqrt(np.maximum(w2.real, 0.0))
+    if is_complex:
+        order = np.argsort(w, kind="stable")
+        w, w2, vec = w[order], w2[order], vec[:, order]
+    phi = Z @ vec
+    norm = np.sqrt(np.real(np.einsum("ij,ik,kj->j", np.conj(phi), Mr, phi)))
+    phi = phi / np.where(norm > 0, norm, 1.0)
+    shapes = np.zeros((M.shape[0], len(w)), complex if is_complex else float)
+    shapes[free] = phi
     kinds, fr = mode_kinds(M, shapes, n_nodes)
-    return Modes(w, shapes, kinds, fr)
+    return Modes(w, shapes, kinds, fr, w2, is_complex, 0 if R is None else R.shape[1],
+                 "; ".join(notes))
 
 
-def state_space_modes(M, K, D, R=None, zero_tol=1e-13):
+def state_space_modes(M, K, D, R=None, zero_tol=1e-13, rigid_extra=0):
     """Complex modes of ``M q'' + D q' + K q = 0`` without the rigid modes R.
 
     Eigenvalues with positive imaginary part, ascending, and the displacement parts of
     their eigenvectors; solved in the M-orthogonal complement of R (the rigid rotation
-    neither couples to the gyroscopic nor to the mesh damping terms).
+    neither couples to the gyroscopic nor to the mesh damping terms). `rigid_extra`
+    further rigid modes the kinematics predict (e.g. a shaft tilting on one bearing,
+    which gyroscopics couple, so it stays in) give up to ``2 rigid_extra`` roots with
+    ``|lambda|^2 < zero_tol |lambda|_max^2``: those are left out, nothing else. A kept
+    root below 1e-11 of the largest warns (:class:`SoftModeWarning`).
     """
+    import warnings
+
     Z = m_orthogonal_complement(M, R)
     Mz, Kz, Dz = (Z.T @ X @ Z for X in (M, K, D))
     m = Mz.shape[0]
     A = np.block([[np.zeros((m, m)), np.eye(m)],
                   [-np.linalg.solve(Mz, Kz), -np.linalg.solve(Mz, Dz)]])  # fmt: skip
     lam, vec = np.linalg.eig(A)
-    keep = (lam.imag > 0) & (np.abs(lam) ** 2 > zero_tol * np.abs(lam).max() ** 2)
+    mod2 = np.abs(lam) ** 2
+    big = mod2.max() if mod2.size else 0.0
+    small = np.flatnonzero(mod2 < zero_tol * big)
+    drop = np.zeros(len(lam), bool)
+    drop[small[np.argsort(mod2[small])][:2 * int(rigid_extra)]] = True
+    near = ~drop & (mod2 < 1e-11 * big)
+    if np.any(near):
+        warnings.warn(f"{int(near.sum())} root(s) with |lambda|^2 below 1e-11 of the largest "
+                      f"({big:.3g} 1/s^2) beyond the rigid modes the kinematics predict: "
+                      "round-off limits their accuracy (very stiff parts, or an unsupported "
+                      "direction)", SoftModeWarning, stacklevel=3)  # fmt: skip
+    keep = (lam.imag > 0) & ~drop
     lam, vec = lam[keep], Z @ vec[:m, keep]
     order = np.argsort(lam.imag)
     return lam[order], vec[:, order]
@@ -375,7 +574,7 @@ def modes(assembly, speed=0.0):
     if speed != 0.0:
         raise GearParameterError("speed", speed, "0 for undamped real modes; use campbell()")
     return modes_from_matrices(assembly.M, assembly.K, assembly.free, len(assembly.nodes),
-                               assembly.rigid_rotation())  # fmt: skip
+                               assembly.rigid_modes())  # fmt: skip
 
 
 @dataclass
@@ -439,10 +638,11 @@ def campbell(assembly, speeds, damped=False):
     Kr = assembly.reduced(assembly.K)
     Cr = assembly.reduced(assembly.C) if damped else np.zeros_like(Mr)
     R = assembly.rigid_rotation()
+    extra = assembly.rigid_modes().shape[1] - R.shape[1]
     rows_f, rows_d, rows_w = [], [], []
     for s in speeds:
         Gr = assembly.reduced(assembly.gyroscopic(s))
-        lam, vec = state_space_modes(Mr, Kr, Cr + Gr, R)
+        lam, vec = state_space_modes(Mr, Kr, Cr + Gr, R, rigid_extra=extra)
         full = np.zeros((assembly.n, vec.shape[1]), complex)
         full[free] = vec
         rows_f.append(lam.imag)

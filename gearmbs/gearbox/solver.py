@@ -123,7 +123,9 @@ class GearboxResult:
 
     @property
     def delta(self):
-        """Drive-flank mesh deflection ``v.q`` (m), per mesh."""
+        """Mesh deflection ``v.q`` (m), per mesh: the drive flank's (for the one-line
+        model under a reversed load, along its coast line, ``-v_c.q``; see
+        :class:`gearmbs.assembly.MeshVectors`)."""
         return self._squeeze(np.array([self.coordinates @ mv.v for mv in self.assembly.meshes]))
 
     x = delta
@@ -308,8 +310,10 @@ def max_frequency(assembly):
     step limit ``h omega_max < 2.78``."""
     import scipy.linalg as sla
 
-    w2 = sla.eigh(assembly.reduced(assembly.K), assembly.reduced(assembly.M), eigvals_only=True)
-    return float(np.sqrt(w2.max()))
+    # general problem: cross-coupled bearings make K non-symmetric (eigh would read one
+    # triangle); the largest |lambda| bounds the explicit step either way
+    w2 = sla.eigvals(assembly.reduced(assembly.K), assembly.reduced(assembly.M))
+    return float(np.sqrt(np.abs(w2).max()))
 
 
 def mesh_frequency_at(config, mesh, input_speed):
@@ -384,8 +388,8 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     Klin = a.K.copy()
     Clin = a.C.copy()
     for mv in a.meshes:
-        Klin -= mv.km * np.outer(mv.v, mv.v)
-        Clin -= mv.c * np.outer(mv.v, mv.v)
+        Klin -= mv.km * np.outer(mv.line, mv.line)
+        Clin -= mv.c * np.outer(mv.line, mv.line)
     brg = [(b, i) for b, i in a.bearings if b.clearance > 0]
     for b, i in brg:
         xy = [6 * i, 6 * i + 1]
