@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .beam import disc_matrices, timoshenko_element
+from .beam import disc_matrices, shaft_matrices
 from ..errors import GearParameterError
 from .description import GearboxConfig
 
@@ -304,15 +304,12 @@ def assemble(config):
     G = {c: np.zeros((n, n)) for c in config.carriers}
     locked = []
     for s in config.shafts:
-        idx = [nd.index for nd in nodes if nd.carrier == s.name]
-        for a, b in zip(idx[:-1], idx[1:]):
-            Me, Ke, Ge = timoshenko_element(nodes[b].z - nodes[a].z, s.outer_diameter,
-                                            s.inner_diameter, s.E, s.G, s.density,
-                                            poisson=s.poisson)  # fmt: skip
-            sl = np.r_[6 * a:6 * a + 6, 6 * b:6 * b + 6]
-            M[np.ix_(sl, sl)] += Me
-            K[np.ix_(sl, sl)] += Ke
-            G[s.name][np.ix_(sl, sl)] += Ge
+        idx = [nd.index for nd in nodes if nd.carrier == s.name]  # consecutive stations
+        Ms, Ks, Gs = shaft_matrices(s, [nodes[i].z for i in idx])
+        sl = slice(6 * idx[0], 6 * idx[-1] + 6)
+        M[sl, sl] += Ms
+        K[sl, sl] += Ks
+        G[s.name][sl, sl] += Gs
     gear_node = {}
     for g in config.gears:
         i = _node_at(nodes, g.shaft, g.position) if g.shaft else _node_at(nodes, g.name, 0.0)
@@ -340,19 +337,13 @@ def assemble(config):
             locked.append(6 * _node_at(nodes, s.name, mine[0].position) + 2)
     lines = []
     for m in config.meshes:
-        (nx, ny), sense, rb1, rb2 = config.mesh_geometry(m)
         i1, i2 = gear_node[m.driving], gear_node[m.driven]
-        # coast flank: the other common tangent, n_c = mirror of n about the line of centres
-        psi = math.radians(m.orientation)
-        ex, ey = math.cos(psi), math.sin(psi)
-        dot = nx * ex + ny * ey
-        ncx, ncy = 2 * dot * ex - nx, 2 * dot * ey - ny
+        v12, vc12, sense = config.mesh_lines(m)
+        at = np.r_[6 * i1:6 * i1 + 6, 6 * i2:6 * i2 + 6]
         v = np.zeros(n)
         vc = np.zeros(n)
-        v[[6 * i1, 6 * i1 + 1, 6 * i1 + 5]] = (nx, ny, sense * rb1)
-        v[[6 * i2, 6 * i2 + 1, 6 * i2 + 5]] += (-nx, -ny, sense * rb2)
-        vc[[6 * i1, 6 * i1 + 1, 6 * i1 + 5]] = (ncx, ncy, -sense * rb1)
-        vc[[6 * i2, 6 * i2 + 1, 6 * i2 + 5]] += (-ncx, -ncy, -sense * rb2)
+        np.add.at(v, at, v12)
+        np.add.at(vc, at, vc12)
         lines.append((v, vc, sense, (i1, i2)))
     op = config.operation
     input_node = (gear_node[op.input] if op.input in gear_node else

@@ -145,6 +145,27 @@ def timoshenko_element(length, outer_diameter, inner_diameter=0.0, E=2.1e11, G=8
     return M, K, Gy
 
 
+def shaft_matrices(shaft, stations):
+    """Mass, stiffness and gyroscopic matrices (per unit spin) of a whole shaft.
+
+    The Timoshenko elements between consecutive axial `stations` (m) of `shaft` (a
+    :class:`gearmbs.gearbox.Shaft`: diameters, E, G, density, poisson) assembled over the
+    stations' 6 coordinates each (x, y, z, rx, ry, rz), in station order. The numpy
+    assembly and the exudyn builder both take them from here.
+    """
+    n = 6 * len(stations)
+    M, K, G = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
+    for e in range(len(stations) - 1):
+        Me, Ke, Ge = timoshenko_element(stations[e + 1] - stations[e], shaft.outer_diameter,
+                                        shaft.inner_diameter, shaft.E, shaft.G, shaft.density,
+                                        poisson=shaft.poisson)  # fmt: skip
+        sl = slice(6 * e, 6 * e + 12)
+        M[sl, sl] += Me
+        K[sl, sl] += Ke
+        G[sl, sl] += Ge
+    return M, K, G
+
+
 def disc_matrices(mass, polar_inertia, diametral_inertia):
     """Mass and gyroscopic matrices (6x6) of a rigid disc on a node (``[ux..rz]``)."""
     M = np.diag([mass, mass, mass, diametral_inertia, diametral_inertia, polar_inertia])

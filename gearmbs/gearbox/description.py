@@ -761,6 +761,29 @@ class GearboxConfig:
         n = (math.cos(psi) * lx - math.sin(psi) * ly, math.sin(psi) * lx + math.cos(psi) * ly)
         return n, s, g1.base_radius, g2.base_radius
 
+    def mesh_lines(self, mesh, loaded="drive"):
+        """Drive and coast line-of-action vectors of a mesh over the two gears' coordinates.
+
+        Returns ``(v, vc, s)``: two 12-vectors over (x, y, z, rx, ry, rz) of the driving
+        gear's node, then the driven gear's, with ``delta = v.q`` the drive-flank and
+        ``delta_c = vc.q`` the coast-flank deflection, and s the driving gear's running
+        sense. The coast line is the other common tangent of the base circles, the drive
+        line mirrored about the line of centres. The one-line model (``flanks =
+        "single"``) follows the loaded flank: under a reversed load (`loaded` ``"coast"``)
+        its line is the coast line, ``v = -vc``.
+        """
+        m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
+        (nx, ny), s, rb1, rb2 = self.mesh_geometry(m)
+        psi = math.radians(m.orientation)
+        ex, ey = math.cos(psi), math.sin(psi)
+        dot = nx * ex + ny * ey
+        ncx, ncy = 2 * dot * ex - nx, 2 * dot * ey - ny
+        v = [nx, ny, 0.0, 0.0, 0.0, s * rb1, -nx, -ny, 0.0, 0.0, 0.0, s * rb2]
+        vc = [ncx, ncy, 0.0, 0.0, 0.0, -s * rb1, -ncx, -ncy, 0.0, 0.0, 0.0, -s * rb2]
+        if loaded == "coast" and m.flanks != "two":
+            v, vc = [-x for x in vc], [-x for x in v]
+        return v, vc, s
+
     def mesh(self, name):
         """The :class:`MeshSpec` called `name`."""
         for m in self.meshes:

@@ -15,10 +15,11 @@ import math
 import numba
 import numpy as np
 
-from ..pair.backlash import dead_zone_slope, make_dead_zone, make_flank_contact
+from ..pair.backlash import dead_zone_slope, make_dead_zone, make_flank_contact, make_radial_dead_zone
 from ..pair.mesh import make_contact_force, make_two_flank_forces, step_python
 
 _dead = numba.njit(cache=True, inline="always")(make_dead_zone(min, max))
+_radial = numba.njit(cache=True, inline="always")(make_radial_dead_zone(math.sqrt, max))
 _flank = numba.njit(cache=True)(make_flank_contact(max))
 _in_contact = numba.njit(cache=True, inline="always")(dead_zone_slope)
 _contact = numba.njit(cache=True, inline="always")(make_contact_force(_dead))
@@ -300,8 +301,7 @@ def _integrate_group(i0, used, L, q0, v0, h, n_skip, n_rec, N, Minv, rowptr, col
                     for l in range(L):
                         x = ys[ix, l]
                         y = ys[iy, l]
-                        r = math.sqrt(x * x + y * y)
-                        sc = max(r - brg_c[jb], 0.0) / r if r > brg_c[jb] else 0.0
+                        sc = _radial(x, y, brg_c[jb])
                         F1[l] = (brg_K[jb, 0, 0] * sc * x + brg_K[jb, 0, 1] * sc * y
                                  + brg_C[jb, 0, 0] * ys[n + ix, l] + brg_C[jb, 0, 1] * ys[n + iy, l])  # fmt: skip
                         F2[l] = (brg_K[jb, 1, 0] * sc * x + brg_K[jb, 1, 1] * sc * y

@@ -16,11 +16,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .assembly import DOF_NAMES, assemble
-from ..pair.backlash import dead_zone, dead_zone_slope, make_flank_contact
+from ..pair.backlash import make_radial_dead_zone, dead_zone, dead_zone_slope, make_flank_contact
 from ..errors import DivergenceError, GearParameterError
 from ..pair.excitation import derivative_harmonics, fourier_series
 from ..jit import kernel
 from ..pair.mesh import make_contact_force, make_two_flank_forces, mesh_excitation, step_numpy
+
+_radial = make_radial_dead_zone(math.sqrt, max)
 
 TABLE_POINTS = 2048
 
@@ -206,8 +208,7 @@ class GearboxResult:
         for b, i in self.assembly.bearings:
             u, ud = self._node_xy(i), self._node_xy(i, True)
             if b.clearance > 0:
-                r = np.hypot(u[:, 0], u[:, 1])
-                s = np.where(r > b.clearance, (r - b.clearance) / np.where(r > 0, r, 1.0), 0.0)
+                s = np.vectorize(_radial, otypes=[float])(u[:, 0], u[:, 1], b.clearance)
                 u = u * s[:, None]
             out[b.name] = u @ np.array(b.K).T + ud @ np.array(b.C).T
         return out

@@ -40,7 +40,7 @@ from exudyn.itemInterface import (
 from ..gearbox.assembly import (Campbell, Modes, assemble, loaded_flank_offset, mode_kinds,
                         modes_from_matrices, state_space_modes, whirl_direction)
 from ..pair.backlash import dead_zone_slope, make_dead_zone, make_flank_contact, make_radial_dead_zone
-from ..gearbox.beam import disc_matrices, timoshenko_element
+from ..gearbox.beam import disc_matrices, shaft_matrices
 from ..errors import DivergenceError, GearParameterError
 from ..pair.excitation import derivative_harmonics
 from ..gearbox.description import GearboxConfig
@@ -123,18 +123,7 @@ def add_shaft(mbs, shaft, stations, position=(0.0, 0.0), spin=0.0, initial=None,
         nodes.append(mbs.AddNode(NodeRigidBodyRxyz(
             referenceCoordinates=[position[0], position[1], z, 0.0, 0.0, 0.0],
             initialCoordinates=ic, initialVelocities=[0, 0, 0, 0, 0, spin])))  # fmt: skip
-    n = 6 * len(stations)
-    M = np.zeros((n, n))
-    K = np.zeros((n, n))
-    G = np.zeros((n, n))
-    for e in range(len(stations) - 1):
-        Me, Ke, Ge = timoshenko_element(stations[e + 1] - stations[e], shaft.outer_diameter,
-                                        shaft.inner_diameter, shaft.E, shaft.G, shaft.density,
-                                        poisson=shaft.poisson)  # fmt: skip
-        sl = slice(6 * e, 6 * e + 12)
-        M[sl, sl] += Me
-        K[sl, sl] += Ke
-        G[sl, sl] += Ge
+    M, K, G = shaft_matrices(shaft, stations)
     for i in held:
         for X in (M, K, G):
             d = X[i, i]
@@ -190,17 +179,9 @@ def _mesh_lines(config, m, held, loaded="drive"):
     The one-line model under a reversed load (`loaded` ``"coast"``) takes the coast line,
     ``v = -v_c`` (as :class:`gearmbs.assembly.MeshVectors`).
     """
-    (nx, ny), s, rb1, rb2 = config.mesh_geometry(m)
-    psi = math.radians(m.orientation)
-    ex, ey = math.cos(psi), math.sin(psi)
-    dot = nx * ex + ny * ey
-    ncx, ncy = 2 * dot * ex - nx, 2 * dot * ey - ny
-    v = [nx, ny, 0.0, 0.0, 0.0, s * rb1, -nx, -ny, 0.0, 0.0, 0.0, s * rb2]
-    vc = [ncx, ncy, 0.0, 0.0, 0.0, -s * rb1, -ncx, -ncy, 0.0, 0.0, 0.0, -s * rb2]
+    v, vc, s = config.mesh_lines(m, loaded)
     for i in held:
         v[i] = vc[i] = 0.0
-    if loaded == "coast" and m.flanks != "two":
-        v, vc = [-x for x in vc], [-x for x in v]
     return v, vc, s
 
 
@@ -213,6 +194,7 @@ def lateral_mesh_force(config, mesh, theta_ref=0.0, held=(), loaded="drive"):
     config = GearboxConfig.from_dict(config)
     m = mesh if not isinstance(mesh, str) else config.mesh(mesh)
     v, vc, s = _mesh_lines(config, m, held, _check_loaded(loaded))
+    active = [i for i in range(12) if v[i] or vc[i]]
     km, b = m.stiffness, m.backlash
     c = config.mesh_damping(m)
     z = config.gear(m.driving).teeth
@@ -227,7 +209,7 @@ def lateral_mesh_force(config, mesh, theta_ref=0.0, held=(), loaded="drive"):
 
     def force(mbs, t, itemNumber, q, q_t):
         d = dd = 0.0
-        for i in (0, 1, 5, 6, 7, 11):
+        for i in active:
             d += v[i] * q[i]
             dd += v[i] * q_t[i]
         if angle:
@@ -237,7 +219,7 @@ def lateral_mesh_force(config, mesh, theta_ref=0.0, held=(), loaded="drive"):
         if two:
             kk, e, e_t = mesh_excitation(phase, km, kh, em, eh, slope, cos, rate)
             dc = ddc = 0.0
-            for i in (0, 1, 5, 6, 7, 11):
+            for i in active:
                 dc += vc[i] * q[i]
                 ddc += vc[i] * q_t[i]
             fd, fc = two_forces(kk, e, e_t, d, dd, dc, ddc, c, b)
