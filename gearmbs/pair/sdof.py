@@ -264,6 +264,45 @@ def simulate_batch(
     DivergenceError
         If any trajectory becomes non-finite (names the set and tau).
     """
+    plist, periods, transient, N, state = _batch_inputs(params, periods, transient,
+                                                        steps_per_period, initial_state)  # fmt: skip
+    if on_divergence not in ("raise", "mark"):
+        raise GearParameterError("on_divergence", on_divergence, "'raise' or 'mark'")
+    B = len(plist)
+    h = np.array([p.period / N for p in plist])
+    n_skip, n_rec = transient * N, periods * N
+    u0 = state[:, 0].copy()
+    du0 = state[:, 1].copy()
+    traj_shape = (B, n_rec + 1) if record else (B, 0)
+    outs = (np.empty(traj_shape), np.empty(traj_shape), np.empty((B, periods + 1)),
+            np.empty((B, periods + 1)), np.empty((B, _stats.N_STATS)),
+            np.full(B, -1, dtype=np.int64))  # fmt: skip
+    ubound = np.array([physical_bound(p) for p in plist])
+    _run_kernel(plist, u0, du0, h, outs, ubound, n_skip, n_rec, N, tangent, progress, lanes)
+    traj_u, traj_du, poinc_u, poinc_du, stats, fail = outs
+    bad = np.flatnonzero(fail >= 0)
+    if bad.size and on_divergence == "raise":
+        i = int(bad[0])
+        raise DivergenceError(
+            plist[i],
+            float(fail[i] * h[i]),
+            hint=(f"{bad.size} of {B} sets diverged; the first is set {i}; |u| passed "
+                  f"{ubound[i]:.3g} (1e6 times the size of its load, backlash and error: "
+                  "outside any physical range) or became non-finite"),
+        )  # fmt: skip
+    diverged = fail >= 0
+    if diverged.any():
+        for arr in (stats, poinc_u, poinc_du):
+            arr[diverged] = np.nan
+        if record:
+            traj_u[diverged] = np.nan
+            traj_du[diverged] = np.nan
+    return _batch_result(plist, periods, transient, N, h, u0, du0, outs, diverged, tangent,
+                         record)  # fmt: skip
+
+
+def _batch_inputs(params, periods, transient, steps_per_period, initial_state):
+    """Checked inputs of :func:`simulate_batch`: the sets, counts and initial states."""
     if isinstance(params, (DimensionlessParams, GearPairParams)):
         raise GearParameterError(
             "params", params, "a sequence of parameter sets (use simulate for one)"
@@ -275,7 +314,6 @@ def simulate_batch(
     transient = _count("transient", transient, 0)
     N = _count("steps_per_period", steps_per_period, 4)
     B = len(plist)
-
     state = np.empty((B, 2))
     if initial_state is None:
         state[:, 0] = [static_deflection(p) for p in plist]
@@ -287,35 +325,22 @@ def simulate_batch(
                 "initial_state", initial_state, f"finite (u0, du0) or an array of shape ({B}, 2)"
             )
         state[:] = arr
+    return plist, periods, transient, N, state
 
+
+def _run_kernel(plist, u0, du0, h, outs, ubound, n_skip, n_rec, N, tangent, progress, lanes):
+    """Integrate the batch with the compiled kernel, writing into `outs` (and u0, du0)."""
+    B = len(plist)
     zeta = np.array([p.zeta for p in plist])
     b = np.array([p.b for p in plist])
-    h = np.array([p.period / N for p in plist])
     ktab, gtab, etab = excitation_tables_batch(plist, N)
-
-    n_skip = transient * N
-    n_rec = periods * N
-    u0 = state[:, 0].copy()
-    du0 = state[:, 1].copy()
-    traj_shape = (B, n_rec + 1) if record else (B, 0)
-    traj_u = np.empty(traj_shape)
-    traj_du = np.empty(traj_shape)
-    poinc_u = np.empty((B, periods + 1))
-    poinc_du = np.empty((B, periods + 1))
-    stats = np.empty((B, _stats.N_STATS))
-    fail = np.full(B, -1, dtype=np.int64)
-
     # contiguous chunks: the kernel writes into views of the output arrays
     n_chunks = min(B, 20) if progress and B > 1 else 1
-
     bar = None
     if n_chunks > 1:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=B, desc="gearmbs rk4", unit="set")
-    if on_divergence not in ("raise", "mark"):
-        raise GearParameterError("on_divergence", on_divergence, "'raise' or 'mark'")
-    ubound = np.array([physical_bound(p) for p in plist])
     # the loaded flank: u > b for a positive mean load, u < -b for a negative one
     side = np.array([1 if p.F0 >= 0 else -1 for p in plist], dtype=np.int64)
     gapd = np.array([1.0 if p.gap_damping else 0.0 for p in plist])
@@ -325,7 +350,6 @@ def simulate_batch(
     elif isinstance(lanes, bool) or int(lanes) != lanes or lanes < 1:
         raise GearParameterError("lanes", lanes, "a positive integer")
     ins = (u0, du0, zeta, b, h, ktab, gtab, etab)
-    outs = (traj_u, traj_du, poinc_u, poinc_du, stats, fail)
     # a group of lanes shares one damper law: a batch mixing both runs as two (copies in
     # and out); the usual uniform batch is integrated in place
     uniform = bool(np.all(gapd == gapd[0]))
@@ -349,25 +373,11 @@ def simulate_batch(
     if bar is not None:
         bar.close()
 
-    bad = np.flatnonzero(fail >= 0)
-    if bad.size and on_divergence == "raise":
-        i = int(bad[0])
-        raise DivergenceError(
-            plist[i],
-            float(fail[i] * h[i]),
-            hint=(f"{bad.size} of {B} sets diverged; the first is set {i}; |u| passed "
-                  f"{ubound[i]:.3g} (1e6 times the size of its load, backlash and error: "
-                  "outside any physical range) or became non-finite"),
-        )  # fmt: skip
-    diverged = fail >= 0
-    if diverged.any():
-        for arr in (stats, poinc_u, poinc_du):
-            arr[diverged] = np.nan
-        if record:
-            traj_u[diverged] = np.nan
-            traj_du[diverged] = np.nan
 
-    n = n_rec + 1
+def _batch_result(plist, periods, transient, N, h, u0, du0, outs, diverged, tangent, record):
+    """The :class:`BatchResult` of the kernel's outputs (statistics per recorded sample)."""
+    traj_u, traj_du, poinc_u, poinc_du, stats, fail = outs
+    n = periods * N + 1
     K = _stats
     return BatchResult(
         params=plist,
