@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import GearParameterError, check_keys
+from .errors import GearParameterError, GearUnitWarning, check_keys
 from .excitation import fourier_series
 from .gearbox import _num as _number
 from .sdof import _count
@@ -57,6 +57,9 @@ SAINSOT_COEFFICIENTS = (
 SAINSOT_HF_RANGE = (1.4, 7.0)
 #: Timoshenko shear coefficient of a rectangular section, as used for gear teeth
 SHEAR_FACTOR = 1.2
+#: the body boundary the potential-energy stiffness assumes, stated in every result's notes
+FOUNDATION_NOTE = ("fillet foundation (Sainsot et al. 2004): each gear's rim is clamped at its "
+                   "bore on a rigid shaft; a larger bore stiffens the mesh")  # fmt: skip
 
 
 def involute(alpha):
@@ -141,9 +144,17 @@ class SpurGear:
     tip_relief : TipRelief or (amount, length), optional
         Linear tip relief (m, m along the line of action), or a :class:`TipRelief`.
     bore_diameter : float
-        Bore (shaft seat) diameter (m); 0 for a solid blank.
+        Bore (shaft seat) diameter (m); 0 for a solid blank. The potential-energy
+        stiffness takes the gear body as Sainsot et al.'s (2004) rim **clamped at this
+        bore on a rigid shaft**: a larger bore (a thinner rim on a rigid shaft) stiffens
+        the mesh. Their fit covers ``h_f = r_f / r_int`` in [1.4, 7]; outside it (a solid
+        blank, a small bore) ``h_f`` is clamped to the range with a
+        :class:`gearmbs.GearUnitWarning` and a note in ``MeshStiffness.notes``. Give the
+        diameter of the shaft seat, as the gearbox description does by default.
     E, poisson, density : float
-        Young's modulus (Pa), Poisson's ratio and density (kg/m^3) of the gear.
+        Young's modulus (Pa), Poisson's ratio and density (kg/m^3) of the gear. The
+        default E = 206 GPa is ISO 6336-1's steel reference, so ISO's ``E / E_st`` is 1
+        for steel and both methods describe the same material.
     thickness_reduction : float
         Circular tooth-thickness allowance at the reference circle (m); it opens backlash.
     cutter_tip_radius : float, optional
@@ -167,7 +178,7 @@ class SpurGear:
     dedendum: float = 1.25
     tip_relief: object = None
     bore_diameter: float = 0.0
-    E: float = 2.1e11
+    E: float = ISO_STEEL_E * 1e6
     poisson: float = 0.3
     density: float = 7850.0
     thickness_reduction: float = 0.0
@@ -401,6 +412,10 @@ def hertz_compliance(face_width, E1, poisson1, E2, poisson2):
 def fillet_foundation_compliance(gear, beta, u_f, half_thickness_root, notes=None):
     """Fillet-foundation compliance (m/N) of Sainsot et al. (2004).
 
+    Boundary assumption: the rim is clamped at the bore (radius ``r_int``) on a rigid
+    shaft; outside the fit's ``h_f = r_f / r_int`` in [1.4, 7] (a solid blank, a small
+    bore) ``h_f`` is clamped to the range, with a :class:`gearmbs.GearUnitWarning`.
+
     ``1/k_f = cos^2(beta) / (E b) [L* (u_f/S_f)^2 + M* (u_f/S_f) + P* (1 + Q* tan^2 beta)]``
     with ``S_f`` the root thickness, ``u_f`` the distance from the root circle to where
     the force line crosses the tooth centreline, and ``L*, M*, P*, Q*`` the fitted
@@ -414,10 +429,13 @@ def fillet_foundation_compliance(gear, beta, u_f, half_thickness_root, notes=Non
     h_f = rf / r_int if r_int > 0 else math.inf
     if not lo <= h_f <= hi:
         clipped = min(max(h_f, lo), hi)
+        what = "a solid blank" if r_int == 0 else f"h_f = r_f/r_int = {h_f:.3g}"
+        msg = (f"fillet foundation of the z = {gear.teeth} gear: {what} is outside Sainsot's "
+               f"fit range {lo}..{hi} (rim clamped at the bore on a rigid shaft); h_f = "
+               f"{clipped:g} used, an extrapolation: give bore_diameter = the shaft seat")  # fmt: skip
         if notes is not None:
-            what = "a solid blank" if r_int == 0 else f"h_f = r_f/r_int = {h_f:.3g}"
-            notes.append(f"fillet foundation: {what} is outside Sainsot's fit range "
-                         f"{lo}..{hi}; h_f = {clipped:g} used")  # fmt: skip
+            notes.append(msg)
+        warnings.warn(msg, GearUnitWarning, stacklevel=3)
         h_f = clipped
     vals = [A / theta_f**2 + B * h_f**2 + C * h_f / theta_f + D / theta_f + Ecoef * h_f + F
             for A, B, C, D, Ecoef, F in SAINSOT_COEFFICIENTS]  # fmt: skip
@@ -891,7 +909,9 @@ class GearPairGeometry:
         torque : float, optional
             Torque on gear 1 (N m). Potential energy: with tip relief, only the pairs
             that touch under this load count (tangent stiffness); without relief the
-            stiffness does not depend on load. ISO: the low-load correction of c'.
+            stiffness does not depend on load. No torque (or 0) gives the zero-load
+            limit: the pairs with the smallest relief gap at each instant. ISO: the
+            low-load correction of c'.
         samples : int
             Points over the mesh cycle.
         harmonics : int
@@ -914,13 +934,15 @@ class GearPairGeometry:
         angle, s, active = self._grid(samples)
         pairs = active.sum(axis=1)
         if method == "potential-energy":
-            notes = []
+            notes = [FOUNDATION_NOTE]
             kp, comps = self._pair_stiffness(s, active, points, notes, root)
             if torque is not None and torque > 0:
                 te = self._loaded(s, active, kp, torque / self.g1.base_radius)
                 touching = active & (te[:, None] > self.relief_gap(s) * (1 + 1e-12))
-            else:
-                touching = active & (self.relief_gap(s) <= 0.0)
+            else:  # the zero-load limit: the pairs with the smallest relief gap touch first
+                gap = np.where(active, self.relief_gap(s), np.inf)
+                first = np.min(gap, axis=1, keepdims=True)
+                touching = active & (gap <= first + 1e-12 * self.base_pitch)
             k = np.sum(np.where(touching, kp, 0.0), axis=1)
             pairs = touching.sum(axis=1)
             return MeshStiffness("potential-energy", angle, k, _harmonics_of(k, harmonics), pairs,

@@ -110,7 +110,7 @@ def test_bad_gear_input_is_named():
 
 # -- ISO 6336-1 Method B --------------------------------------------------------------------
 def test_iso6336_worked_by_hand(pair):
-    """z 25/40, x 0/0, steel E 210 GPa, b 20 mm, T1 100 N m, solid blanks, standard rack."""
+    """z 25/40, x 0/0, steel (ISO's reference E 206 GPa), b 20 mm, T1 100 N m, solid blanks, standard rack."""
     ms = pair.mesh_stiffness("iso6336", torque=100.0)
     d = ms.details
     q = 0.04723 + 0.15551 / 25 + 0.25791 / 40  # Eq. 82 with x = 0: 0.05989815 mm um/N
@@ -120,10 +120,10 @@ def test_iso6336_worked_by_hand(pair):
     assert d["C_B"] == pytest.approx(0.975)  # [1 + 0.5 (1.2 - 1.25)] [1 - 0.02 (20 - 20)]
     # F_t = 100 / 0.05 = 2000 N, w = 2000 / 20 = 100 N/mm: no low-load correction
     assert d["specific_load"] == pytest.approx(100.0)
-    # E / E_st = 210000 / 206000; c' = 16.695 * 0.8 * 0.975 * 1.019417 = 13.27496
-    assert d["c_prime"] == pytest.approx(13.27496, rel=1e-5)
+    # E / E_st = 1 (steel); c' = 16.695 * 0.8 * 0.975 = 13.02210
+    assert d["c_prime"] == pytest.approx(13.02210, rel=1e-5)
     # c_gamma_alpha = c' (0.75 eps + 0.25), eps = 1.662592
-    assert d["c_gamma_alpha"] == pytest.approx(13.27496 * (0.75 * 1.662592 + 0.25), rel=1e-5)
+    assert d["c_gamma_alpha"] == pytest.approx(13.02210 * (0.75 * 1.662592 + 0.25), rel=1e-5)
     assert ms.mean == pytest.approx(d["c_gamma_alpha"] * 1e9 * 0.02, rel=1e-12)
     low = pair.mesh_stiffness("iso6336", torque=25.0).details  # w = 25 N/mm
     assert low["c_prime"] == pytest.approx(d["c_prime"] * 0.25**0.25, rel=1e-12)
@@ -391,3 +391,59 @@ def test_vectorised_tooth_compliance_equals_one_load_at_a_time(pair):
         one = pair.pair_compliance(float(si))
         for k in one:
             assert np.ravel(np.broadcast_to(many[k], s.shape))[i] == pytest.approx(one[k], rel=1e-13)
+
+
+# -- issue 18, geometry ---------------------------------------------------------------------
+def test_tip_relief_without_torque_is_the_zero_load_limit():
+    """No torque must give the limit of a vanishing torque: at each instant the pairs
+    with the smallest relief gap touch (before: k = 0 wherever every pair was relieved)."""
+    rel = G.TipRelief(10e-6, 3e-3)
+    p = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03, tip_relief=rel, bore_diameter=0.035),
+                           G.SpurGear(60, 3e-3, face_width=0.03, tip_relief=rel, bore_diameter=0.035))  # fmt: skip
+    none, tiny = p.mesh_stiffness(samples=64), p.mesh_stiffness(samples=64, torque=1e-6)
+    # 1e-6 N m closes 1e-13 m of gap: no relief gap of this pair differs from the
+    # smallest by so little except at exact ties, which both count
+    assert np.allclose(none.k, tiny.k, rtol=1e-12)
+    assert none.min > 0.5 * none.mean  # always one pair at least
+    # by hand: the pairs whose relief gap is the smallest of those in contact
+    angle, s, active = p._grid(64)
+    gap = np.where(active, p.relief_gap(s), np.inf)
+    for r in (0, 17, 40):
+        first = [x for x, a, g in zip(s[r], active[r], gap[r]) if a and g == gap[r].min()]
+        k = sum(1 / sum(p.pair_compliance(x).values()) for x in first)
+        assert none.k[r] == pytest.approx(k, rel=1e-9)
+
+
+def test_default_E_is_iso_steel_reference():
+    """ISO's E/E_st is 1 for the default (steel) gears; the energy stiffness scales with E."""
+    pair = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03, bore_diameter=0.035),
+                              G.SpurGear(60, 3e-3, face_width=0.03, bore_diameter=0.035))  # fmt: skip
+    det, _ = pair.iso6336()
+    assert det["E_ratio"] == 1.0
+    assert pair.g1.E == G.ISO_STEEL_E * 1e6
+    stiffer = G.GearPairGeometry(*(dataclasses_replace(g, E=2.1e11) for g in (pair.g1, pair.g2)))
+    ratio = stiffer.mesh_stiffness(samples=32).mean / pair.mesh_stiffness(samples=32).mean
+    assert ratio == pytest.approx(2.1e11 / 206e9, rel=1e-12)  # every term is 1/E
+
+
+def dataclasses_replace(obj, **kw):
+    import dataclasses
+
+    return dataclasses.replace(obj, **kw)
+
+
+def test_bore_boundary_assumption_is_stated_and_extrapolation_warns():
+    inside = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03, bore_diameter=0.035),
+                                G.SpurGear(60, 3e-3, face_width=0.03, bore_diameter=0.035))  # fmt: skip
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # r_f / r_int = 1.5 and 4.9: inside the fit, no warning
+        ms = inside.mesh_stiffness(samples=16)
+    assert any("clamped at its bore on a rigid shaft" in n for n in ms.notes)
+    solid = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03),
+                               G.SpurGear(60, 3e-3, face_width=0.03))  # fmt: skip
+    with pytest.warns(gm.GearUnitWarning, match="solid blank.*bore_diameter"):
+        ms = solid.mesh_stiffness(samples=16)
+    assert any("extrapolation" in n for n in ms.notes)
+    assert ms.mean < inside.mesh_stiffness(samples=16).mean  # a larger bore stiffens
