@@ -367,6 +367,165 @@ class SpurGear:
                     pressure_angle=self.alpha)  # fmt: skip
 
 
+#: above this helix angle (degrees) a gear is unusual: a warning, not an error
+HELIX_WARN_DEG = 45.0
+#: helix angles (degrees) from this on are refused
+HELIX_MAX_DEG = 75.0
+
+
+@dataclass(frozen=True)
+class HelicalGear:
+    """An involute helical gear cut with a standard rack in the normal section (ISO 21771).
+
+    Parameters
+    ----------
+    teeth : int
+    normal_module : float
+        m_n (m).
+    pressure_angle : float
+        Normal pressure angle alpha_n (degrees), default 20.
+    helix_angle : float
+        Reference helix angle beta (degrees): positive right hand, negative left hand;
+        0 is a spur gear. Beyond 45 degrees a :class:`gearmbs.GearUnitWarning`; 75 and
+        more are refused.
+    face_width : float
+        b (m), required.
+    profile_shift, addendum, dedendum : float
+        In normal modules (x, h_aP*, h_fP*).
+    tip_relief, bore_diameter, E, poisson, density, cutter_tip_radius : optional
+        As :class:`SpurGear`; the tip relief is measured along the transverse line of
+        action, the cutter tip radius in the normal section.
+    thickness_reduction : float
+        Normal tooth-thickness allowance at the reference circle (m).
+
+    Notes
+    -----
+    The transverse section is an involute spur gear (:attr:`transverse`) of module
+    ``m_t = m_n / cos(beta)``, pressure angle ``alpha_t = atan(tan(alpha_n) / cos(beta))``,
+    shift, addendum and dedendum coefficients ``x cos(beta)``, ... (the same lengths),
+    tooth-thickness allowance ``/ cos(beta)`` and cutter tip radius ``/ cos(beta)^2``
+    (the rack's normal tip round seen in the transverse plane, to first order).
+
+    Examples
+    --------
+    >>> g = HelicalGear(teeth=20, normal_module=3e-3, helix_angle=15.0, face_width=0.03)
+    >>> round(g.transverse_module * 1e3, 6), round(g.base_helix_angle_deg, 4)
+    (3.105829, 14.0761)
+    """
+
+    teeth: int
+    normal_module: float
+    pressure_angle: float = 20.0
+    helix_angle: float = 0.0
+    face_width: float = None
+    profile_shift: float = 0.0
+    addendum: float = 1.0
+    dedendum: float = 1.25
+    tip_relief: object = None
+    bore_diameter: float = 0.0
+    E: float = ISO_STEEL_E * 1e6
+    poisson: float = 0.3
+    density: float = 7850.0
+    thickness_reduction: float = 0.0
+    cutter_tip_radius: float = None
+
+    def __post_init__(self):
+        b = _num("helix_angle", self.helix_angle)
+        if abs(b) >= HELIX_MAX_DEG:
+            hint = " (it is in degrees, not rad)" if 0 < abs(b) < 1.3 else ""
+            raise GearParameterError("helix_angle", self.helix_angle,
+                                     f"|beta| < {HELIX_MAX_DEG:g} degrees{hint}")  # fmt: skip
+        if abs(b) > HELIX_WARN_DEG:
+            warnings.warn(f"`helix_angle` = {b!r} degrees is unusual for a helical gear (usually "
+                          f"0 to {HELIX_WARN_DEG:g}): the axial force F_t tan(beta) exceeds the "
+                          "tangential one", GearUnitWarning, stacklevel=3)  # fmt: skip
+        object.__setattr__(self, "helix_angle", b)
+        # the transverse section validates every other field, with the normal names
+        try:
+            spur = self._transverse()
+        except GearParameterError as exc:
+            name = {"module": "normal_module"}.get(exc.name, exc.name)
+            raise GearParameterError(name, getattr(self, name, exc.value), exc.allowed) from None
+        object.__setattr__(self, "teeth", spur.teeth)
+        object.__setattr__(self, "normal_module", _num("normal_module", self.normal_module, 0.0, strict=True))
+        object.__setattr__(self, "_spur", spur)
+
+    def _transverse(self):
+        if self.helix_angle == 0.0:  # exactly the spur gear
+            return SpurGear(self.teeth, self.normal_module, self.pressure_angle, self.face_width,
+                            self.profile_shift, self.addendum, self.dedendum, self.tip_relief,
+                            self.bore_diameter, self.E, self.poisson, self.density,
+                            self.thickness_reduction, self.cutter_tip_radius)  # fmt: skip
+        mn = _num("normal_module", self.normal_module, 0.0, strict=True)
+        an = _num("pressure_angle", self.pressure_angle)
+        if not 10.0 <= an <= 35.0:
+            raise GearParameterError("pressure_angle", an, "in [10, 35] degrees")
+        cb = math.cos(math.radians(self.helix_angle))
+        at = math.degrees(math.atan(math.tan(math.radians(an)) / cb))
+        shift = _num("profile_shift", self.profile_shift, -1.0, high=2.0)
+        ha = _num("addendum", self.addendum, 0.0, strict=True, high=2.0)
+        hf = _num("dedendum", self.dedendum, 0.0, strict=True, high=2.5)
+        red = _num("thickness_reduction", self.thickness_reduction, 0.0)
+        rho = self.cutter_tip_radius
+        if rho is None:  # the full radius of the normal rack
+            rho = (hf - ha) * mn / (1 - math.sin(math.radians(an)))
+        rho = _num("cutter_tip_radius", rho, 0.0)
+        full_t = (hf * cb - ha * cb) * (mn / cb) / (1 - math.sin(math.radians(at)))  # as SpurGear
+        return SpurGear(self.teeth, mn / cb, at, self.face_width, shift * cb, ha * cb, hf * cb,
+                        self.tip_relief, self.bore_diameter, self.E, self.poisson, self.density,
+                        red / cb, min(rho / cb**2, full_t))  # fmt: skip
+
+    @property
+    def transverse(self):
+        """The transverse section as a :class:`SpurGear` (exactly the spur gear at beta = 0)."""
+        return self._spur
+
+    @property
+    def beta(self):
+        """Helix angle (rad), signed by the hand."""
+        return math.radians(self.helix_angle)
+
+    @property
+    def hand(self):
+        """``"right"``, ``"left"`` or ``"spur"``."""
+        return "right" if self.helix_angle > 0 else "left" if self.helix_angle < 0 else "spur"
+
+    @property
+    def transverse_module(self):
+        """``m_t = m_n / cos(beta)`` (m)."""
+        return self._spur.module
+
+    @property
+    def normal_pressure_angle(self):
+        """alpha_n (rad)."""
+        return math.radians(self.pressure_angle)
+
+    @property
+    def transverse_pressure_angle(self):
+        """``alpha_t = atan(tan(alpha_n) / cos(beta))`` (rad)."""
+        return self._spur.alpha
+
+    @property
+    def base_helix_angle(self):
+        """Base helix angle ``beta_b = atan(tan(beta) cos(alpha_t))`` (rad), signed."""
+        return math.atan(math.tan(self.beta) * math.cos(self.transverse_pressure_angle))
+
+    @property
+    def base_helix_angle_deg(self):
+        return math.degrees(self.base_helix_angle)
+
+    @property
+    def lead(self):
+        """Lead of the helix ``pi d / tan(beta)`` (m); inf for spur."""
+        return math.inf if self.beta == 0 else 2 * math.pi * self.pitch_radius / math.tan(abs(self.beta))
+
+    def __getattr__(self, name):
+        # radii, pitches, thicknesses, blank mass and inertia: those of the transverse section
+        if name.startswith("_"):
+            raise AttributeError(name)
+        return getattr(self.__dict__["_spur"], name)
+
+
 # -- the tooth as a non-uniform cantilever ----------------------------------------------
 def cantilever_compliance(x, weights, half_thickness, x_load, y_load, beta, face_width, E, poisson):
     """Compliances (m/N) of a cantilever tooth under a unit force, by potential energy.
@@ -742,9 +901,13 @@ class GearPairGeometry:
     """
 
     def __init__(self, g1, g2, centre_distance=None, backlash=None):
+        self.helical = None
+        if isinstance(g1, HelicalGear) or isinstance(g2, HelicalGear):
+            self.helical = _helical_pair(g1, g2)
+            g1, g2 = g1.transverse, g2.transverse
         for name, g in (("g1", g1), ("g2", g2)):
             if not isinstance(g, SpurGear):
-                raise GearParameterError(name, g, "a gearmbs.geometry.SpurGear")
+                raise GearParameterError(name, g, "a gearmbs.geometry.SpurGear or HelicalGear")
         if not math.isclose(g1.module, g2.module, rel_tol=1e-12):
             raise GearParameterError("g2.module", g2.module, f"equal to g1.module = {g1.module:g} m")
         if not math.isclose(g1.pressure_angle, g2.pressure_angle, rel_tol=1e-12):
@@ -819,6 +982,77 @@ class GearPairGeometry:
         """Transverse contact ratio ``eps_alpha = g_alpha / p_b``."""
         return self.path_of_contact / self.base_pitch
 
+    transverse_contact_ratio = contact_ratio
+
+    @property
+    def helix_angle(self):
+        """Gear 1's reference helix angle beta (rad, signed by its hand; 0 for spur)."""
+        return self.helical[0].beta if self.helical else 0.0
+
+    @property
+    def base_helix_angle(self):
+        """|beta_b| (rad), ``tan(beta_b) = tan(beta) cos(alpha_t)``."""
+        return abs(self.helical[0].base_helix_angle) if self.helical else 0.0
+
+    @property
+    def normal_module(self):
+        return self.helical[0].normal_module if self.helical else self.g1.module
+
+    @property
+    def face_width(self):
+        """The common face width ``min(b1, b2)`` (m), the width of the contact."""
+        return min(self.g1.face_width, self.g2.face_width)
+
+    @property
+    def overlap_ratio(self):
+        """``eps_beta = b sin|beta| / (pi m_n)`` (0 for spur)."""
+        return self.face_width * math.sin(abs(self.helix_angle)) / (math.pi * self.normal_module)
+
+    @property
+    def total_contact_ratio(self):
+        """``eps_gamma = eps_alpha + eps_beta``."""
+        return self.contact_ratio + self.overlap_ratio
+
+    @property
+    def stagger(self):
+        """Shift of the contact along the transverse line of action across the face,
+        ``b tan(beta_b) = eps_beta p_bt`` (m)."""
+        return self.face_width * math.tan(self.base_helix_angle)
+
+    def contact_lines(self, angle):
+        """The contact lines on the plane of action at gear 1's rotation `angle` (rad).
+
+        The plane of action is ``z`` in [0, b] across the face by ``s`` in [0, g_alpha]
+        along the transverse path of contact (from its start, gear 2's tip). Tooth pair i
+        touches along ``s = angle rb1 + i p_bt - z tan(beta_b)``, a line inclined at the
+        base helix angle; a spur pair's lines run straight across the face.
+
+        Returns
+        -------
+        dict with ``segments`` (ndarray (n, 2, 2): the end points ``(z, s)`` of each line in
+        m), ``lengths`` (m, each ``dz / cos(beta_b)``) and ``total`` (m). Over one mesh
+        cycle the mean total is ``b eps_alpha / cos(beta_b)``.
+        """
+        a = _num("angle", angle)
+        b, g, pb = self.face_width, self.path_of_contact, self.base_pitch
+        t = math.tan(self.base_helix_angle)
+        s0 = a * self.g1.base_radius
+        lo = math.floor((s0 - g) / pb) - 1
+        hi = math.ceil((s0 + b * t) / pb) + 1
+        segs = []
+        for i in range(-hi, -lo + 1):
+            c = s0 + i * pb  # s at z = 0
+            if t == 0.0:
+                if 0.0 <= c <= g:
+                    segs.append(((0.0, c), (b, c)))
+                continue
+            za, zb = max(0.0, (c - g) / t), min(b, c / t)  # 0 <= c - z t <= g
+            if zb > za:
+                segs.append(((za, c - za * t), (zb, c - zb * t)))
+        seg = np.array(segs, dtype=float).reshape(-1, 2, 2)
+        lengths = (seg[:, 1, 0] - seg[:, 0, 0]) / math.cos(self.base_helix_angle)
+        return {"segments": seg, "lengths": lengths, "total": float(np.sum(lengths))}
+
     @property
     def speed_ratio(self):
         return self.g2.teeth / self.g1.teeth
@@ -872,13 +1106,42 @@ class GearPairGeometry:
             gap = gap + r.gap(r.length - s)
         return gap
 
-    def _grid(self, samples):
+    def _grid(self, samples, slices=1):
         angle = np.arange(samples) * (self.mesh_angle / samples)
         s0 = angle * self.g1.base_radius
         npairs = int(math.ceil(self.contact_ratio)) + 1
-        s = s0[:, None] + self.base_pitch * np.arange(npairs)[None, :]
-        active = s <= self.path_of_contact * (1 + 1e-12)
-        return angle, s, active
+        if slices == 1 and self.base_helix_angle == 0.0:
+            s = s0[:, None] + self.base_pitch * np.arange(npairs)[None, :]
+            active = s <= self.path_of_contact * (1 + 1e-12)
+            return angle, s, active
+        s, active = self.slice_positions(angle, slices)
+        return angle, s.reshape(samples, -1), active.reshape(samples, -1)
+
+    def slice_positions(self, angle, slices):
+        """Where each face-width slice's tooth pairs touch on the path of contact.
+
+        Slice j is centred at ``z_j = (j + 1/2) b / n``; its pairs touch at
+        ``s = angle rb1 - z_j tan(beta_b) + i p_bt`` (m from the start of contact, see
+        :meth:`contact_lines`). Returns ``(s, active)`` of shape ``angle.shape + (n,
+        pairs)``: pair i of slice j, and whether it lies on the path of contact.
+        """
+        n = _count("slices", slices, 1)
+        a = np.asarray(angle, dtype=float)
+        pb, g = self.base_pitch, self.path_of_contact
+        z = (np.arange(n) + 0.5) * (self.face_width / n)
+        lead = a[..., None] * self.g1.base_radius - z * math.tan(self.base_helix_angle)
+        base = lead - pb * np.floor(lead / pb + 1e-9)  # in [-1e-9 pb, pb): pair 0 entered last
+        s = base[..., None] + pb * np.arange(int(math.ceil(self.contact_ratio)) + 1)
+        active = (s >= -1e-9 * pb) & (s <= g * (1 + 1e-12))
+        return np.clip(s, 0.0, g), active
+
+    def default_slices(self):
+        """Face-width slices by default: 1 for spur; for helical 24 per unit of overlap
+        ratio (at least 24). The mean does not depend on them; at an integer overlap ratio
+        the RMS fluctuation the slicing leaves is ~1/15 of the spur pair's (tested)."""
+        if self.base_helix_angle == 0.0:
+            return 1
+        return int(24 * max(1, math.ceil(self.overlap_ratio)))
 
     def _pair_stiffness(self, s, active, points, notes, root="trochoid"):
         """Pair stiffness and compliance terms on the grid (cached: the gears are frozen)."""
@@ -900,8 +1163,9 @@ class GearPairGeometry:
         return k.copy(), {n: v.copy() for n, v in comps.items()}
 
     def mesh_stiffness(self, method="potential-energy", torque=None, samples=256, harmonics=10,
-                       points=40, shape="constant", application_factor=1.0, root="trochoid"):  # fmt: skip
-        """Mesh stiffness over one base pitch of gear 1.
+                       points=40, shape="constant", application_factor=1.0, root="trochoid",
+                       slices=None):  # fmt: skip
+        """Mesh stiffness over one base pitch of gear 1, along the transverse line of action.
 
         Parameters
         ----------
@@ -925,17 +1189,25 @@ class GearPairGeometry:
             mean and double the single-contact level in the double-contact zones.
         application_factor : float
             ISO only: K_A in the specific load ``F_t K_A / b``.
+        slices : int, optional
+            Potential energy: the face width cut into `slices` transverse spur slices of
+            width b/n, each carrying 1/n of the pair stiffness at its own contact
+            position, staggered by the helix (:meth:`slice_positions`); default
+            :meth:`default_slices` (1 for spur). ``pairs`` then counts the tooth pairs
+            in contact averaged over the slices.
         """
         samples = _count("samples", samples, 8)
         harmonics = _count("harmonics", harmonics, 0)
         points = _count("points", points, 2)
+        slices = self.default_slices() if slices is None else _count("slices", slices, 1)
         if torque is not None:
             torque = _num("torque", torque, 0.0)
-        angle, s, active = self._grid(samples)
-        pairs = active.sum(axis=1)
+        angle, s, active = self._grid(samples, slices)
+        pairs = active.sum(axis=1) if slices == 1 else active.sum(axis=1) / slices
         if method == "potential-energy":
             notes = [FOUNDATION_NOTE]
             kp, comps = self._pair_stiffness(s, active, points, notes, root)
+            kp = kp / slices
             if torque is not None and torque > 0:
                 te = self._loaded(s, active, kp, torque / self.g1.base_radius)
                 touching = active & (te[:, None] > self.relief_gap(s) * (1 + 1e-12))
@@ -944,7 +1216,7 @@ class GearPairGeometry:
                 first = np.min(gap, axis=1, keepdims=True)
                 touching = active & (gap <= first + 1e-12 * self.base_pitch)
             k = np.sum(np.where(touching, kp, 0.0), axis=1)
-            pairs = touching.sum(axis=1)
+            pairs = touching.sum(axis=1) / slices if slices > 1 else touching.sum(axis=1)
             return MeshStiffness("potential-energy", angle, k, _harmonics_of(k, harmonics), pairs,
                                  _zones_of(pairs, angle), self.g1.teeth, torque,
                                  components={n: v for n, v in comps.items()},
@@ -968,11 +1240,26 @@ class GearPairGeometry:
                 web_thickness=None):  # fmt: skip
         """ISO 6336-1 Method B single stiffness c' and mesh stiffness c_gamma_alpha (N/(mm um)).
 
+        Helical gears: q' (Eq. 82) with the virtual tooth numbers
+        ``z_n = z / (cos^2(beta_b) cos(beta))`` and the normal profile shifts, C_B with
+        the normal pressure angle and the normal rack's dedendum,
+        ``c' = c'_th C_M C_R C_B cos(beta)`` and ``c_gamma_beta = 0.85 c_gamma_alpha``;
+        for spur gears all of them reduce to the spur formulas.
+
         Returns ``(details, notes)``: every intermediate value and the validity notes.
         """
         g1, g2 = self.g1, self.g2
         C = ISO_Q_CONSTANTS
         z1, z2, x1, x2 = g1.teeth, g2.teeth, g1.profile_shift, g2.profile_shift
+        alpha_n, hfp = g1.pressure_angle, (g1.dedendum + g2.dedendum) / 2
+        cos_beta = 1.0
+        if self.helical and self.helix_angle != 0.0:
+            h1, h2 = self.helical
+            cos_beta = math.cos(self.helix_angle)
+            zn = 1.0 / (math.cos(self.base_helix_angle) ** 2 * cos_beta)
+            z1, z2 = z1 * zn, z2 * zn
+            x1, x2 = h1.profile_shift, h2.profile_shift
+            alpha_n, hfp = h1.pressure_angle, (h1.dedendum + h2.dedendum) / 2
         q = (C[0] + C[1] / z1 + C[2] / z2 + C[3] * x1 + C[4] * x1 / z1 + C[5] * x2
              + C[6] * x2 / z2 + C[7] * x1**2 + C[8] * x2**2)  # fmt: skip
         notes = []
@@ -989,9 +1276,7 @@ class GearPairGeometry:
             bs = min(max(web_thickness / b, 0.2), 1.2)
             sR = max(rim_thickness / g1.module, 1.0)
             C_R = 1.0 + math.log(bs) / (5.0 * math.exp(sR / 5.0))
-        hfp = (g1.dedendum + g2.dedendum) / 2
-        C_B = (1.0 + 0.5 * (1.2 - hfp)) * (1.0 - 0.02 * (20.0 - g1.pressure_angle))
-        cos_beta = 1.0  # spur
+        C_B = (1.0 + 0.5 * (1.2 - hfp)) * (1.0 - 0.02 * (20.0 - alpha_n))
         c_prime = c_th * C_M * C_R * C_B * cos_beta
         b_mm = min(g1.face_width, g2.face_width) * 1e3
         w = None
@@ -1013,6 +1298,7 @@ class GearPairGeometry:
         details = {"q_prime": q, "c_th": c_th, "C_M": C_M, "C_R": C_R, "C_B": C_B,
                    "cos_beta": cos_beta, "E_ratio": E / ISO_STEEL_E, "specific_load": w,
                    "c_prime": c_prime, "contact_ratio": eps, "c_gamma_alpha": c_ga,
+                   "z_n": (z1, z2), "c_gamma_beta": 0.85 * c_ga,
                    "units": "N/(mm um) for c_th, c_prime, c_gamma_alpha; mm um/N for q_prime"}  # fmt: skip
         return details, notes
 
@@ -1060,6 +1346,25 @@ class GearPairGeometry:
         result = TransmissionError(angle, te, share, k_t, F, torque, te - F / k_t, self.g1.teeth,
                                    self.g1.base_radius)
         return result
+
+
+def _helical_pair(g1, g2):
+    """Check two gears for an external helical mesh; returns ``(g1, g2)``."""
+    for name, g in (("g1", g1), ("g2", g2)):
+        if not isinstance(g, HelicalGear):
+            raise GearParameterError(name, g, "a HelicalGear like the other gear (a spur gear is "
+                                     "HelicalGear(..., helix_angle=0))")  # fmt: skip
+    if not math.isclose(g1.normal_module, g2.normal_module, rel_tol=1e-12):
+        raise GearParameterError("g2.normal_module", g2.normal_module,
+                                 f"equal to g1.normal_module = {g1.normal_module:g} m")  # fmt: skip
+    if g1.helix_angle != 0 and g1.helix_angle * g2.helix_angle > 0:
+        raise GearParameterError("g2.helix_angle", g2.helix_angle,
+                                 f"the opposite hand of g1 ({g1.helix_angle:g} deg, {g1.hand} hand): "
+                                 f"an external helical mesh needs -{g1.helix_angle:g}")  # fmt: skip
+    if not math.isclose(g1.helix_angle, -g2.helix_angle, rel_tol=1e-12, abs_tol=0.0):
+        raise GearParameterError("g2.helix_angle", g2.helix_angle,
+                                 f"-g1.helix_angle = {-g1.helix_angle:g} deg (parallel axes)")  # fmt: skip
+    return g1, g2
 
 
 def seed_paper_geometry(face_width=85e-3, bore_diameter=0.0):

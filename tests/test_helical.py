@@ -1,0 +1,189 @@
+"""Helical gears (issue 16): geometry against ISO 21771 written out here, mesh stiffness
+by staggered slices, face-load distribution and the lumped 3-D helical pair."""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import gearmbs as gm
+from gearmbs import geometry as G
+
+# z1, z2, m_n (m), alpha_n (deg), beta (deg), x1, x2, b (m)
+PAIRS = [
+    (20, 60, 3e-3, 20.0, 15.0, 0.3, -0.1, 0.030),
+    (17, 43, 2.5e-3, 20.0, 20.0, 0.4, 0.2, 0.025),
+    (25, 31, 4e-3, 25.0, 10.0, 0.2, -0.2, 0.040),
+    (30, 90, 2e-3, 20.0, 30.0, 0.5, 0.1, 0.020),
+    (13, 39, 5e-3, 20.0, 25.0, 0.5, 0.0, 0.050),
+]
+
+
+def _iso21771(z1, z2, mn, an_deg, beta_deg, x1, x2, b):
+    """The pair's geometry by ISO 21771's formulas, independently of the package."""
+    an, beta = math.radians(an_deg), math.radians(beta_deg)
+    mt = mn / math.cos(beta)
+    at = math.atan(math.tan(an) / math.cos(beta))
+    d1, d2 = z1 * mt, z2 * mt
+    db1, db2 = d1 * math.cos(at), d2 * math.cos(at)
+    beta_b = math.asin(math.sin(beta) * math.cos(an))
+    inv = lambda a: math.tan(a) - a  # noqa: E731
+    target = inv(at) + 2 * math.tan(an) * (x1 + x2) / (z1 + z2)
+    awt = brentq(lambda a: inv(a) - target, 1e-3, 1.5, xtol=1e-15)
+    aw = (d1 + d2) / 2 * math.cos(at) / math.cos(awt)
+    da1, da2 = d1 + 2 * mn * (1 + x1), d2 + 2 * mn * (1 + x2)
+    df1 = d1 - 2 * mn * (1.25 - x1)
+    pbt = math.pi * mt * math.cos(at)
+    ga = 0.5 * (math.sqrt(da1**2 - db1**2) + math.sqrt(da2**2 - db2**2)) - aw * math.sin(awt)
+    eps_a = ga / pbt
+    eps_b = b * math.sin(beta) / (math.pi * mn)
+    st1 = mt * (math.pi / 2 + 2 * x1 * math.tan(an))
+    return dict(mt=mt, at=at, db1=db1, db2=db2, beta_b=beta_b, awt=awt, aw=aw, da1=da1, df1=df1,
+                pbt=pbt, pbn=math.pi * mn * math.cos(an), eps_a=eps_a, eps_b=eps_b,
+                eps_g=eps_a + eps_b, st1=st1)
+
+
+def _pair(z1, z2, mn, an, beta, x1, x2, b, **kw):
+    g1 = G.HelicalGear(z1, mn, an, beta, b, profile_shift=x1, **kw)
+    g2 = G.HelicalGear(z2, mn, an, -beta, b, profile_shift=x2, **kw)
+    return G.GearPairGeometry(g1, g2)
+
+
+# -- geometry ---------------------------------------------------------------------------
+@pytest.mark.parametrize("case", PAIRS)
+def test_geometry_against_iso21771(case):
+    ref = _iso21771(*case)
+    p = _pair(*case)
+    h1 = p.helical[0]
+    got = dict(mt=h1.transverse_module, at=h1.transverse_pressure_angle,
+               db1=2 * p.g1.base_radius, db2=2 * p.g2.base_radius,
+               beta_b=h1.base_helix_angle, awt=p.working_pressure_angle, aw=p.centre_distance,
+               da1=2 * p.g1.tip_radius, df1=2 * p.g1.root_radius, pbt=p.base_pitch,
+               pbn=p.base_pitch * math.cos(p.base_helix_angle), eps_a=p.transverse_contact_ratio,
+               eps_b=p.overlap_ratio, eps_g=p.total_contact_ratio, st1=p.g1.tooth_thickness)  # fmt: skip
+    for k, v in ref.items():
+        assert got[k] == pytest.approx(v, rel=1e-10, abs=0), k
+    assert p.geometric_backlash == pytest.approx(0.0, abs=1e-12 * case[2])  # tight mesh
+    assert h1.hand == "right" and p.helical[1].hand == "left"
+
+
+def test_zero_helix_is_the_spur_gear_exactly():
+    kw = dict(face_width=0.03, profile_shift=0.2, bore_diameter=0.035, tip_relief=(8e-6, 2e-3))
+    h = G.HelicalGear(20, 3e-3, helix_angle=0.0, **kw)
+    spur = G.SpurGear(20, 3e-3, **kw)
+    assert h.transverse == spur
+    hp = G.GearPairGeometry(h, G.HelicalGear(60, 3e-3, face_width=0.03, bore_diameter=0.035))
+    sp = G.GearPairGeometry(spur, G.SpurGear(60, 3e-3, face_width=0.03, bore_diameter=0.035))
+    assert hp.overlap_ratio == 0.0 and hp.total_contact_ratio == sp.contact_ratio
+    for torque in (None, 50.0):
+        a, b = hp.mesh_stiffness(torque=torque, samples=32), sp.mesh_stiffness(torque=torque, samples=32)
+        assert np.array_equal(a.k, b.k) and np.array_equal(a.pairs, b.pairs)
+    assert hp.iso6336(100.0)[0]["c_prime"] == sp.iso6336(100.0)[0]["c_prime"]
+    assert np.array_equal(hp.transmission_error(50.0, samples=32).te, sp.transmission_error(50.0, samples=32).te)
+
+
+def test_bad_helical_input_is_named():
+    with pytest.raises(gm.GearParameterError, match="g2.helix_angle.*opposite hand"):
+        G.GearPairGeometry(G.HelicalGear(20, 3e-3, helix_angle=15, face_width=0.03),
+                           G.HelicalGear(60, 3e-3, helix_angle=15, face_width=0.03))  # fmt: skip
+    with pytest.raises(gm.GearParameterError, match="g2.helix_angle"):
+        G.GearPairGeometry(G.HelicalGear(20, 3e-3, helix_angle=15, face_width=0.03),
+                           G.HelicalGear(60, 3e-3, helix_angle=-12, face_width=0.03))  # fmt: skip
+    with pytest.raises(gm.GearParameterError, match="g2"):
+        G.GearPairGeometry(G.HelicalGear(20, 3e-3, helix_angle=15, face_width=0.03),
+                           G.SpurGear(60, 3e-3, face_width=0.03))  # fmt: skip
+    with pytest.warns(gm.GearUnitWarning, match="helix_angle"):
+        G.HelicalGear(20, 3e-3, helix_angle=50, face_width=0.03)
+    with pytest.raises(gm.GearParameterError, match="helix_angle.*75"):
+        G.HelicalGear(20, 3e-3, helix_angle=-80, face_width=0.03)
+    with pytest.raises(gm.GearParameterError, match="normal_module"):
+        G.HelicalGear(20, 3.0, helix_angle=10, face_width=0.03)
+    p = _pair(*PAIRS[0])
+    with pytest.raises(gm.GearParameterError, match="slices"):
+        p.mesh_stiffness(slices=0)
+
+
+def test_contact_lines_length_over_the_mesh_cycle():
+    """Mean total length b eps_alpha / cos(beta_b) (the plane of action's area over the
+    base pitch); at eps_beta = 1 the length is the same at every instant."""
+    p = _pair(*PAIRS[0])
+    angles = np.arange(2000) * p.mesh_angle / 2000
+    L = np.array([p.contact_lines(a)["total"] for a in angles])
+    mean = p.face_width * p.contact_ratio / math.cos(p.base_helix_angle)
+    assert L.mean() == pytest.approx(mean, rel=1e-6)  # a continuous periodic L: error ~h^2
+    lines = p.contact_lines(0.3 * p.mesh_angle)
+    z, s = lines["segments"][..., 0], lines["segments"][..., 1]
+    assert np.all((z >= 0) & (z <= p.face_width) & (s >= -1e-15) & (s <= p.path_of_contact + 1e-15))
+    slope = (s[:, 1] - s[:, 0]) / (z[:, 1] - z[:, 0])
+    assert np.allclose(slope, -math.tan(p.base_helix_angle), rtol=1e-9)
+    b1 = math.pi * 3e-3 / math.sin(math.radians(15.0))  # eps_beta = 1
+    one = _pair(20, 60, 3e-3, 20.0, 15.0, 0.3, -0.1, b1)
+    L1 = [one.contact_lines(a)["total"] for a in angles[::50]]
+    assert np.allclose(L1, b1 * one.contact_ratio / math.cos(one.base_helix_angle), rtol=1e-12)
+    spur = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03), G.SpurGear(60, 3e-3, face_width=0.03))
+    ms = spur.mesh_stiffness(samples=16, method="iso6336")
+    for a, n in zip(ms.angle, ms.pairs):
+        assert spur.contact_lines(a)["total"] == pytest.approx(n * 0.03, rel=1e-12)
+
+
+# -- mesh stiffness -----------------------------------------------------------------------
+def _dirichlet(h, eps, n):
+    """|mean over n midpoint slices of exp(-2 pi i h eps (j + 1/2) / n)|."""
+    x = math.pi * h * eps
+    return abs(math.sin(x) / (n * math.sin(x / n)))
+
+
+def test_slices_filter_each_harmonic_by_the_stagger():
+    """Each slice is the transverse spur pair shifted by z_j tan(beta_b) along the line of
+    action, so harmonic h of k is the spur pair's times the slices' Dirichlet kernel
+    (shift theorem). Shifts chosen on the sampling grid make this exact to round-off."""
+    beta, n, samples = 15.0, 16, 64
+    b = 0.5 * math.pi * 3e-3 / math.sin(math.radians(beta))  # eps_beta = 0.5: 2 samples per slice
+    p = _pair(20, 60, 3e-3, 20.0, beta, 0.0, 0.0, b, bore_diameter=0.035)
+    assert p.overlap_ratio == pytest.approx(0.5, rel=1e-14)
+    hel = p.mesh_stiffness(samples=samples, slices=n, harmonics=6)
+    spur = G.GearPairGeometry(*(g.transverse for g in p.helical)).mesh_stiffness(samples=samples, harmonics=6)
+    assert hel.mean == pytest.approx(spur.mean, rel=1e-12)
+    for h, ((ah, _), (asp, _)) in enumerate(zip(hel.harmonics, spur.harmonics), start=1):
+        assert ah == pytest.approx(asp * _dirichlet(h, 0.5, n), rel=1e-9, abs=1e-9 * spur.mean)
+    assert hel.fluctuation < 0.7 * spur.fluctuation
+
+
+@pytest.mark.parametrize("eps_beta", [1, 2])
+def test_integer_overlap_ratio_nearly_removes_the_fluctuation(eps_beta):
+    """eps_beta = 1, 2: RMS fluctuation >= 10x smaller than the same gears cut straight
+    (helix 0), with the default slices; doubling the slices keeps it so (converged)."""
+    beta = 15.0
+    b = eps_beta * math.pi * 3e-3 / math.sin(math.radians(beta))
+    hel = _pair(20, 60, 3e-3, 20.0, beta, 0.0, 0.0, b, bore_diameter=0.035)
+    spur = _pair(20, 60, 3e-3, 20.0, 0.0, 0.0, 0.0, b, bore_diameter=0.035)
+    rms = lambda ms: np.std(ms.k) / ms.mean  # noqa: E731
+    ks = spur.mesh_stiffness(samples=96)
+    assert hel.default_slices() == 24 * eps_beta
+    for n in (hel.default_slices(), 2 * hel.default_slices()):
+        kh = hel.mesh_stiffness(samples=96, slices=n)
+        assert rms(kh) < rms(ks) / 10, (n, rms(kh), rms(ks))
+        assert kh.fluctuation < 1e-9 * ks.fluctuation  # the first harmonic cancels exactly
+    # and the fluctuation falls as eps_beta grows below 1 (sinc envelope)
+    f = [_pair(20, 60, 3e-3, 20.0, beta, 0, 0, e * b / eps_beta, bore_diameter=0.035)
+         .mesh_stiffness(samples=96, slices=48).fluctuation for e in (0.25, 0.5, 0.75)]  # fmt: skip
+    assert f[0] > f[1] > f[2]
+
+
+def test_iso6336_helical_by_hand():
+    """z 20/60, m_n 3 mm, alpha_n 20, beta 15 deg, x 0/0, b 30 mm, T1 = 100 N m, steel.
+    By hand: beta_b = asin(sin 15 cos 20) = 14.0761 deg; z_n = z / (cos^2 beta_b cos beta)
+    = 22.0073, 66.0218; q' = 0.04723 + 0.0070663 + 0.0039065 = 0.0582027;
+    c'_th = 17.18132; C_B = 0.975; c' = 17.18132 0.8 0.975 cos 15 = 12.94479 N/(mm um);
+    F_t = 100 / 0.0310583 = 3219.75 N, F_t / b = 107.3 N/mm (no low-load correction)."""
+    p = _pair(20, 60, 3e-3, 20.0, 15.0, 0.0, 0.0, 0.030)
+    d, notes = p.iso6336(100.0)
+    assert d["z_n"] == pytest.approx((22.0073, 66.0218), rel=2e-6)
+    assert d["q_prime"] == pytest.approx(0.0582027, rel=2e-6)
+    assert d["c_prime"] == pytest.approx(12.94479, rel=2e-6)
+    assert d["specific_load"] == pytest.approx(107.325, rel=1e-5)
+    eps = p.contact_ratio
+    assert d["c_gamma_alpha"] == pytest.approx(12.94479 * (0.75 * eps + 0.25), rel=2e-6)
+    assert d["c_gamma_beta"] == pytest.approx(0.85 * d["c_gamma_alpha"], rel=1e-12)
