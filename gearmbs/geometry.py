@@ -1305,23 +1305,9 @@ class GearPairGeometry:
     # -- loaded contact --------------------------------------------------------------------
     def _loaded(self, s, active, kp, force):
         """Approach te (m) with sum_i kp_i max(te - gap_i, 0) = force, per row."""
-        gap = np.where(active, self.relief_gap(s), np.inf)
-        te = np.empty(s.shape[0])
-        for r in range(s.shape[0]):
-            order = np.argsort(gap[r])
-            g, k = gap[r][order], kp[r][order]
-            ksum = gsum = 0.0
-            for i in range(len(g)):
-                if not math.isfinite(g[i]):
-                    break
-                ksum += k[i]
-                gsum += k[i] * g[i]
-                t = (force + gsum) / ksum
-                nxt = g[i + 1] if i + 1 < len(g) else math.inf
-                if t <= nxt:
-                    break
-            te[r] = t
-        return te
+        from .face_load import contact_approach
+
+        return contact_approach(kp, np.where(active, self.relief_gap(s), np.inf), force)
 
     def transmission_error(self, torque, samples=256, points=40, root="trochoid"):
         """Loaded static transmission error under `torque` on gear 1 (N m).

@@ -187,3 +187,76 @@ def test_iso6336_helical_by_hand():
     eps = p.contact_ratio
     assert d["c_gamma_alpha"] == pytest.approx(12.94479 * (0.75 * eps + 0.25), rel=2e-6)
     assert d["c_gamma_beta"] == pytest.approx(0.85 * d["c_gamma_alpha"], rel=1e-12)
+
+
+# -- face-load distribution -------------------------------------------------------------------
+from gearmbs import face_load as FL  # noqa: E402
+
+
+def test_uniform_load_without_crowning_or_misalignment():
+    fl = FL.face_load(6e8, 3000.0, 0.03, slices=25)
+    assert np.allclose(fl.load, 3000.0 / 25, rtol=1e-12)
+    assert fl.face_load_factor == pytest.approx(1.0, rel=1e-12)
+    assert fl.approach == pytest.approx(3000.0 / 6e8, rel=1e-12)  # F / k
+
+
+def _linear_gap_closed_form(c, s, b, F, z):
+    """Uniform foundation c (N/m per m of face), gap s z (z in [0, b]), force F.
+    Full contact (delta >= s b): F = c (delta b - s b^2/2), so delta = F/(c b) + s b/2.
+    Partial: contact over z < L = delta/s, F = c s L^2 / 2, so L = sqrt(2 F/(c s)).
+    Returns the line load w(z) = c max(delta - s z, 0) and K = w(0) / (F/b)."""
+    delta = F / (c * b) + s * b / 2
+    if delta < s * b:
+        delta = s * math.sqrt(2 * F / (c * s))
+    w = c * np.maximum(delta - s * z, 0.0)
+    return w, c * delta / (F / b)
+
+
+@pytest.mark.parametrize("slope_um", [5.0, 40.0])  # full and partial contact
+def test_misalignment_against_the_linear_gap_closed_form(slope_um):
+    k, F, b, n = 6e8, 3000.0, 0.03, 400
+    gamma = slope_um * 1e-6 / b  # rad: a gap of slope_um across the face
+    fl = FL.face_load(k, F, b, slices=n, misalignment=gamma)
+    w, K = _linear_gap_closed_form(k / b, slope_um * 1e-6 / b, b, F, fl.z)
+    assert np.sum(fl.load) == pytest.approx(F, rel=1e-12)
+    if slope_um == 5.0:  # full contact: the midpoint slices are exact for a linear gap
+        assert fl.contact.all()
+        assert np.allclose(fl.line_load, w, rtol=1e-10)
+        # K is the peak at the face end; the slices' peak sits half a slice inside it
+        assert fl.face_load_factor == pytest.approx(K - (K - 1) / n, rel=1e-10)
+    else:  # the contact edge falls inside a slice: O(1/n) on the edge, O(1/n^2) elsewhere
+        assert not fl.contact.all()
+        assert fl.face_load_factor == pytest.approx(K, rel=2 / n)
+        inside = w > 0.05 * w.max()
+        assert np.allclose(fl.line_load[inside], w[inside], rtol=0, atol=2 / n * w.max())
+        assert fl.contact_width == pytest.approx(math.sqrt(2 * F / (k / b * slope_um * 1e-6 / b)),
+                                                 abs=b / n)  # fmt: skip
+    # ISO 6336-1's simplified K_H_beta with c_gamma_beta = k / b and F_beta_y the gap
+    iso = FL.iso_face_load_factor(k / b, slope_um * 1e-6, F, b)
+    assert fl.face_load_factor == pytest.approx(iso, rel=2 / n)
+
+
+def test_crowning_against_the_parabolic_gap_closed_form():
+    """Gap C (2z/b - 1)^2 = C u^2: full contact K = 1 + c C b / (3 F); partial contact
+    |u| < u0 = (3 F / (2 c b C))^(1/3), K = c C u0^2 b / F."""
+    k, F, b, n = 6e8, 3000.0, 0.03, 400
+    c = k / b
+    for C in (3e-6, 60e-6):
+        fl = FL.face_load(k, F, b, slices=n, lead_crowning=C)
+        full = F / (c * b) + C / 3 >= C
+        K = 1 + c * C * b / (3 * F) if full else c * C * (3 * F / (2 * c * b * C)) ** (2 / 3) * b / F
+        assert fl.face_load_factor == pytest.approx(K, rel=1e-4 if full else 3 / n), C
+        assert np.allclose(fl.load, fl.load[::-1], rtol=1e-12, atol=1e-12 * F)  # symmetric
+
+
+def test_face_load_of_a_pair_and_bad_input():
+    p = _pair(*PAIRS[0], bore_diameter=0.035)
+    fl = FL.pair_face_load(p, 100.0, slices=20, misalignment=2e-4)
+    assert fl.force == pytest.approx(100.0 / p.g1.base_radius)
+    assert fl.face_load_factor > 1.0
+    with pytest.raises(gm.GearParameterError, match="lead_crowning"):
+        FL.pair_face_load(p, 100.0, lead_crowning=0.01)  # more than the tooth height
+    with pytest.raises(gm.GearParameterError, match="slices"):
+        FL.face_load(6e8, 1.0, 0.03, slices=0)
+    with pytest.raises(gm.GearParameterError, match="misalignment"):
+        FL.face_load(6e8, 1.0, 0.03, misalignment=float("nan"))
