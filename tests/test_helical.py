@@ -260,3 +260,106 @@ def test_face_load_of_a_pair_and_bad_input():
         FL.face_load(6e8, 1.0, 0.03, slices=0)
     with pytest.raises(gm.GearParameterError, match="misalignment"):
         FL.face_load(6e8, 1.0, 0.03, misalignment=float("nan"))
+
+
+# -- the lumped helical pair (12 coordinates) ----------------------------------------------------
+from gearmbs import helical as H  # noqa: E402
+
+BEARINGS = ({"radial": 3e8, "axial": 2e8, "tilt": 4e5}, {"radial": 5e8, "axial": 1e8, "tilt": 9e5})
+
+
+def _hand_matrices(pair, k, bearings, masses):
+    """M, K of the pair written out by hand (psi = 0: gear 2 at (a_w, 0, 0)).
+    The transverse line of action (sin a_w, cos a_w, 0) through the pitch point
+    P = (r_w1, 0, 0); the helix adds the axial component -sign(beta1) tan(beta_b); the
+    rotations' lever arms r x h with r_1 = (r_w1, 0, 0), r_2 = (-r_w2, 0, 0):
+    r_1 x h = (0, -r_w1 h_z, r_w1 h_y), r_2 x h = (0, r_w2 h_z, -r_w2 h_y)."""
+    aw = pair.working_pressure_angle
+    hx, hy = math.sin(aw), math.cos(aw)
+    hz = -np.sign(pair.helix_angle) * math.tan(pair.base_helix_angle)
+    rw1, rw2 = pair.g1.base_radius / hy, pair.g2.base_radius / hy
+    v = np.array([hx, hy, hz, 0.0, -rw1 * hz, rw1 * hy,
+                  -hx, -hy, -hz, 0.0, -rw2 * hz, rw2 * hy])  # fmt: skip
+    kb = []
+    for b in bearings:
+        kb += [b["radial"], b["radial"], b["axial"], b["tilt"], b["tilt"], b.get("torsion", 0.0)]
+    M = np.diag([x for m, Id, Ip in masses for x in (m, m, m, Id, Id, Ip)])
+    return M, np.diag(kb) + k * np.outer(v, v), v
+
+
+@pytest.mark.parametrize("beta", [15.0, -25.0])
+def test_lumped_helical_pair_modes_against_a_hand_derivation(beta):
+    from scipy.linalg import eigh
+
+    p = _pair(20, 60, 3e-3, 20.0, beta, 0.3, -0.1, 0.03)
+    masses = ((0.9, 1.1e-4, 4.3e-4), (7.5, 4.1e-3, 8.0e-3))
+    model = H.LumpedHelicalPair(p, BEARINGS, mesh_stiffness=5e8, masses=masses)
+    M, K, v = _hand_matrices(p, 5e8, BEARINGS, masses)
+    assert np.allclose(model.vectors[0], v, rtol=0, atol=1e-14)
+    lam = eigh(K, M, eigvals_only=True)
+    f, shapes = model.modes()
+    ref = np.sqrt(np.clip(lam, 0, None)) / (2 * math.pi)
+    assert f[0] == pytest.approx(0.0, abs=1e-6 * f[-1])  # the free rigid rotation
+    assert np.allclose(f[1:], ref[1:], rtol=1e-9)
+    # the helix couples axial motion and tilt into the mesh: every gear-1 axial bearing mode
+    # of the uncoupled gears (sqrt(k_a/m)) is shifted
+    assert not np.any(np.isclose(f, math.sqrt(2e8 / 0.9) / (2 * math.pi), rtol=1e-6))
+
+
+def test_zero_helix_lumped_pair_is_the_planar_lateral_torsional_pair():
+    from gearmbs.lateral import lumped_pair_matrices
+
+    p = _pair(20, 60, 3e-3, 20.0, 0.0, 0.3, -0.1, 0.03)
+    masses = ((0.9, 1.1e-4, 4.3e-4), (7.5, 4.1e-3, 8.0e-3))
+    model = H.LumpedHelicalPair(p, BEARINGS, mesh_stiffness=5e8, masses=masses, centre_angle=0.4)
+    K, M = model.stiffness_matrix(), model.mass_matrix()
+    planar = [0, 1, 5, 6, 7, 11]
+    M6, K6 = lumped_pair_matrices(0.9, 7.5, 4.3e-4, 8.0e-3, p.g1.base_radius, p.g2.base_radius, 5e8,
+                                  ((3e8, 0, 0, 3e8), (5e8, 0, 0, 5e8)), p.working_pressure_angle, 0.4)  # fmt: skip
+    assert np.allclose(K[np.ix_(planar, planar)], K6, rtol=1e-12, atol=1e-12 * 5e8)
+    assert np.array_equal(np.diag(M)[planar], np.diag(M6))
+    other = [2, 3, 4, 8, 9, 10]  # axial and tilt: only their bearings
+    assert np.allclose(K[np.ix_(other, other)], np.diag([2e8, 4e5, 4e5, 1e8, 9e5, 9e5]), rtol=1e-12, atol=1e-3)
+    assert np.allclose(K[np.ix_(planar, other)], 0.0, atol=1e-12 * 5e8)
+
+
+def test_lumped_helical_statics_axial_reactions_and_moment_balance():
+    p = _pair(20, 60, 3e-3, 20.0, 15.0, 0.3, -0.1, 0.03)
+    model = H.LumpedHelicalPair(p, BEARINGS, mesh_stiffness=5e8)
+    T = 120.0
+    st = model.statics(T)
+    Ft = T / p.g1.pitch_radius  # at the reference circle
+    Fa = Ft * math.tan(math.radians(15.0))
+    assert st["mesh_force"] == pytest.approx(T / p.g1.base_radius, rel=1e-10)
+    # gear 1 (right hand, driving about +z) is thrust +z, so its bearing pushes back -z
+    assert st["axial_force"] == pytest.approx([-Fa, Fa], rel=1e-10)
+    rw1 = p.g1.base_radius / math.cos(p.working_pressure_angle)
+    rw2 = p.g2.base_radius / math.cos(p.working_pressure_angle)
+    assert st["tilting_moment"] == pytest.approx([Fa * rw1, Fa * rw2], rel=1e-10)
+    # the whole pair in equilibrium: bearing forces and moments, the torque and the hold
+    centres = np.array([[0, 0, 0], [p.centre_distance, 0, 0]], dtype=float)
+    R = st["bearing_forces"]
+    assert np.allclose(R[0, :3] + R[1, :3], 0.0, atol=1e-9 * Ft)
+    moment = sum(np.cross(centres[i], R[i, :3]) + R[i, 3:] for i in range(2))
+    moment = moment + np.array([0, 0, T + st["reaction_torque"]])
+    assert np.allclose(moment, 0.0, atol=1e-9 * T)
+    # the mesh turns gear 2 about -z with F rb2: the hold resists with +F rb2
+    assert st["reaction_torque"] == pytest.approx(T * p.g2.base_radius / p.g1.base_radius, rel=1e-10)
+
+
+def test_slices_add_the_face_tilting_stiffness():
+    """n slices at z_j - b/2 keep the mesh's mean vector and add the second moment of the
+    slice positions, b^2 (n^2 - 1) / (12 n^2), to the tilt about the plane of action's normal."""
+    p = _pair(20, 60, 3e-3, 20.0, 15.0, 0.0, 0.0, 0.03)
+    n, k, b = 8, 5e8, 0.03
+    one = H.LumpedHelicalPair(p, BEARINGS, mesh_stiffness=k).stiffness_matrix()
+    many = H.LumpedHelicalPair(p, BEARINGS, mesh_stiffness=k, slices=n).stiffness_matrix()
+    V = H.slice_vectors(p, n)
+    assert np.allclose(V.mean(axis=0), H.mesh_vector(p), rtol=0, atol=1e-15)
+    aw = p.working_pressure_angle
+    t = np.array([math.cos(aw), -math.sin(aw), 0.0])  # e_z x n_t: the plane of action's normal
+    for g, sign in ((0, 1.0), (1, -1.0)):  # tilting gear g about t, the other at rest
+        q = np.zeros(12)
+        q[6 * g + 3:6 * g + 6] = t
+        extra = q @ (many - one) @ q
+        assert extra == pytest.approx(k * b**2 * (n**2 - 1) / (12 * n**2), rel=1e-12)
