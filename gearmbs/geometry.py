@@ -53,6 +53,11 @@ SAINSOT_COEFFICIENTS = (
     (-50.952e-5, 185.50e-3, 0.0538e-4, 53.300e-3, 0.2895, 0.9236),
     (-6.2042e-5, 9.0889e-3, -4.0964e-4, 7.8297e-3, -0.1472, 0.6904),
 )
+#: a solid blank (no bore) is clamped on a shaft seat of this fraction of its root diameter
+DEFAULT_SEAT_RATIO = 0.5
+#: ISO 6336-1 (C_R): the web-to-face-width and rim-to-module ranges of the fit
+ISO_WEB_RANGE = (0.2, 1.2)
+ISO_RIM_MIN = 1.0
 #: range of rim-to-bore ratio h_f = r_f / r_int over which Sainsot's fit was made
 SAINSOT_HF_RANGE = (1.4, 7.0)
 #: Timoshenko shear coefficient of a rectangular section, as used for gear teeth
@@ -147,10 +152,11 @@ class SpurGear:
         Bore (shaft seat) diameter (m); 0 for a solid blank. The potential-energy
         stiffness takes the gear body as Sainsot et al.'s (2004) rim **clamped at this
         bore on a rigid shaft**: a larger bore (a thinner rim on a rigid shaft) stiffens
-        the mesh. Their fit covers ``h_f = r_f / r_int`` in [1.4, 7]; outside it (a solid
-        blank, a small bore) ``h_f`` is clamped to the range with a
-        :class:`gearmbs.GearUnitWarning` and a note in ``MeshStiffness.notes``. Give the
-        diameter of the shaft seat, as the gearbox description does by default.
+        the mesh. A solid blank has no bore: it is held by its shaft, taken as a seat of
+        ``DEFAULT_SEAT_RATIO = 0.5`` of the root diameter (:attr:`seat_diameter`, said in
+        ``MeshStiffness.notes``); a gearbox gives its gears the shaft's diameter. The fit
+        covers ``h_f = r_f / r_int`` in [1.4, 7]; outside it (a small bore) ``h_f`` is
+        clamped to the range with a :class:`gearmbs.GearUnitWarning` and a note.
     E, poisson, density : float
         Young's modulus (Pa), Poisson's ratio and density (kg/m^3) of the gear. The
         default E = 206 GPa is ISO 6336-1's steel reference, so ISO's ``E / E_st`` is 1
@@ -161,6 +167,12 @@ class SpurGear:
         Tip radius of the generating rack (m); default the full radius
         ``(dedendum - addendum) m / (1 - sin(alpha))``, which makes the fillet (a trochoid)
         meet the root circle tangentially.
+    rim_thickness, web_thickness : float, optional
+        A rim on a web instead of a solid disc (m, both or neither): the rim's radial
+        thickness s_R below the root circle and the web's axial thickness b_s. Both
+        methods soften the solid-disc mesh by ISO 6336-1's blank factor
+        ``C_R = 1 + ln(b_s / b) / (5 exp(s_R / (5 m)))`` (:func:`rim_factor`), fitted for
+        ``0.2 <= b_s / b <= 1.2`` and ``s_R >= m`` (clamped there, with a warning).
 
     Examples
     --------
@@ -183,6 +195,8 @@ class SpurGear:
     density: float = 7850.0
     thickness_reduction: float = 0.0
     cutter_tip_radius: float = None
+    rim_thickness: float = None
+    web_thickness: float = None
 
     def __post_init__(self):
         t = self.teeth
@@ -222,6 +236,12 @@ class SpurGear:
                 raise GearParameterError("tip_relief", tr,
                                          "a TipRelief or an (amount, length) pair in m") from None  # fmt: skip
         set_("tip_relief", tr)
+        if (self.rim_thickness is None) != (self.web_thickness is None):
+            missing = "web_thickness" if self.web_thickness is None else "rim_thickness"
+            raise GearParameterError(missing, None, "given with the other (a rim on a web needs both, in m)")
+        if self.rim_thickness is not None:
+            set_("rim_thickness", _num("rim_thickness", self.rim_thickness, 0.0, strict=True))
+            set_("web_thickness", _num("web_thickness", self.web_thickness, 0.0, strict=True))
         if self.root_radius <= 0:
             raise GearParameterError("dedendum", self.dedendum,
                                      f"a dedendum leaving a root circle (root radius {self.root_radius:g} m)")  # fmt: skip
@@ -338,6 +358,12 @@ class SpurGear:
 
     # -- blank ---------------------------------------------------------------------------
     @property
+    def seat_diameter(self):
+        """Diameter (m) where the body is clamped for the fillet foundation: the bore, or
+        ``DEFAULT_SEAT_RATIO`` of the root diameter for a solid blank."""
+        return self.bore_diameter if self.bore_diameter > 0 else DEFAULT_SEAT_RATIO * 2 * self.root_radius
+
+    @property
     def mass(self):
         """Blank mass (kg): a cylinder of the reference diameter less the bore.
 
@@ -428,6 +454,8 @@ class HelicalGear:
     density: float = 7850.0
     thickness_reduction: float = 0.0
     cutter_tip_radius: float = None
+    rim_thickness: float = None
+    web_thickness: float = None
 
     def __post_init__(self):
         b = _num("helix_angle", self.helix_angle)
@@ -455,7 +483,8 @@ class HelicalGear:
             return SpurGear(self.teeth, self.normal_module, self.pressure_angle, self.face_width,
                             self.profile_shift, self.addendum, self.dedendum, self.tip_relief,
                             self.bore_diameter, self.E, self.poisson, self.density,
-                            self.thickness_reduction, self.cutter_tip_radius)  # fmt: skip
+                            self.thickness_reduction, self.cutter_tip_radius,
+                            self.rim_thickness, self.web_thickness)  # fmt: skip
         mn = _num("normal_module", self.normal_module, 0.0, strict=True)
         an = _num("pressure_angle", self.pressure_angle)
         if not 10.0 <= an <= 35.0:
@@ -473,7 +502,8 @@ class HelicalGear:
         full_t = (hf * cb - ha * cb) * (mn / cb) / (1 - math.sin(math.radians(at)))  # as SpurGear
         return SpurGear(self.teeth, mn / cb, at, self.face_width, shift * cb, ha * cb, hf * cb,
                         self.tip_relief, self.bore_diameter, self.E, self.poisson, self.density,
-                        red / cb, min(rho / cb**2, full_t))  # fmt: skip
+                        red / cb, min(rho / cb**2, full_t), self.rim_thickness,
+                        self.web_thickness)  # fmt: skip
 
     @property
     def transverse(self):
@@ -583,15 +613,18 @@ def fillet_foundation_compliance(gear, beta, u_f, half_thickness_root, notes=Non
     rf = gear.root_radius
     S_f = 2.0 * half_thickness_root
     theta_f = half_thickness_root / rf
-    r_int = gear.bore_diameter / 2
+    r_int = gear.seat_diameter / 2
     lo, hi = SAINSOT_HF_RANGE
-    h_f = rf / r_int if r_int > 0 else math.inf
+    h_f = rf / r_int
+    if gear.bore_diameter == 0 and notes is not None:
+        notes.append(f"fillet foundation of the z = {gear.teeth} gear: a solid blank, clamped on "
+                     f"an assumed shaft seat of {DEFAULT_SEAT_RATIO:g} x the root diameter "
+                     f"({gear.seat_diameter:.4g} m); give bore_diameter = the shaft's")  # fmt: skip
     if not lo <= h_f <= hi:
         clipped = min(max(h_f, lo), hi)
-        what = "a solid blank" if r_int == 0 else f"h_f = r_f/r_int = {h_f:.3g}"
-        msg = (f"fillet foundation of the z = {gear.teeth} gear: {what} is outside Sainsot's "
-               f"fit range {lo}..{hi} (rim clamped at the bore on a rigid shaft); h_f = "
-               f"{clipped:g} used, an extrapolation: give bore_diameter = the shaft seat")  # fmt: skip
+        msg = (f"fillet foundation of the z = {gear.teeth} gear: h_f = r_f/r_int = {h_f:.3g} is "
+               f"outside Sainsot's fit range {lo}..{hi} (rim clamped at the bore on a rigid "
+               f"shaft); h_f = {clipped:g} used, an extrapolation")  # fmt: skip
         if notes is not None:
             notes.append(msg)
         warnings.warn(msg, GearUnitWarning, stacklevel=3)
@@ -602,6 +635,34 @@ def fillet_foundation_compliance(gear, beta, u_f, half_thickness_root, notes=Non
     ratio = np.asarray(u_f) / S_f
     return (np.cos(beta) ** 2 / (gear.E * gear.face_width)
             * (L * ratio**2 + M * ratio + P * (1.0 + Q * np.tan(beta) ** 2)))  # fmt: skip
+
+
+def rim_factor(gear, notes=None):
+    """ISO 6336-1's blank factor C_R of `gear`: 1 for a solid disc, else
+    ``1 + ln(b_s / b) / (5 exp(s_R / (5 m_n)))`` with ``b_s / b`` clamped to [0.2, 1.2] and
+    ``s_R / m_n >= 1`` (a :class:`gearmbs.GearUnitWarning` where clamped: the fit is
+    extrapolated). ``m_n`` is the normal module (the transverse one for spur gears)."""
+    if gear.rim_thickness is None:
+        return 1.0
+    b = gear.face_width
+    mn = getattr(gear, "normal_module", gear.module)
+    bs, sR = gear.web_thickness / b, gear.rim_thickness / mn
+    lo, hi = ISO_WEB_RANGE
+    if not (lo <= bs <= hi and sR >= ISO_RIM_MIN):
+        msg = (f"rim factor C_R of the z = {gear.teeth} gear: b_s/b = {bs:.3g}, s_R/m_n = {sR:.3g} "
+               f"outside ISO 6336-1's fit ({lo} <= b_s/b <= {hi}, s_R/m_n >= {ISO_RIM_MIN:g}); "
+               "clamped there, an extrapolation")  # fmt: skip
+        warnings.warn(msg, GearUnitWarning, stacklevel=3)
+        if notes is not None:
+            notes.append(msg)
+    bs, sR = min(max(bs, lo), hi), max(sR, ISO_RIM_MIN)
+    return 1.0 + math.log(bs) / (5.0 * math.exp(sR / 5.0))
+
+
+def pair_rim_factor(g1, g2, notes=None):
+    """The pair's blank factor: ``1 / C_R = 1 + sum_i (1 / C_R,i - 1)`` (ISO's C_R when one
+    gear has a rim on a web; both webbed add their compliances)."""
+    return 1.0 / (1.0 + sum(1.0 / rim_factor(g, notes) - 1.0 for g in (g1, g2)))
 
 
 ROOTS = ("trochoid", "straight", "base-circle")
@@ -1152,7 +1213,8 @@ class GearPairGeometry:
             comps, found = {}, []
             idx = np.nonzero(active)
             c = self.pair_compliance(s[idx], points, found, root)
-            k[idx] = 1.0 / sum(c.values())
+            # a rim on a web: ISO's blank factor on the solid-disc stiffness
+            k[idx] = pair_rim_factor(*(self.helical or (self.g1, self.g2)), found) / sum(c.values())
             for name, v in c.items():
                 comps[name] = np.full(s.shape, np.nan)
                 comps[name][idx] = v
@@ -1236,7 +1298,7 @@ class GearPairGeometry:
                                  notes=tuple(notes))  # fmt: skip
         raise GearParameterError("method", method, "'potential-energy' or 'iso6336'")
 
-    def iso6336(self, torque=None, application_factor=1.0, solid_blank=True, rim_thickness=None,
+    def iso6336(self, torque=None, application_factor=1.0, solid_blank=None, rim_thickness=None,
                 web_thickness=None):  # fmt: skip
         """ISO 6336-1 Method B single stiffness c' and mesh stiffness c_gamma_alpha (N/(mm um)).
 
@@ -1245,6 +1307,10 @@ class GearPairGeometry:
         the normal pressure angle and the normal rack's dedendum,
         ``c' = c'_th C_M C_R C_B cos(beta)`` and ``c_gamma_beta = 0.85 c_gamma_alpha``;
         for spur gears all of them reduce to the spur formulas.
+
+        Blank: by default C_R from the gears' ``rim_thickness`` and ``web_thickness``
+        (:func:`pair_rim_factor`, 1 for solid discs); ``solid_blank=True`` forces 1,
+        ``solid_blank=False`` takes the pair-level `rim_thickness` and `web_thickness` (m).
 
         Returns ``(details, notes)``: every intermediate value and the validity notes.
         """
@@ -1269,7 +1335,9 @@ class GearPairGeometry:
             notes.append(f"ISO 6336-1 Eq. 82 holds for -0.5 <= x1 + x2 <= 2.0 (here {x1 + x2:g})")
         c_th = 1.0 / q
         C_M = 0.8
-        if solid_blank:
+        if solid_blank is None:
+            C_R = pair_rim_factor(*(self.helical or (g1, g2)), notes)
+        elif solid_blank:
             C_R = 1.0
         else:
             b = min(g1.face_width, g2.face_width)

@@ -433,17 +433,62 @@ def dataclasses_replace(obj, **kw):
 
 
 def test_bore_boundary_assumption_is_stated_and_extrapolation_warns():
-    inside = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03, bore_diameter=0.035),
-                                G.SpurGear(60, 3e-3, face_width=0.03, bore_diameter=0.035))  # fmt: skip
     import warnings
 
+    inside = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03, bore_diameter=0.035),
+                                G.SpurGear(60, 3e-3, face_width=0.03, bore_diameter=0.035))  # fmt: skip
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # r_f / r_int = 1.5 and 4.9: inside the fit, no warning
         ms = inside.mesh_stiffness(samples=16)
     assert any("clamped at its bore on a rigid shaft" in n for n in ms.notes)
-    solid = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03),
-                               G.SpurGear(60, 3e-3, face_width=0.03))  # fmt: skip
-    with pytest.warns(gm.GearUnitWarning, match="solid blank.*bore_diameter"):
-        ms = solid.mesh_stiffness(samples=16)
+    small = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03, bore_diameter=0.005),
+                               G.SpurGear(60, 3e-3, face_width=0.03, bore_diameter=0.005))  # fmt: skip
+    with pytest.warns(gm.GearUnitWarning, match="h_f = r_f/r_int = 10.5 .*extrapolation"):
+        ms = small.mesh_stiffness(samples=16)
     assert any("extrapolation" in n for n in ms.notes)
-    assert ms.mean < inside.mesh_stiffness(samples=16).mean  # a larger bore stiffens
+
+
+def test_solid_blank_is_clamped_on_the_default_shaft_seat():
+    """A solid blank (no bore) has no rim to clamp: it is the gear on a shaft seat of half
+    its root diameter, stated in the notes; before, the fit was extrapolated to h_f = 7."""
+    solid = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03), G.SpurGear(60, 3e-3, face_width=0.03))
+    seat = G.GearPairGeometry(*(G.SpurGear(z, 3e-3, face_width=0.03, bore_diameter=G.DEFAULT_SEAT_RATIO
+                                           * 2 * G.SpurGear(z, 3e-3, face_width=0.03).root_radius)
+                                for z in (20, 60)))  # fmt: skip
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # h_f = 2: inside Sainsot's fit
+        ms = solid.mesh_stiffness(samples=32)
+    assert np.array_equal(ms.k, seat.mesh_stiffness(samples=32).k)
+    assert any("solid blank, clamped on an assumed shaft seat" in n for n in ms.notes)
+    assert solid.g1.mass == pytest.approx(7850 * math.pi * 0.03**2 * 0.03)  # the blank stays solid
+    iso = solid.mesh_stiffness("iso6336", samples=32)
+    assert 0.8 < ms.mean / iso.mean < 1.3  # ISO's c' is for solid discs
+
+
+def test_thin_rim_on_a_web_softens_the_mesh():
+    """ISO's C_R on the solid-disc stiffness, in both methods; thinner rim, softer mesh;
+    clamped with a warning outside ISO's fit."""
+    b, m = 0.03, 3e-3
+
+    def pair(rim, web=0.01):
+        return G.GearPairGeometry(G.SpurGear(20, m, face_width=b, bore_diameter=0.035),
+                                  G.SpurGear(60, m, face_width=b, bore_diameter=0.035,
+                                             rim_thickness=rim, web_thickness=web))  # fmt: skip
+
+    solid = G.GearPairGeometry(G.SpurGear(20, m, face_width=b, bore_diameter=0.035),
+                               G.SpurGear(60, m, face_width=b, bore_diameter=0.035))  # fmt: skip
+    k0 = solid.mesh_stiffness(samples=32).mean
+    ks = []
+    for rim in (12e-3, 6e-3, 3e-3):
+        p = pair(rim)
+        CR = 1 + math.log(0.01 / b) / (5 * math.exp(rim / m / 5))  # ISO 6336-1, by hand
+        assert p.iso6336()[0]["C_R"] == pytest.approx(CR, rel=1e-12)
+        ks.append(p.mesh_stiffness(samples=32).mean)
+        assert ks[-1] == pytest.approx(CR * k0, rel=1e-12)
+    assert ks[0] > ks[1] > ks[2]
+    with pytest.warns(gm.GearUnitWarning, match="C_R.*extrapolation"):
+        assert pair(1.5e-3).iso6336()[0]["C_R"] == pytest.approx(pair(3e-3).iso6336()[0]["C_R"], rel=1e-12)
+    with pytest.raises(gm.GearParameterError, match="web_thickness"):
+        G.SpurGear(60, m, face_width=b, rim_thickness=5e-3)
