@@ -1377,28 +1377,48 @@ class GearPairGeometry:
 
         return contact_approach(kp, np.where(active, self.relief_gap(s), np.inf), force)
 
-    def transmission_error(self, torque, samples=256, points=40, root="trochoid"):
+    def transmission_error(self, torque, samples=256, points=40, root="trochoid", slices=None,
+                           lead_crowning=0.0, lead_slope=0.0, misalignment=0.0):  # fmt: skip
         """Loaded static transmission error under `torque` on gear 1 (N m).
 
         The pairs in contact share the normal force ``F = T1 / rb1`` as springs of the
         potential-energy pair stiffness, each pair closing its tip-relief gap first:
         ``sum_i k_i max(te - gap_i, 0) = F``. With unmodified profiles ``te = F / k``.
+
+        With `slices` (default :meth:`default_slices`) each face-width slice's pairs are
+        springs of 1/n of the pair stiffness at their staggered positions, their gap the
+        tip relief plus the lead gap of `lead_crowning` (C_beta, m), `lead_slope` (m over
+        the face) and `misalignment` (rad; :func:`gearmbs.face_load.lead_gap`).
+        ``load_share`` then has one column per slice and pair (slice-major).
         """
+        from .face_load import lead_gap
+
         torque = _num("torque", torque, 0.0)
-        angle, s, active = self._grid(samples)
+        slices = self.default_slices() if slices is None else _count("slices", slices, 1)
+        angle, s, active = self._grid(samples, slices)
         kp, _ = self._pair_stiffness(s, active, points, None, root)
-        F = torque / self.g1.base_radius
-        if F > 0:
-            te = self._loaded(s, active, kp, F)
-        else:  # zero load: the first pair to touch
-            te = np.min(np.where(active, self.relief_gap(s), np.inf), axis=1)
+        kp = kp / slices
         gap = self.relief_gap(s)
+        if lead_crowning or lead_slope or misalignment:
+            h = self.g1.tip_radius - self.g1.root_radius
+            if _num("lead_crowning", lead_crowning, 0.0) > h:
+                raise GearParameterError("lead_crowning", lead_crowning,
+                                         f"<= the tooth height {h:g} m (crowning is a few um)")  # fmt: skip
+            b = self.face_width
+            z = (np.arange(slices) + 0.5) * (b / slices)
+            lg = lead_gap(z, b, lead_crowning, _num("lead_slope", lead_slope),
+                          _num("misalignment", misalignment))  # fmt: skip
+            gap = gap + np.repeat(lg, s.shape[1] // slices)[None, :]
+        F = torque / self.g1.base_radius
+        from .face_load import contact_approach
+
+        te = contact_approach(kp, np.where(active, gap, np.inf), F)
         share_force = np.where(active, kp * np.clip(te[:, None] - gap, 0.0, None), 0.0)
         touching = active & (te[:, None] - gap >= -1e-15)
         k_t = np.sum(np.where(touching, kp, 0.0), axis=1)
         share = share_force / F if F > 0 else touching / touching.sum(axis=1, keepdims=True)
         result = TransmissionError(angle, te, share, k_t, F, torque, te - F / k_t, self.g1.teeth,
-                                   self.g1.base_radius)
+                                   self.g1.base_radius)  # fmt: skip
         return result
 
 

@@ -363,3 +363,26 @@ def test_slices_add_the_face_tilting_stiffness():
         q[6 * g + 3:6 * g + 6] = t
         extra = q @ (many - one) @ q
         assert extra == pytest.approx(k * b**2 * (n**2 - 1) / (12 * n**2), rel=1e-12)
+
+
+def test_loaded_te_with_slices_and_crowning():
+    """Unmodified: te = F / k(theta) with the same slices. Lead crowning C on every pair,
+    contact across the face: the midpoint slices' mean gap is C (1 - 1/n^2) / 3, so
+    te = F / k(theta) + C (1 - 1/n^2) / 3 at every instant."""
+    n, T = 10, 200.0
+    spur = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03, bore_diameter=0.035),
+                              G.SpurGear(60, 3e-3, face_width=0.03, bore_diameter=0.035))  # fmt: skip
+    ms = spur.mesh_stiffness(samples=64)
+    k = ms.k
+    F = T / spur.g1.base_radius
+    C = 0.2e-6  # a light crowning: F/k ~ 6 um, so every slice stays in contact
+    te = spur.transmission_error(T, samples=64, slices=n, lead_crowning=C)
+    assert np.array_equal((te.load_share > 0).sum(axis=1), n * ms.pairs)  # every slice touches
+    assert np.allclose(te.te, F / k + C * (1 - 1 / n**2) / 3, rtol=1e-12)
+    hel = _pair(*PAIRS[0], bore_diameter=0.035)
+    plain = hel.transmission_error(T, samples=64)
+    assert np.allclose(plain.te, plain.force / hel.mesh_stiffness(samples=64).k, rtol=1e-12)
+    crowned = hel.transmission_error(T, samples=64, lead_crowning=10e-6)
+    assert crowned.mean > plain.mean and np.allclose(crowned.load_share.sum(axis=1), 1.0)
+    with pytest.raises(gm.GearParameterError, match="lead_crowning"):
+        hel.transmission_error(T, samples=16, lead_crowning=0.01)
