@@ -1452,15 +1452,20 @@ def seed_paper_geometry(face_width=85e-3, bore_diameter=0.0):
     return GearPairGeometry(g1, g2)
 
 
-#: keys of a gear table in a gear-pair TOML file (the SpurGear fields)
-GEAR_KEYS = tuple(f.name for f in dataclasses.fields(SpurGear))
+#: keys of a gear table in a gear-pair TOML file (the SpurGear fields, and the helix)
+GEAR_KEYS = tuple(f.name for f in dataclasses.fields(SpurGear)) + ("helix_angle", "normal_module")
 #: top-level keys of a gear-pair TOML file
 PAIR_KEYS = ("gear1", "gear2", "centre_distance", "backlash", "torque", "method", "samples",
              "harmonics")  # fmt: skip
 
 
 def gear_from_dict(table, where="gear"):
-    """A :class:`SpurGear` from a table; ``tip_relief`` may be ``{amount, length, shape}`` or a pair."""
+    """A :class:`SpurGear` from a table; ``tip_relief`` may be ``{amount, length, shape}`` or a pair.
+
+    With ``helix_angle`` (degrees, + right hand) or ``normal_module`` it is a
+    :class:`HelicalGear`: ``normal_module``, or ``module`` as the transverse module
+    (``m_n = m_t cos(beta)``), not both.
+    """
     check_keys(table, GEAR_KEYS, where)
     t = dict(table)
     tr = t.get("tip_relief")
@@ -1468,11 +1473,19 @@ def gear_from_dict(table, where="gear"):
         check_keys(tr, ("amount", "length", "shape"), f"{where}.tip_relief")
         t["tip_relief"] = TipRelief(**tr)
     try:
+        if "helix_angle" in t or "normal_module" in t:
+            beta = _num("helix_angle", t.pop("helix_angle", 0.0))
+            if "normal_module" in t and "module" in t:
+                raise GearParameterError("module", t["module"],
+                                         "left out when normal_module is given (module is the transverse one)")  # fmt: skip
+            if "module" in t:
+                t["normal_module"] = _num("module", t.pop("module"), 0.0, strict=True) * math.cos(math.radians(beta))
+            return HelicalGear(helix_angle=beta, **t)
         return SpurGear(**t)
     except GearParameterError as exc:
         raise GearParameterError(f"{where}.{exc.name}", exc.value, exc.allowed) from None
     except TypeError:
-        raise GearParameterError(where, table, "teeth, module and face_width at least") from None
+        raise GearParameterError(where, table, "teeth, module (or normal_module) and face_width at least") from None
 
 
 def pair_from_dict(config):
@@ -1488,7 +1501,12 @@ def pair_from_dict(config):
             raise GearParameterError(k, None, f"a [{k}] table (teeth, module, face_width, ...)")
     g1 = gear_from_dict(config["gear1"], "gear1")
     g2 = gear_from_dict(config["gear2"], "gear2")
-    pair = GearPairGeometry(g1, g2, centre_distance=config.get("centre_distance"),
-                            backlash=config.get("backlash"))  # fmt: skip
+    try:
+        pair = GearPairGeometry(g1, g2, centre_distance=config.get("centre_distance"),
+                                backlash=config.get("backlash"))  # fmt: skip
+    except GearParameterError as exc:  # name the tables of the file
+        name = exc.name.replace("g1", "gear1", 1) if exc.name.startswith("g1") else (
+            exc.name.replace("g2", "gear2", 1) if exc.name.startswith("g2") else exc.name)  # fmt: skip
+        raise GearParameterError(name, exc.value, exc.allowed) from None
     options = {k: config[k] for k in ("torque", "method", "samples", "harmonics") if k in config}
     return pair, options

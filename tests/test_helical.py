@@ -386,3 +386,17 @@ def test_loaded_te_with_slices_and_crowning():
     assert crowned.mean > plain.mean and np.allclose(crowned.load_share.sum(axis=1), 1.0)
     with pytest.raises(gm.GearParameterError, match="lead_crowning"):
         hel.transmission_error(T, samples=16, lead_crowning=0.01)
+
+
+def test_gear_pair_tables_take_the_helix():
+    cfg = {"gear1": {"teeth": 20, "normal_module": 3e-3, "helix_angle": 15.0, "face_width": 0.03},
+           "gear2": {"teeth": 60, "module": 3e-3 / math.cos(math.radians(15.0)), "helix_angle": -15.0,
+                     "face_width": 0.03}}  # fmt: skip
+    pair, _ = G.pair_from_dict(cfg)
+    assert pair.helical[1].normal_module == pytest.approx(3e-3, rel=1e-14)
+    assert pair.overlap_ratio == pytest.approx(0.03 * math.sin(math.radians(15)) / (math.pi * 3e-3), rel=1e-12)
+    bad = {"gear1": dict(cfg["gear1"], module=3e-3), "gear2": cfg["gear2"]}
+    with pytest.raises(gm.GearParameterError, match="gear1.module"):
+        G.pair_from_dict(bad)
+    with pytest.raises(gm.GearParameterError, match="gear2.helix_angle"):
+        G.pair_from_dict({"gear1": cfg["gear1"], "gear2": dict(cfg["gear2"], helix_angle=15.0)})
