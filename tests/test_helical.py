@@ -165,7 +165,9 @@ def test_integer_overlap_ratio_nearly_removes_the_fluctuation(eps_beta):
     for n in (hel.default_slices(), 2 * hel.default_slices()):
         kh = hel.mesh_stiffness(samples=96, slices=n)
         assert rms(kh) < rms(ks) / 10, (n, rms(kh), rms(ks))
-        assert kh.fluctuation < 1e-9 * ks.fluctuation  # the first harmonic cancels exactly
+        # 96 samples put every slice's shift on the sampling grid, so the first harmonic
+        # cancels exactly (the Dirichlet kernel's zero at integer eps_beta)
+        assert kh.fluctuation < 1e-9 * ks.fluctuation
     # and the fluctuation falls as eps_beta grows below 1 (sinc envelope)
     f = [_pair(20, 60, 3e-3, 20.0, beta, 0, 0, e * b / eps_beta, bore_diameter=0.035)
          .mesh_stiffness(samples=96, slices=48).fluctuation for e in (0.25, 0.5, 0.75)]  # fmt: skip

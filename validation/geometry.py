@@ -115,6 +115,100 @@ def against_ross():
             "base": pair.mesh_stiffness(samples=512, root="base-circle").max / ref}  # fmt: skip
 
 
+# -- issue 16 (helical) and issue 18 (geometry) ------------------------------------------------
+def helical_pair(beta, b, mn=3e-3, x=(0.0, 0.0), bore=0.035):
+    return G.GearPairGeometry(G.HelicalGear(20, mn, 20.0, beta, b, profile_shift=x[0], bore_diameter=bore),
+                              G.HelicalGear(60, mn, 20.0, -beta, b, profile_shift=x[1], bore_diameter=bore))  # fmt: skip
+
+
+def helical_iso_case():
+    """ISO 6336-1 Method B for z 20/60, m_n 3 mm, alpha_n 20, beta 15, b 30 mm, T1 100 N m,
+    by hand (the formulas typed out here) against the code."""
+    p = helical_pair(15.0, 0.030)
+    det, notes = p.iso6336(100.0)
+    beta, an = math.radians(15.0), math.radians(20.0)
+    bb = math.asin(math.sin(beta) * math.cos(an))
+    zn1, zn2 = 20 / (math.cos(bb) ** 2 * math.cos(beta)), 60 / (math.cos(bb) ** 2 * math.cos(beta))
+    q = 0.04723 + 0.15551 / zn1 + 0.25791 / zn2
+    cth = 1 / q
+    CB = (1 + 0.5 * (1.2 - 1.25)) * 1.0
+    cp = cth * 0.8 * 1.0 * CB * math.cos(beta)
+    eps = p.contact_ratio
+    hand = {"beta_b (deg)": math.degrees(bb), "z_n1": zn1, "z_n2": zn2, "q' (mm um/N)": q,
+            "c'_th": cth, "C_B": CB, "cos beta": math.cos(beta), "c' (N/(mm um))": cp,
+            "eps_alpha": eps, "c_gamma_alpha": cp * (0.75 * eps + 0.25),
+            "c_gamma_beta": 0.85 * cp * (0.75 * eps + 0.25)}  # fmt: skip
+    code = {"beta_b (deg)": math.degrees(p.base_helix_angle), "z_n1": det["z_n"][0], "z_n2": det["z_n"][1],
+            "q' (mm um/N)": det["q_prime"], "c'_th": det["c_th"], "C_B": det["C_B"],
+            "cos beta": det["cos_beta"], "c' (N/(mm um))": det["c_prime"], "eps_alpha": det["contact_ratio"],
+            "c_gamma_alpha": det["c_gamma_alpha"], "c_gamma_beta": det["c_gamma_beta"]}  # fmt: skip
+    pe = p.mesh_stiffness(torque=100.0)
+    return {"hand": hand, "code": code, "notes": notes,
+            "pe_mean_per_width": pe.mean / 0.03 / 1e9, "specific_load": det["specific_load"]}
+
+
+def helical_fluctuation():
+    """RMS and first-harmonic fluctuation against the overlap ratio (beta 15 deg, the face
+    width set by eps_beta), relative to the same gears cut straight. 401 samples (prime)
+    resolve the slicing's own ripple at n / eps_beta times the mesh frequency."""
+    rows = []
+    for eps in (0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0):
+        b = eps * math.pi * 3e-3 / math.sin(math.radians(15.0))
+        hel, spur = helical_pair(15.0, b), helical_pair(0.0, b)
+        kh, ks = hel.mesh_stiffness(samples=401), spur.mesh_stiffness(samples=401)
+        rows.append({"eps_beta": eps, "b_mm": b * 1e3, "slices": hel.default_slices(),
+                     "rms_ratio": (np.std(kh.k) / kh.mean) / (np.std(ks.k) / ks.mean),
+                     "first_harmonic_ratio": kh.fluctuation / ks.fluctuation,
+                     "mean_ratio": kh.mean / ks.mean})  # fmt: skip
+    conv = []
+    b = math.pi * 3e-3 / math.sin(math.radians(15.0))
+    spur = helical_pair(0.0, b).mesh_stiffness(samples=401)
+    for n in (6, 12, 24, 48, 96):
+        kh = helical_pair(15.0, b).mesh_stiffness(samples=401, slices=n)
+        conv.append({"slices": n, "mean": kh.mean, "rms_ratio": (np.std(kh.k) / kh.mean) / (np.std(spur.k) / spur.mean)})
+    return rows, conv
+
+
+def face_load_rows():
+    """K_H_beta of the slices (200) against ISO 6336-1's simplified formula, c_gamma_beta b
+    as the stiffness, a linear misalignment F_beta_y across the face."""
+    from gearmbs import face_load as FL
+
+    p = helical_pair(15.0, 0.030)
+    T = 200.0
+    det, _ = p.iso6336(T)
+    c = det["c_gamma_beta"] * 1e9  # N/m^2
+    F = T / p.g1.base_radius
+    rows = []
+    for fby in (2e-6, 5e-6, 10e-6, 20e-6, 40e-6, 80e-6):
+        fl = FL.face_load(c * 0.03, F, 0.03, slices=200, misalignment=fby / 0.03)
+        rows.append({"F_beta_y_um": fby * 1e6, "K_slices": fl.face_load_factor,
+                     "K_iso": FL.iso_face_load_factor(c, fby, F, 0.03), "contact_width_mm": fl.contact_width * 1e3})
+    return rows
+
+
+def issue18_rows():
+    """The numbers of issue 18 after the fixes (z 20/60, m 3 mm, b 30 mm, steel)."""
+    import warnings
+
+    bores = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gm.GearUnitWarning)
+        for bore in (0.0, 0.005, 0.02, 0.035):
+            p = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03, bore_diameter=bore),
+                                   G.SpurGear(60, 3e-3, face_width=0.03, bore_diameter=bore))  # fmt: skip
+            ms = p.mesh_stiffness()
+            bores.append({"bore_mm": bore * 1e3, "pe_mean": ms.mean, "iso": p.mesh_stiffness("iso6336").mean,
+                          "extrapolated": any("extrapolation" in n for n in ms.notes)})
+    rel = G.TipRelief(10e-6, 3e-3)
+    p = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03, tip_relief=rel, bore_diameter=0.035),
+                           G.SpurGear(60, 3e-3, face_width=0.03, tip_relief=rel, bore_diameter=0.035))  # fmt: skip
+    a, b = p.mesh_stiffness(), p.mesh_stiffness(torque=1e-6)
+    relief = {"no_torque_min": a.min, "no_torque_mean": a.mean, "tiny_torque_min": b.min,
+              "tiny_torque_mean": b.mean, "max_rel_diff": float(np.max(np.abs(a.k - b.k)) / b.mean)}
+    return bores, relief
+
+
 def run(out):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -125,6 +219,10 @@ def run(out):
     typical, seed_rows, seed_iso = seed_comparison()
     response = seed_response()
     ross = against_ross()
+    hiso = helical_iso_case()
+    hfl, hconv = helical_fluctuation()
+    flrows = face_load_rows()
+    bores, relief = issue18_rows()
     p = pair(25, 40, tip_relief=(10e-6, 3e-3))
     ms = p.mesh_stiffness(torque=100.0)
     fig, _ = plot_mesh_stiffness([ms, p.mesh_stiffness("iso6336", torque=100.0)],
@@ -144,6 +242,33 @@ def run(out):
     ax.legend()
     fig.tight_layout()
     save_figure(fig, out / "pe_vs_iso.png")
+    fig, ax = plt.subplots(figsize=(6, 4))
+    e = np.linspace(0.02, 3.0, 300)
+    ax.semilogy(e, np.abs(np.sin(np.pi * e) / (np.pi * e)), "k-", lw=0.8, label="|sinc(pi eps_beta)| (first harmonic, continuous face)")
+    ax.semilogy([r["eps_beta"] for r in hfl], [max(r["first_harmonic_ratio"], 1e-17) for r in hfl], "o", label="first harmonic / spur's")
+    ax.semilogy([r["eps_beta"] for r in hfl], [r["rms_ratio"] for r in hfl], "s", label="RMS fluctuation / spur's")
+    ax.axhline(0.1, color="r", lw=0.6, ls="--")
+    ax.set_xlabel("overlap ratio eps_beta")
+    ax.set_ylabel("helical / spur")
+    ax.set_ylim(1e-4, 2)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    save_figure(fig, out / "helical_fluctuation.png")
+    from gearmbs import face_load as FL
+
+    hp = helical_pair(15.0, 0.030)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for kw, lab in (({}, "aligned"), ({"lead_crowning": 10e-6}, "crowning 10 um"),
+                    ({"misalignment": 2e-4}, "misalignment 0.2 mrad"),
+                    ({"misalignment": 2e-4, "lead_crowning": 10e-6}, "both")):  # fmt: skip
+        fl = FL.pair_face_load(hp, 200.0, slices=60, **kw)
+        ax.plot(fl.z * 1e3, fl.line_load / 1e3, label=f"{lab}: K_H_beta {fl.face_load_factor:.2f}")
+    ax.set_xlabel("across the face z (mm)")
+    ax.set_ylabel("load per width (N/mm)")
+    ax.set_title("z 20/60, m_n 3 mm, beta 15 deg, b 30 mm, T1 200 N m", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    save_figure(fig, out / "face_load.png")
     wall = time.perf_counter() - t0
     checks = [
         ("energy integrals converged at 40 Gauss points (mean, rel.)",
@@ -155,6 +280,13 @@ def run(out):
          abs(ross["ratio"] - 1), 0.1),
         ("potential-energy mean within 30 % of ISO c_gamma_alpha b (bore/root 0.5)",
          max(abs(r["ratio"] - 1) for r in iso_rows if r["bore/root"] == 0.5), 0.3),
+        ("helical ISO c', c_gamma_alpha, c_gamma_beta: code against the hand-worked case (rel.)",
+         max(abs(hiso["code"][k] / v - 1) for k, v in hiso["hand"].items()), 1e-12),
+        ("RMS fluctuation at eps_beta = 1 and 2 over the spur pair's (default slices)",
+         max(r["rms_ratio"] for r in hfl if r["eps_beta"] in (1.0, 2.0)), 0.1),
+        ("K_H_beta of 200 slices against ISO 6336-1's simplified formula (rel.)",
+         max(abs(r["K_slices"] / r["K_iso"] - 1) for r in flrows), 1e-2),
+        ("no-torque stiffness with tip relief = the zero-load limit (rel.)", relief["max_rel_diff"], 1e-12),
     ]  # fmt: skip
     lines = ["# Mesh stiffness from geometry: validation report", "",
              "Regenerate with `python -m validation.geometry --out validation/geometry-report` "
@@ -197,21 +329,68 @@ def run(out):
               "|---|---|---|---|---|---|"]  # fmt: skip
     lines += [f"| {r['bore_diameter']:g} | {r['km']:.4g} | {r['sigma']:.3f} | {r['k2/km']:.3f} | "
               f"{r['Omega=0.85 input rpm']:.0f} | {r['F0']:.3f} |" for r in seed_rows]  # fmt: skip
-    lines += ["", "A solid blank lies outside Sainsot's fit range (h_f <= 7 is used), which makes "
-              "the foundation soft; with a 40 mm shaft seat the geometry gives a km within 2 % of "
-              "the typical value 1.7e9 N/m (2.0e9 with 60 mm, 2.1e9 with 80 mm) and a first "
-              "harmonic sigma = 0.22-0.23, near the paper's 0.2, but also a second harmonic of "
-              "0.14 that the paper's one-harmonic Eq. 17 leaves out.",
+    lines += ["", "A solid blank (bore 0) is clamped on an assumed shaft seat of half its root "
+              "diameter; the bores given are the clamp itself. The first harmonic sigma is near the "
+              "paper's 0.2, with a second harmonic that the paper's one-harmonic Eq. 17 leaves out.",
               "", "Steady response at the frequency ratios of Fig. 7 (zeta 0.05, F0 from T1 = 62 N m, "
               "b = 5 um, Table 1 error; `gm.classify`):", "",
               "| Omega | `seed_paper` (km 1.7e9, sigma 0.2) | `seed_paper_geometry` (bore 60 mm) |",
               "|---|---|---|"]  # fmt: skip
     lines += [f"| {r['Omega']:g} | {r['typical']} | {r['geometry']} |" for r in response]
+    lines += ["", "## Helical gears (issue 16)", "",
+              "### ISO 6336-1 Method B, hand-worked: z 20/60, m_n 3 mm, alpha_n 20, beta 15 deg, x 0/0, "
+              "b 30 mm, T1 100 N m, steel", "",
+              "By hand: beta_b = asin(sin beta cos alpha_n); z_n = z / (cos^2 beta_b cos beta); "
+              "q' = 0.04723 + 0.15551 / z_n1 + 0.25791 / z_n2 (x = 0); c'_th = 1 / q'; "
+              "C_B = [1 + 0.5 (1.2 - h_fP*)] [1 - 0.02 (20 - alpha_n)] = 0.975; C_M = 0.8, C_R = 1; "
+              "c' = c'_th C_M C_R C_B cos beta (specific load "
+              f"{hiso['specific_load']:.1f} N/mm >= 100: no low-load factor); c_gamma_alpha = "
+              "c' (0.75 eps_alpha + 0.25); c_gamma_beta = 0.85 c_gamma_alpha.", "",
+              "| quantity | by hand | code |", "|---|---|---|"]  # fmt: skip
+    lines += [f"| {k} | {v:.7g} | {hiso['code'][k]:.7g} |" for k, v in hiso["hand"].items()]
+    lines += ["", f"Potential energy (slices {helical_pair(15.0, 0.03).default_slices()}): mean "
+              f"{hiso['pe_mean_per_width']:.3f} N/(mm um) of face width against ISO's c_gamma_alpha "
+              f"{hiso['code']['c_gamma_alpha']:.3f}.", "",
+              "### Mesh stiffness fluctuation against the overlap ratio (beta 15 deg, b from eps_beta)", "",
+              "Each slice is the transverse spur pair shifted by z tan(beta_b) along the line of action; "
+              "harmonic h is the spur pair's times the slices' Dirichlet kernel, sinc(pi h eps_beta) for "
+              "a continuous face: the first harmonic vanishes at integer eps_beta, the rest falls with n.", "",
+              "| eps_beta | b (mm) | slices | RMS / spur's | first harmonic / spur's | mean / spur's |",
+              "|---|---|---|---|---|---|"]  # fmt: skip
+    lines += [f"| {r['eps_beta']:g} | {r['b_mm']:.2f} | {r['slices']} | {r['rms_ratio']:.4f} | "
+              f"{r['first_harmonic_ratio']:.2e} | {r['mean_ratio']:.4f} |" for r in hfl]  # fmt: skip
+    lines += ["", "Slices at eps_beta = 1 (the mean does not move; the RMS the slicing leaves falls with n):", "",
+              "| slices | mean (N/m) | RMS / spur's |", "|---|---|---|"]
+    lines += [f"| {r['slices']} | {r['mean']:.6g} | {r['rms_ratio']:.4f} |" for r in hconv]
+    lines += ["", "![](helical_fluctuation.png)", "",
+              "### Face load factor: slices against ISO 6336-1's simplified K_H_beta", "",
+              "The same pair at T1 = 200 N m, stiffness c_gamma_beta b, a gap F_beta_y growing linearly "
+              "across the face; ISO: K = 1 + c_gamma_beta F_beta_y b / (2 F_m) up to 2, else "
+              "sqrt(2 c_gamma_beta F_beta_y b / F_m) (the closed forms of a uniform foundation). "
+              "The slices' peak sits half a slice inside the face end.", "",
+              "| F_beta_y (um) | K slices | K ISO | contact width (mm) |", "|---|---|---|---|"]  # fmt: skip
+    lines += [f"| {r['F_beta_y_um']:g} | {r['K_slices']:.4f} | {r['K_iso']:.4f} | {r['contact_width_mm']:.2f} |"
+              for r in flrows]  # fmt: skip
+    lines += ["", "![](face_load.png)", "",
+              "## Issue 18: the bore, the tip relief at zero torque", "",
+              "z 20/60, m 3 mm, b 30 mm, E 206 GPa (ISO's steel reference, so E/E_st = 1). Sainsot's "
+              "foundation clamps each rim at its bore on a rigid shaft; a solid blank (bore 0) is clamped "
+              "on an assumed shaft seat of half its root diameter (before: the fit extrapolated to "
+              "h_f = 7, half the stiffness); a small bore still lies outside the fit (warned).", "",
+              "| bore (mm) | PE mean (N/m) | ISO (N/m) | fit extrapolated |", "|---|---|---|---|"]  # fmt: skip
+    lines += [f"| {r['bore_mm']:g} | {r['pe_mean']:.4g} | {r['iso']:.4g} | {'yes' if r['extrapolated'] else 'no'} |"
+              for r in bores]  # fmt: skip
+    lines += ["", f"Tip relief 10 um over 3 mm on both gears, bore 35 mm: no torque min "
+              f"{relief['no_torque_min']:.4g}, mean {relief['no_torque_mean']:.4g} N/m; 1e-6 N m: min "
+              f"{relief['tiny_torque_min']:.4g}, mean {relief['tiny_torque_mean']:.4g} N/m (before the "
+              "fix the no-torque call dropped every relieved pair, k = 0 wherever all were relieved).", ""]
     lines += ["", "![](mesh_stiffness.png)", "", "![](transmission_error.png)", "",
               "![](pe_vs_iso.png)", ""]  # fmt: skip
     (out / "report.md").write_text("\n".join(lines))
     (out / "results.json").write_text(json.dumps(
         {"convergence": conv, "against_iso": iso_rows, "te": te_rows, "seed": seed_rows, "seed_response": response, "ross": ross,
+         "helical_iso": hiso, "helical_fluctuation": hfl, "helical_slices": hconv, "face_load": flrows,
+         "issue18_bores": bores, "issue18_relief": relief,
          "checks": [{"name": n, "measured": v, "tolerance": t} for n, v, t in checks]},
         indent=1, default=float))  # fmt: skip
     return checks
