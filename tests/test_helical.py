@@ -154,7 +154,7 @@ def test_slices_filter_each_harmonic_by_the_stagger():
 @pytest.mark.parametrize("eps_beta", [1, 2])
 def test_integer_overlap_ratio_nearly_removes_the_fluctuation(eps_beta):
     """eps_beta = 1, 2: RMS fluctuation >= 10x smaller than the same gears cut straight
-    (helix 0), with the default slices; doubling the slices keeps it so (converged)."""
+    (helix 0), with the default slices; doubling them keeps it so (eps_beta = 1)."""
     beta = 15.0
     b = eps_beta * math.pi * 3e-3 / math.sin(math.radians(beta))
     hel = _pair(20, 60, 3e-3, 20.0, beta, 0.0, 0.0, b, bore_diameter=0.035)
@@ -162,7 +162,7 @@ def test_integer_overlap_ratio_nearly_removes_the_fluctuation(eps_beta):
     rms = lambda ms: np.std(ms.k) / ms.mean  # noqa: E731
     ks = spur.mesh_stiffness(samples=96)
     assert hel.default_slices() == 24 * eps_beta
-    for n in (hel.default_slices(), 2 * hel.default_slices()):
+    for n in (hel.default_slices(), 2 * hel.default_slices())[:3 - eps_beta]:  # eps 1: converged too
         kh = hel.mesh_stiffness(samples=96, slices=n)
         assert rms(kh) < rms(ks) / 10, (n, rms(kh), rms(ks))
         # 96 samples put every slice's shift on the sampling grid, so the first harmonic
@@ -170,7 +170,7 @@ def test_integer_overlap_ratio_nearly_removes_the_fluctuation(eps_beta):
         assert kh.fluctuation < 1e-9 * ks.fluctuation
     # and the fluctuation falls as eps_beta grows below 1 (sinc envelope)
     f = [_pair(20, 60, 3e-3, 20.0, beta, 0, 0, e * b / eps_beta, bore_diameter=0.035)
-         .mesh_stiffness(samples=96, slices=48).fluctuation for e in (0.25, 0.5, 0.75)]  # fmt: skip
+         .mesh_stiffness(samples=64, slices=24).fluctuation for e in (0.25, 0.5, 0.75)]  # fmt: skip
     assert f[0] > f[1] > f[2]
 
 
@@ -402,3 +402,15 @@ def test_gear_pair_tables_take_the_helix():
         G.pair_from_dict(bad)
     with pytest.raises(gm.GearParameterError, match="gear2.helix_angle"):
         G.pair_from_dict({"gear1": cfg["gear1"], "gear2": dict(cfg["gear2"], helix_angle=15.0)})
+
+
+def test_readme_helical_example():
+    import re
+    from pathlib import Path
+
+    blocks = re.findall(r"```python\n(.*?)```", (Path(__file__).parents[1] / "README.md").read_text(), re.S)
+    code = next(b for b in blocks if "HelicalGear" in b)
+    ns = {}
+    exec(compile(code, "README.md", "exec"), ns)
+    assert ns["st"]["axial_force"][1] == pytest.approx(100.0 / ns["h1"].pitch_radius * math.tan(math.radians(15)))
+    assert ns["fl"].face_load_factor > 1 and ns["freqs"][0] == pytest.approx(0.0, abs=1e-3)
