@@ -28,7 +28,10 @@ import math
 
 import numpy as np
 
+from .backlash import make_flank_contact
 from .errors import GearParameterError, check_keys
+
+_contact = make_flank_contact(np.maximum)
 
 #: coordinates of one gear of the lumped helical pair
 COORDINATES = ("x", "y", "z", "rx", "ry", "rz")
@@ -185,3 +188,61 @@ class LumpedHelicalPair:
         return {"q": q, "mesh_force": F, "bearing_forces": Rb,
                 "reaction_torque": float(residual[11]), "axial_force": Rb[:, 2].copy(),
                 "tilting_moment": np.hypot(Rb[:, 3], Rb[:, 4])}  # fmt: skip
+
+    def contact_statics(self, torque, lead_crowning=0.0, lead_slope=0.0, misalignment=0.0,
+                        max_iterations=200):  # fmt: skip
+        """Static response with each slice touching through the dead zone's flank contact.
+
+        Slice j carries ``(k / n) max(v_j . q - g_j, 0)``, its gap ``g_j`` from lead
+        crowning, lead slope and misalignment (:func:`gearmbs.face_load.lead_gap`); the
+        gears' own tilt and translation on their bearings change every slice's deflection,
+        so the load distribution follows the shafts' deflection. Solved by active-set
+        (semi-smooth) Newton: the equations are those of a strictly convex energy, and
+        each iteration solves the linear system of the slices in contact.
+
+        Returns
+        -------
+        dict: ``q``, ``face_load`` (:class:`gearmbs.face_load.FaceLoad`; its ``approach``
+        is the mean slice deflection), ``bearing_forces`` (2, 6), ``iterations``.
+        """
+        from .face_load import FaceLoad, lead_gap
+
+        V = self.vectors
+        n = len(V)
+        b = self.pair.face_width
+        z = (np.arange(n) + 0.5) * (b / n)
+        h = self.pair.g1.tip_radius - self.pair.g1.root_radius
+        cb = float(lead_crowning)
+        if not (math.isfinite(cb) and 0.0 <= cb <= h):
+            raise GearParameterError("lead_crowning", lead_crowning, f"in [0, {h:g}] m (the tooth height)")
+        for name, v in (("lead_slope", lead_slope), ("misalignment", misalignment)):
+            if not math.isfinite(float(v)):
+                raise GearParameterError(name, v, "a finite number")
+        gap = lead_gap(z, b, cb, float(lead_slope), float(misalignment))
+        kj = self.mesh_stiffness / n
+        f = np.zeros(12)
+        f[5] = float(torque)
+        free = np.ones(12, dtype=bool)
+        if self.bearings[1]["torsion"] == 0.0:
+            free[11] = False
+        Kb = self.bearing_matrix()
+        active = np.ones(n, dtype=bool)
+        q = np.zeros(12)
+        for it in range(1, max_iterations + 1):
+            Va = V[active]
+            K = Kb + kj * Va.T @ Va
+            rhs = f + kj * Va.T @ gap[active]
+            q = np.zeros(12)
+            q[free] = np.linalg.solve(K[np.ix_(free, free)], rhs[free])
+            now = V @ q - gap > 0.0
+            if np.array_equal(now, active):
+                break
+            active = now
+        else:
+            raise RuntimeError(f"contact_statics: the slices in contact did not settle in {max_iterations} "
+                               "iterations; possible reasons: a gap far larger than the deflections, "
+                               "a torque near zero; try more slices or a smaller misalignment")  # fmt: skip
+        delta = V @ q
+        load = kj * _contact(delta, gap)
+        fl = FaceLoad(z, load, gap, float(np.mean(delta)), float(np.sum(load)), b)
+        return {"q": q, "face_load": fl, "bearing_forces": -(Kb @ q).reshape(2, 6), "iterations": it}

@@ -414,3 +414,40 @@ def test_readme_helical_example():
     exec(compile(code, "README.md", "exec"), ns)
     assert ns["st"]["axial_force"][1] == pytest.approx(100.0 / ns["h1"].pitch_radius * math.tan(math.radians(15)))
     assert ns["fl"].face_load_factor > 1 and ns["freqs"][0] == pytest.approx(0.0, abs=1e-3)
+
+
+def _stiff(tilt1=1e16):
+    rigid = {"radial": 1e16, "axial": 1e16, "tilt": 1e16}
+    return (dict(rigid, tilt=tilt1), rigid)
+
+
+@pytest.mark.parametrize("gamma", [1e-4, 2e-3])  # full and partial contact
+def test_lumped_contact_statics_on_rigid_bearings_is_the_face_load(gamma):
+    p = _pair(20, 60, 3e-3, 20.0, 15.0, 0.3, -0.1, 0.03)
+    n, k, T = 30, 5e8, 150.0
+    model = H.LumpedHelicalPair(p, _stiff(), mesh_stiffness=k, slices=n)
+    st = model.contact_statics(T, misalignment=gamma, lead_crowning=3e-6)
+    ref = FL.face_load(k, T / p.g1.base_radius, 0.03, slices=n, misalignment=gamma, lead_crowning=3e-6)
+    assert st["face_load"].force == pytest.approx(T / p.g1.base_radius, rel=1e-12)
+    # bearings 1e16 against a mesh of 5e8: the gears move by ~1e-8 of the mesh deflection
+    assert np.allclose(st["face_load"].load, ref.load, rtol=0, atol=1e-6 * ref.load.max())
+    assert (gamma == 2e-3) == (not st["face_load"].contact.all())
+
+
+def test_a_compliant_tilt_relieves_the_misalignment():
+    """Spur pair, gear 1 on a tilt spring k_t: in full contact the loads tilt it by
+    phi = s k_s / (k_t + k_s) with k_s = k b^2 (n^2 - 1) / (12 n^2) (the slices' tilting
+    stiffness), so the gap slope left is s k_t / (k_t + k_s): the face load of that slope."""
+    p = _pair(20, 60, 3e-3, 20.0, 0.0, 0.0, 0.0, 0.03)
+    n, k, T, b, gamma = 20, 5e8, 150.0, 0.03, 1e-4
+    ks = k * b**2 * (n**2 - 1) / (12 * n**2)
+    F = T / p.g1.base_radius
+    for kt in (0.3 * ks, 3 * ks):
+        model = H.LumpedHelicalPair(p, _stiff(tilt1=kt), mesh_stiffness=k, slices=n)
+        fl = model.contact_statics(T, misalignment=gamma)["face_load"]
+        ref = FL.face_load(k, F, b, slices=n, misalignment=gamma * kt / (kt + ks))
+        assert fl.contact.all()
+        assert np.allclose(fl.load, ref.load, rtol=1e-6)
+        assert 1 < fl.face_load_factor < FL.face_load(k, F, b, slices=n, misalignment=gamma).face_load_factor
+    free = H.LumpedHelicalPair(p, _stiff(tilt1=1e-6 * ks), mesh_stiffness=k, slices=n)
+    assert free.contact_statics(T, misalignment=gamma)["face_load"].face_load_factor == pytest.approx(1.0, abs=1e-6)
