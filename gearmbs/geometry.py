@@ -430,7 +430,8 @@ class HelicalGear:
     ``m_t = m_n / cos(beta)``, pressure angle ``alpha_t = atan(tan(alpha_n) / cos(beta))``,
     shift, addendum and dedendum coefficients ``x cos(beta)``, ... (the same lengths),
     tooth-thickness allowance ``/ cos(beta)`` and cutter tip radius ``/ cos(beta)^2``
-    (the rack's normal tip round seen in the transverse plane, to first order).
+    (the curvature of the normal rack's tip round seen in the transverse plane, at its
+    lowest point), at most the transverse rack's full round.
 
     Examples
     --------
@@ -1199,7 +1200,8 @@ class GearPairGeometry:
     def default_slices(self):
         """Face-width slices by default: 1 for spur; for helical 24 per unit of overlap
         ratio (at least 24). The mean does not depend on them; at an integer overlap ratio
-        the RMS fluctuation the slicing leaves is ~1/15 of the spur pair's (tested)."""
+        the RMS fluctuation the slicing leaves is about 1/27 of the same gears cut straight
+        (validation report; < 1/10 tested)."""
         if self.base_helix_angle == 0.0:
             return 1
         return int(24 * max(1, math.ceil(self.overlap_ratio)))
