@@ -182,7 +182,7 @@ def face_load(stiffness, force, face_width, slices=40, lead_crowning=0.0, lead_s
     gam = _number("misalignment", misalignment)
     if tooth_height is not None and cb > tooth_height:
         raise GearParameterError("lead_crowning", lead_crowning,
-                                 f"<= the tooth height {tooth_height:g} m (crowning is a few um)")  # fmt: skip
+                                 f"<= the tooth height {tooth_height:g} m")  # fmt: skip
     z = (np.arange(n) + 0.5) * (b / n)
     gap = lead_gap(z, b, cb, fs, gam)
     kj = np.full(n, k / n)

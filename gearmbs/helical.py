@@ -214,7 +214,9 @@ class LumpedHelicalPair:
         h = self.pair.g1.tip_radius - self.pair.g1.root_radius
         cb = float(lead_crowning)
         if not (math.isfinite(cb) and 0.0 <= cb <= h):
-            raise GearParameterError("lead_crowning", lead_crowning, f"in [0, {h:g}] m (the tooth height)")
+            raise GearParameterError(
+                "lead_crowning", lead_crowning, f"in [0, {h:g}] m (the tooth height)"
+            )
         for name, v in (("lead_slope", lead_slope), ("misalignment", misalignment)):
             if not math.isfinite(float(v)):
                 raise GearParameterError(name, v, "a finite number")
@@ -239,10 +241,17 @@ class LumpedHelicalPair:
                 break
             active = now
         else:
-            raise RuntimeError(f"contact_statics: the slices in contact did not settle in {max_iterations} "
-                               "iterations; possible reasons: a gap far larger than the deflections, "
-                               "a torque near zero; try more slices or a smaller misalignment")  # fmt: skip
+            raise RuntimeError(
+                f"contact_statics: the slices in contact did not settle in {max_iterations} "
+                "iterations; possible reasons: a gap far larger than the deflections, a "
+                "torque near zero; try more slices or a smaller misalignment"
+            )
         delta = V @ q
         load = kj * _contact(delta, gap)
         fl = FaceLoad(z, load, gap, float(np.mean(delta)), float(np.sum(load)), b)
-        return {"q": q, "face_load": fl, "bearing_forces": -(Kb @ q).reshape(2, 6), "iterations": it}
+        return {
+            "q": q,
+            "face_load": fl,
+            "bearing_forces": -(Kb @ q).reshape(2, 6),
+            "iterations": it,
+        }

@@ -2,7 +2,6 @@
 by staggered slices, face-load distribution and the lumped 3-D helical pair."""
 
 import math
-import warnings
 
 import numpy as np
 import pytest
@@ -40,9 +39,23 @@ def _iso21771(z1, z2, mn, an_deg, beta_deg, x1, x2, b):
     eps_a = ga / pbt
     eps_b = b * math.sin(beta) / (math.pi * mn)
     st1 = mt * (math.pi / 2 + 2 * x1 * math.tan(an))
-    return dict(mt=mt, at=at, db1=db1, db2=db2, beta_b=beta_b, awt=awt, aw=aw, da1=da1, df1=df1,
-                pbt=pbt, pbn=math.pi * mn * math.cos(an), eps_a=eps_a, eps_b=eps_b,
-                eps_g=eps_a + eps_b, st1=st1)
+    return dict(
+        mt=mt,
+        at=at,
+        db1=db1,
+        db2=db2,
+        beta_b=beta_b,
+        awt=awt,
+        aw=aw,
+        da1=da1,
+        df1=df1,
+        pbt=pbt,
+        pbn=math.pi * mn * math.cos(an),
+        eps_a=eps_a,
+        eps_b=eps_b,
+        eps_g=eps_a + eps_b,
+        st1=st1,
+    )
 
 
 def _pair(z1, z2, mn, an, beta, x1, x2, b, **kw):
@@ -78,10 +91,15 @@ def test_zero_helix_is_the_spur_gear_exactly():
     sp = G.GearPairGeometry(spur, G.SpurGear(60, 3e-3, face_width=0.03, bore_diameter=0.035))
     assert hp.overlap_ratio == 0.0 and hp.total_contact_ratio == sp.contact_ratio
     for torque in (None, 50.0):
-        a, b = hp.mesh_stiffness(torque=torque, samples=32), sp.mesh_stiffness(torque=torque, samples=32)
+        a, b = (
+            hp.mesh_stiffness(torque=torque, samples=32),
+            sp.mesh_stiffness(torque=torque, samples=32),
+        )
         assert np.array_equal(a.k, b.k) and np.array_equal(a.pairs, b.pairs)
     assert hp.iso6336(100.0)[0]["c_prime"] == sp.iso6336(100.0)[0]["c_prime"]
-    assert np.array_equal(hp.transmission_error(50.0, samples=32).te, sp.transmission_error(50.0, samples=32).te)
+    assert np.array_equal(
+        hp.transmission_error(50.0, samples=32).te, sp.transmission_error(50.0, samples=32).te
+    )
 
 
 def test_bad_helical_input_is_named():
@@ -122,7 +140,9 @@ def test_contact_lines_length_over_the_mesh_cycle():
     one = _pair(20, 60, 3e-3, 20.0, 15.0, 0.3, -0.1, b1)
     L1 = [one.contact_lines(a)["total"] for a in angles[::50]]
     assert np.allclose(L1, b1 * one.contact_ratio / math.cos(one.base_helix_angle), rtol=1e-12)
-    spur = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03), G.SpurGear(60, 3e-3, face_width=0.03))
+    spur = G.GearPairGeometry(
+        G.SpurGear(20, 3e-3, face_width=0.03), G.SpurGear(60, 3e-3, face_width=0.03)
+    )
     ms = spur.mesh_stiffness(samples=16, method="iso6336")
     for a, n in zip(ms.angle, ms.pairs):
         assert spur.contact_lines(a)["total"] == pytest.approx(n * 0.03, rel=1e-12)
@@ -144,7 +164,9 @@ def test_slices_filter_each_harmonic_by_the_stagger():
     p = _pair(20, 60, 3e-3, 20.0, beta, 0.0, 0.0, b, bore_diameter=0.035)
     assert p.overlap_ratio == pytest.approx(0.5, rel=1e-14)
     hel = p.mesh_stiffness(samples=samples, slices=n, harmonics=6)
-    spur = G.GearPairGeometry(*(g.transverse for g in p.helical)).mesh_stiffness(samples=samples, harmonics=6)
+    spur = G.GearPairGeometry(*(g.transverse for g in p.helical)).mesh_stiffness(
+        samples=samples, harmonics=6
+    )
     assert hel.mean == pytest.approx(spur.mean, rel=1e-12)
     for h, ((ah, _), (asp, _)) in enumerate(zip(hel.harmonics, spur.harmonics), start=1):
         assert ah == pytest.approx(asp * _dirichlet(h, 0.5, n), rel=1e-9, abs=1e-9 * spur.mean)
@@ -162,7 +184,9 @@ def test_integer_overlap_ratio_nearly_removes_the_fluctuation(eps_beta):
     rms = lambda ms: np.std(ms.k) / ms.mean  # noqa: E731
     ks = spur.mesh_stiffness(samples=96)
     assert hel.default_slices() == 24 * eps_beta
-    for n in (hel.default_slices(), 2 * hel.default_slices())[:3 - eps_beta]:  # eps 1: converged too
+    for n in (hel.default_slices(), 2 * hel.default_slices())[
+        : 3 - eps_beta
+    ]:  # eps 1: converged too
         kh = hel.mesh_stiffness(samples=96, slices=n)
         assert rms(kh) < rms(ks) / 10, (n, rms(kh), rms(ks))
         # 96 samples put every slice's shift on the sampling grid, so the first harmonic
@@ -246,7 +270,11 @@ def test_crowning_against_the_parabolic_gap_closed_form():
     for C in (3e-6, 60e-6):
         fl = FL.face_load(k, F, b, slices=n, lead_crowning=C)
         full = F / (c * b) + C / 3 >= C
-        K = 1 + c * C * b / (3 * F) if full else c * C * (3 * F / (2 * c * b * C)) ** (2 / 3) * b / F
+        K = (
+            1 + c * C * b / (3 * F)
+            if full
+            else c * C * (3 * F / (2 * c * b * C)) ** (2 / 3) * b / F
+        )
         assert fl.face_load_factor == pytest.approx(K, rel=1e-4 if full else 3 / n), C
         assert np.allclose(fl.load, fl.load[::-1], rtol=1e-12, atol=1e-12 * F)  # symmetric
 
@@ -321,7 +349,9 @@ def test_zero_helix_lumped_pair_is_the_planar_lateral_torsional_pair():
     assert np.allclose(K[np.ix_(planar, planar)], K6, rtol=1e-12, atol=1e-12 * 5e8)
     assert np.array_equal(np.diag(M)[planar], np.diag(M6))
     other = [2, 3, 4, 8, 9, 10]  # axial and tilt: only their bearings
-    assert np.allclose(K[np.ix_(other, other)], np.diag([2e8, 4e5, 4e5, 1e8, 9e5, 9e5]), rtol=1e-12, atol=1e-3)
+    assert np.allclose(
+        K[np.ix_(other, other)], np.diag([2e8, 4e5, 4e5, 1e8, 9e5, 9e5]), rtol=1e-12, atol=1e-3
+    )
     assert np.allclose(K[np.ix_(planar, other)], 0.0, atol=1e-12 * 5e8)
 
 
@@ -346,7 +376,9 @@ def test_lumped_helical_statics_axial_reactions_and_moment_balance():
     moment = moment + np.array([0, 0, T + st["reaction_torque"]])
     assert np.allclose(moment, 0.0, atol=1e-9 * T)
     # the mesh turns gear 2 about -z with F rb2: the hold resists with +F rb2
-    assert st["reaction_torque"] == pytest.approx(T * p.g2.base_radius / p.g1.base_radius, rel=1e-10)
+    assert st["reaction_torque"] == pytest.approx(
+        T * p.g2.base_radius / p.g1.base_radius, rel=1e-10
+    )
 
 
 def test_slices_add_the_face_tilting_stiffness():
@@ -362,7 +394,7 @@ def test_slices_add_the_face_tilting_stiffness():
     t = np.array([math.cos(aw), -math.sin(aw), 0.0])  # e_z x n_t: the plane of action's normal
     for g, sign in ((0, 1.0), (1, -1.0)):  # tilting gear g about t, the other at rest
         q = np.zeros(12)
-        q[6 * g + 3:6 * g + 6] = t
+        q[6 * g + 3 : 6 * g + 6] = t
         extra = q @ (many - one) @ q
         assert extra == pytest.approx(k * b**2 * (n**2 - 1) / (12 * n**2), rel=1e-12)
 
@@ -396,7 +428,9 @@ def test_gear_pair_tables_take_the_helix():
                      "face_width": 0.03}}  # fmt: skip
     pair, _ = G.pair_from_dict(cfg)
     assert pair.helical[1].normal_module == pytest.approx(3e-3, rel=1e-14)
-    assert pair.overlap_ratio == pytest.approx(0.03 * math.sin(math.radians(15)) / (math.pi * 3e-3), rel=1e-12)
+    assert pair.overlap_ratio == pytest.approx(
+        0.03 * math.sin(math.radians(15)) / (math.pi * 3e-3), rel=1e-12
+    )
     bad = {"gear1": dict(cfg["gear1"], module=3e-3), "gear2": cfg["gear2"]}
     with pytest.raises(gm.GearParameterError, match="gear1.module"):
         G.pair_from_dict(bad)
@@ -408,11 +442,15 @@ def test_readme_helical_example():
     import re
     from pathlib import Path
 
-    blocks = re.findall(r"```python\n(.*?)```", (Path(__file__).parents[1] / "README.md").read_text(), re.S)
+    blocks = re.findall(
+        r"```python\n(.*?)```", (Path(__file__).parents[1] / "README.md").read_text(), re.S
+    )
     code = next(b for b in blocks if "HelicalGear" in b)
     ns = {}
     exec(compile(code, "README.md", "exec"), ns)
-    assert ns["st"]["axial_force"][1] == pytest.approx(100.0 / ns["h1"].pitch_radius * math.tan(math.radians(15)))
+    assert ns["st"]["axial_force"][1] == pytest.approx(
+        100.0 / ns["h1"].pitch_radius * math.tan(math.radians(15))
+    )
     assert ns["fl"].face_load_factor > 1 and ns["freqs"][0] == pytest.approx(0.0, abs=1e-3)
 
 
@@ -427,7 +465,9 @@ def test_lumped_contact_statics_on_rigid_bearings_is_the_face_load(gamma):
     n, k, T = 30, 5e8, 150.0
     model = H.LumpedHelicalPair(p, _stiff(), mesh_stiffness=k, slices=n)
     st = model.contact_statics(T, misalignment=gamma, lead_crowning=3e-6)
-    ref = FL.face_load(k, T / p.g1.base_radius, 0.03, slices=n, misalignment=gamma, lead_crowning=3e-6)
+    ref = FL.face_load(
+        k, T / p.g1.base_radius, 0.03, slices=n, misalignment=gamma, lead_crowning=3e-6
+    )
     assert st["face_load"].force == pytest.approx(T / p.g1.base_radius, rel=1e-12)
     # bearings 1e16 against a mesh of 5e8: the gears move by ~1e-8 of the mesh deflection
     assert np.allclose(st["face_load"].load, ref.load, rtol=0, atol=1e-6 * ref.load.max())
@@ -448,6 +488,12 @@ def test_a_compliant_tilt_relieves_the_misalignment():
         ref = FL.face_load(k, F, b, slices=n, misalignment=gamma * kt / (kt + ks))
         assert fl.contact.all()
         assert np.allclose(fl.load, ref.load, rtol=1e-6)
-        assert 1 < fl.face_load_factor < FL.face_load(k, F, b, slices=n, misalignment=gamma).face_load_factor
+        assert (
+            1
+            < fl.face_load_factor
+            < FL.face_load(k, F, b, slices=n, misalignment=gamma).face_load_factor
+        )
     free = H.LumpedHelicalPair(p, _stiff(tilt1=1e-6 * ks), mesh_stiffness=k, slices=n)
-    assert free.contact_statics(T, misalignment=gamma)["face_load"].face_load_factor == pytest.approx(1.0, abs=1e-6)
+    assert free.contact_statics(T, misalignment=gamma)[
+        "face_load"
+    ].face_load_factor == pytest.approx(1.0, abs=1e-6)
