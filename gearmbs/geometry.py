@@ -1076,6 +1076,12 @@ class GearPairGeometry:
         return self.contact_ratio + self.overlap_ratio
 
     @property
+    def stagger_sign(self):
+        """+1 when gear 1 is right hand, -1 left hand, 0 spur: the sign of ``ds/dz`` of
+        the contact lines (:meth:`contact_lines`)."""
+        return (self.helix_angle > 0) - (self.helix_angle < 0)
+
+    @property
     def stagger(self):
         """Shift of the contact along the transverse line of action across the face,
         ``b tan(beta_b) = eps_beta p_bt`` (m)."""
@@ -1086,8 +1092,10 @@ class GearPairGeometry:
 
         The plane of action is ``z`` in [0, b] across the face by ``s`` in [0, g_alpha]
         along the transverse path of contact (from its start, gear 2's tip). Tooth pair i
-        touches along ``s = angle rb1 + i p_bt - z tan(beta_b)``, a line inclined at the
-        base helix angle; a spur pair's lines run straight across the face.
+        touches along ``s = angle rb1 + i p_bt + h z tan(beta_b)``, a line inclined at the
+        base helix angle, ``h = +1`` when gear 1 is right hand (its tooth at larger z is
+        further round in its positive rotation, so further along the path), -1 left hand;
+        a spur pair's lines run straight across the face.
 
         Returns
         -------
@@ -1097,20 +1105,21 @@ class GearPairGeometry:
         """
         a = _num("angle", angle)
         b, g, pb = self.face_width, self.path_of_contact, self.base_pitch
-        t = math.tan(self.base_helix_angle)
+        t = self.stagger_sign * math.tan(self.base_helix_angle)
         s0 = a * self.g1.base_radius
-        lo = math.floor((s0 - g) / pb) - 1
-        hi = math.ceil((s0 + b * t) / pb) + 1
+        lo = math.floor((-abs(t) * b - s0) / pb) - 1
+        hi = math.ceil((g + abs(t) * b - s0) / pb) + 1
         segs = []
-        for i in range(-hi, -lo + 1):
+        for i in range(lo, hi + 1):
             c = s0 + i * pb  # s at z = 0
             if t == 0.0:
                 if 0.0 <= c <= g:
                     segs.append(((0.0, c), (b, c)))
                 continue
-            za, zb = max(0.0, (c - g) / t), min(b, c / t)  # 0 <= c - z t <= g
+            z1, z2 = sorted((-c / t, (g - c) / t))  # 0 <= c + z t <= g
+            za, zb = max(0.0, z1), min(b, z2)
             if zb > za:
-                segs.append(((za, c - za * t), (zb, c - zb * t)))
+                segs.append(((za, c + za * t), (zb, c + zb * t)))
         seg = np.array(segs, dtype=float).reshape(-1, 2, 2)
         lengths = (seg[:, 1, 0] - seg[:, 0, 0]) / math.cos(self.base_helix_angle)
         return {"segments": seg, "lengths": lengths, "total": float(np.sum(lengths))}
@@ -1183,7 +1192,7 @@ class GearPairGeometry:
         """Where each face-width slice's tooth pairs touch on the path of contact.
 
         Slice j is centred at ``z_j = (j + 1/2) b / n``; its pairs touch at
-        ``s = angle rb1 - z_j tan(beta_b) + i p_bt`` (m from the start of contact, see
+        ``s = angle rb1 + h z_j tan(beta_b) + i p_bt`` (m from the start of contact, see
         :meth:`contact_lines`). Returns ``(s, active)`` of shape ``angle.shape + (n,
         pairs)``: pair i of slice j, and whether it lies on the path of contact.
         """
@@ -1191,7 +1200,8 @@ class GearPairGeometry:
         a = np.asarray(angle, dtype=float)
         pb, g = self.base_pitch, self.path_of_contact
         z = (np.arange(n) + 0.5) * (self.face_width / n)
-        lead = a[..., None] * self.g1.base_radius - z * math.tan(self.base_helix_angle)
+        t = self.stagger_sign * math.tan(self.base_helix_angle)
+        lead = a[..., None] * self.g1.base_radius + z * t
         base = lead - pb * np.floor(lead / pb + 1e-9)  # in [-1e-9 pb, pb): pair 0 entered last
         s = base[..., None] + pb * np.arange(int(math.ceil(self.contact_ratio)) + 1)
         active = (s >= -1e-9 * pb) & (s <= g * (1 + 1e-12))

@@ -135,7 +135,14 @@ def test_contact_lines_length_over_the_mesh_cycle():
     z, s = lines["segments"][..., 0], lines["segments"][..., 1]
     assert np.all((z >= 0) & (z <= p.face_width) & (s >= -1e-15) & (s <= p.path_of_contact + 1e-15))
     slope = (s[:, 1] - s[:, 0]) / (z[:, 1] - z[:, 0])
-    assert np.allclose(slope, -math.tan(p.base_helix_angle), rtol=1e-9)
+    assert np.allclose(slope, math.tan(p.base_helix_angle), rtol=1e-9)  # right-hand gear 1
+    left = _pair(20, 60, 3e-3, 20.0, -15.0, 0.3, -0.1, 0.030)
+    seg = left.contact_lines(0.3 * p.mesh_angle)["segments"]
+    assert np.allclose((seg[:, 1, 1] - seg[:, 0, 1]) / (seg[:, 1, 0] - seg[:, 0, 0]),
+                       -math.tan(p.base_helix_angle), rtol=1e-9)  # fmt: skip
+    assert left.contact_lines(0.3 * p.mesh_angle)["total"] == pytest.approx(
+        lines["total"], rel=1e-12
+    )
     b1 = math.pi * 3e-3 / math.sin(math.radians(15.0))  # eps_beta = 1
     one = _pair(20, 60, 3e-3, 20.0, 15.0, 0.3, -0.1, b1)
     L1 = [one.contact_lines(a)["total"] for a in angles[::50]]
@@ -497,3 +504,23 @@ def test_a_compliant_tilt_relieves_the_misalignment():
     assert free.contact_statics(T, misalignment=gamma)[
         "face_load"
     ].face_load_factor == pytest.approx(1.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("beta", [15.0, -25.0])
+def test_mesh_direction_is_the_flank_normal_at_the_pitch_point(beta):
+    """At the pitch point P = (r_w1, 0, 0) gear 1's tooth trace runs along
+    (0, sin(beta_w), cos(beta_w)) (right hand: further round in +theta at larger z) and its
+    transverse profile along (cos(a_w), -sin(a_w), 0), normal to the transverse line of
+    action; their cross product is the flank normal, which the mesh force must follow."""
+    p = _pair(20, 60, 3e-3, 20.0, beta, 0.3, -0.1, 0.03)
+    aw = p.working_pressure_angle
+    rw1 = p.g1.base_radius / math.cos(aw)
+    beta_w = math.atan(math.tan(math.radians(beta)) * rw1 / p.g1.pitch_radius)
+    trace = np.array([0.0, math.sin(beta_w), math.cos(beta_w)])
+    profile = np.array([math.cos(aw), -math.sin(aw), 0.0])
+    normal = np.cross(trace, profile)
+    h = H.mesh_vector(p)[:3]
+    assert np.allclose(h, normal / math.hypot(normal[0], normal[1]), rtol=0, atol=1e-12)
+    # and the contact lines on the plane of action rise with the same hand
+    seg = p.contact_lines(0.2 * p.mesh_angle)["segments"][0]
+    assert np.sign(seg[1, 1] - seg[0, 1]) == np.sign(beta)
