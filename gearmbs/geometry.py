@@ -884,6 +884,10 @@ class TransmissionError:
     model_error : ndarray
         The error ``e`` for the dynamic models: ``te - F / k_tangent``, so that the
         static solution of ``k (x - e) = F`` is the loaded transmission error.
+    slices : int
+        Face-width slices; ``load_share`` has ``slices`` blocks of pair columns.
+    face_width : float
+        b (m), for the load per unit width.
     """
 
     angle: np.ndarray
@@ -895,10 +899,24 @@ class TransmissionError:
     model_error: np.ndarray
     teeth: int
     base_radius: float
+    slices: int = 1
+    face_width: float = None
 
     @property
     def mean(self):
         return float(np.mean(self.te))
+
+    @property
+    def slice_load(self):
+        """Force on each face-width slice over the mesh cycle (N), shape (n, slices)."""
+        share = self.load_share.reshape(len(self.angle), self.slices, -1).sum(axis=2)
+        return share * self.force
+
+    @property
+    def face_load_factor(self):
+        """K_H_beta of the mesh cycle's mean load across the face: its largest load per
+        unit width over the mean ``F / b`` (1 for an aligned, uncrowned mesh)."""
+        return float(np.max(np.mean(self.slice_load, axis=0)) * self.slices / self.force)
 
     @property
     def peak_to_peak(self):
@@ -1430,7 +1448,7 @@ class GearPairGeometry:
         k_t = np.sum(np.where(touching, kp, 0.0), axis=1)
         share = share_force / F if F > 0 else touching / touching.sum(axis=1, keepdims=True)
         result = TransmissionError(angle, te, share, k_t, F, torque, te - F / k_t, self.g1.teeth,
-                                   self.g1.base_radius)  # fmt: skip
+                                   self.g1.base_radius, slices, self.face_width)  # fmt: skip
         return result
 
 

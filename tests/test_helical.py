@@ -524,3 +524,21 @@ def test_mesh_direction_is_the_flank_normal_at_the_pitch_point(beta):
     # and the contact lines on the plane of action rise with the same hand
     seg = p.contact_lines(0.2 * p.mesh_angle)["segments"][0]
     assert np.sign(seg[1, 1] - seg[0, 1]) == np.sign(beta)
+
+
+def test_load_per_slice_over_the_mesh_cycle():
+    """eps_beta = 1, 24 slices, 96 samples: each slice's contact is the next one's shifted
+    by 4 samples, so the cycle-mean load is the same on every slice (K_H_beta = 1); a
+    misalignment loads one face end, as the face-load model of the mean stiffness does."""
+    b = math.pi * 3e-3 / math.sin(math.radians(15.0))
+    p = _pair(20, 60, 3e-3, 20.0, 15.0, 0.0, 0.0, b, bore_diameter=0.035)
+    T = 150.0
+    te = p.transmission_error(T, samples=96, slices=24)
+    assert te.slice_load.shape == (96, 24)
+    assert np.allclose(te.slice_load.sum(axis=1), te.force, rtol=1e-12)
+    assert te.face_load_factor == pytest.approx(1.0, abs=1e-12)
+    mis = p.transmission_error(T, samples=96, slices=24, misalignment=1e-4)
+    ref = FL.face_load(p.mesh_stiffness(samples=96, slices=24).mean, mis.force, b, 24, misalignment=1e-4)
+    # the stiffness varying over the cycle moves K only at second order (measured 5e-4)
+    assert mis.face_load_factor == pytest.approx(ref.face_load_factor, rel=0.01)
+    assert np.argmax(mis.slice_load.mean(axis=0)) == np.argmax(ref.load) == 0
