@@ -75,7 +75,8 @@ def test_geometry_against_iso21771(case):
                beta_b=h1.base_helix_angle, awt=p.working_pressure_angle, aw=p.centre_distance,
                da1=2 * p.g1.tip_radius, df1=2 * p.g1.root_radius, pbt=p.base_pitch,
                pbn=p.base_pitch * math.cos(p.base_helix_angle), eps_a=p.transverse_contact_ratio,
-               eps_b=p.overlap_ratio, eps_g=p.total_contact_ratio, st1=p.g1.tooth_thickness)  # fmt: skip
+               eps_b=p.overlap_ratio, eps_g=p.total_contact_ratio,
+               st1=p.g1.tooth_thickness)  # fmt: skip
     for k, v in ref.items():
         assert got[k] == pytest.approx(v, rel=1e-10, abs=0), k
     assert p.geometric_backlash == pytest.approx(0.0, abs=1e-12 * case[2])  # tight mesh
@@ -352,7 +353,8 @@ def test_zero_helix_lumped_pair_is_the_planar_lateral_torsional_pair():
     K, M = model.stiffness_matrix(), model.mass_matrix()
     planar = [0, 1, 5, 6, 7, 11]
     M6, K6 = lumped_pair_matrices(0.9, 7.5, 4.3e-4, 8.0e-3, p.g1.base_radius, p.g2.base_radius, 5e8,
-                                  ((3e8, 0, 0, 3e8), (5e8, 0, 0, 5e8)), p.working_pressure_angle, 0.4)  # fmt: skip
+                                  ((3e8, 0, 0, 3e8), (5e8, 0, 0, 5e8)),
+                                  p.working_pressure_angle, 0.4)  # fmt: skip
     assert np.allclose(K[np.ix_(planar, planar)], K6, rtol=1e-12, atol=1e-12 * 5e8)
     assert np.array_equal(np.diag(M)[planar], np.diag(M6))
     other = [2, 3, 4, 8, 9, 10]  # axial and tilt: only their bearings
@@ -412,7 +414,8 @@ def test_loaded_te_with_slices_and_crowning():
     te = F / k(theta) + C (1 - 1/n^2) / 3 at every instant."""
     n, T = 10, 200.0
     spur = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03, bore_diameter=0.035),
-                              G.SpurGear(60, 3e-3, face_width=0.03, bore_diameter=0.035))  # fmt: skip
+                              G.SpurGear(60, 3e-3, face_width=0.03,
+                                         bore_diameter=0.035))  # fmt: skip
     ms = spur.mesh_stiffness(samples=64)
     k = ms.k
     F = T / spur.g1.base_radius
@@ -431,7 +434,8 @@ def test_loaded_te_with_slices_and_crowning():
 
 def test_gear_pair_tables_take_the_helix():
     cfg = {"gear1": {"teeth": 20, "normal_module": 3e-3, "helix_angle": 15.0, "face_width": 0.03},
-           "gear2": {"teeth": 60, "module": 3e-3 / math.cos(math.radians(15.0)), "helix_angle": -15.0,
+           "gear2": {"teeth": 60, "module": 3e-3 / math.cos(math.radians(15.0)),
+                     "helix_angle": -15.0,
                      "face_width": 0.03}}  # fmt: skip
     pair, _ = G.pair_from_dict(cfg)
     assert pair.helical[1].normal_module == pytest.approx(3e-3, rel=1e-14)
@@ -538,7 +542,9 @@ def test_load_per_slice_over_the_mesh_cycle():
     assert np.allclose(te.slice_load.sum(axis=1), te.force, rtol=1e-12)
     assert te.face_load_factor == pytest.approx(1.0, abs=1e-12)
     mis = p.transmission_error(T, samples=96, slices=24, misalignment=1e-4)
-    ref = FL.face_load(p.mesh_stiffness(samples=96, slices=24).mean, mis.force, b, 24, misalignment=1e-4)
+    ref = FL.face_load(
+        p.mesh_stiffness(samples=96, slices=24).mean, mis.force, b, 24, misalignment=1e-4
+    )
     # the stiffness varying over the cycle moves K only at second order (measured 5e-4)
     assert mis.face_load_factor == pytest.approx(ref.face_load_factor, rel=0.01)
     assert np.argmax(mis.slice_load.mean(axis=0)) == np.argmax(ref.load) == 0
