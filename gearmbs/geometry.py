@@ -238,7 +238,8 @@ class SpurGear:
         set_("tip_relief", tr)
         if (self.rim_thickness is None) != (self.web_thickness is None):
             missing = "web_thickness" if self.web_thickness is None else "rim_thickness"
-            raise GearParameterError(missing, None, "given with the other (a rim on a web needs both, in m)")
+            raise GearParameterError(missing, None, "given with the other (a rim on a web "
+                                     "needs both, in m)")  # fmt: skip
         if self.rim_thickness is not None:
             set_("rim_thickness", _num("rim_thickness", self.rim_thickness, 0.0, strict=True))
             set_("web_thickness", _num("web_thickness", self.web_thickness, 0.0, strict=True))
@@ -361,7 +362,9 @@ class SpurGear:
     def seat_diameter(self):
         """Diameter (m) where the body is clamped for the fillet foundation: the bore, or
         ``DEFAULT_SEAT_RATIO`` of the root diameter for a solid blank."""
-        return self.bore_diameter if self.bore_diameter > 0 else DEFAULT_SEAT_RATIO * 2 * self.root_radius
+        if self.bore_diameter > 0:
+            return self.bore_diameter
+        return DEFAULT_SEAT_RATIO * 2 * self.root_radius
 
     @property
     def mass(self):
@@ -476,7 +479,8 @@ class HelicalGear:
             name = {"module": "normal_module"}.get(exc.name, exc.name)
             raise GearParameterError(name, getattr(self, name, exc.value), exc.allowed) from None
         object.__setattr__(self, "teeth", spur.teeth)
-        object.__setattr__(self, "normal_module", _num("normal_module", self.normal_module, 0.0, strict=True))
+        mn = _num("normal_module", self.normal_module, 0.0, strict=True)
+        object.__setattr__(self, "normal_module", mn)
         object.__setattr__(self, "_spur", spur)
 
     def _transverse(self):
@@ -548,7 +552,9 @@ class HelicalGear:
     @property
     def lead(self):
         """Lead of the helix ``pi d / tan(beta)`` (m); inf for spur."""
-        return math.inf if self.beta == 0 else 2 * math.pi * self.pitch_radius / math.tan(abs(self.beta))
+        if self.beta == 0:
+            return math.inf
+        return 2 * math.pi * self.pitch_radius / math.tan(abs(self.beta))
 
     def __getattr__(self, name):
         # radii, pitches, thicknesses, blank mass and inertia: those of the transverse section
@@ -1433,7 +1439,7 @@ class GearPairGeometry:
             h = self.g1.tip_radius - self.g1.root_radius
             if _num("lead_crowning", lead_crowning, 0.0) > h:
                 raise GearParameterError("lead_crowning", lead_crowning,
-                                         f"<= the tooth height {h:g} m (crowning is a few um)")  # fmt: skip
+                                         f"<= the tooth height {h:g} m")  # fmt: skip
             b = self.face_width
             z = (np.arange(slices) + 0.5) * (b / slices)
             lg = lead_gap(z, b, lead_crowning, _num("lead_slope", lead_slope),
@@ -1463,11 +1469,12 @@ def _helical_pair(g1, g2):
                                  f"equal to g1.normal_module = {g1.normal_module:g} m")  # fmt: skip
     if g1.helix_angle != 0 and g1.helix_angle * g2.helix_angle > 0:
         raise GearParameterError("g2.helix_angle", g2.helix_angle,
-                                 f"the opposite hand of g1 ({g1.helix_angle:g} deg, {g1.hand} hand): "
+                                 f"the opposite hand of g1 ({g1.helix_angle:g} deg, "
+                                 f"{g1.hand} hand): "
                                  f"an external helical mesh needs -{g1.helix_angle:g}")  # fmt: skip
     if not math.isclose(g1.helix_angle, -g2.helix_angle, rel_tol=1e-12, abs_tol=0.0):
         raise GearParameterError("g2.helix_angle", g2.helix_angle,
-                                 f"-g1.helix_angle = {-g1.helix_angle:g} deg (parallel axes)")  # fmt: skip
+                                 f"-g1.helix_angle = {-g1.helix_angle:g} deg")  # fmt: skip
     return g1, g2
 
 
@@ -1490,7 +1497,7 @@ PAIR_KEYS = ("gear1", "gear2", "centre_distance", "backlash", "torque", "method"
 
 
 def gear_from_dict(table, where="gear"):
-    """A :class:`SpurGear` from a table; ``tip_relief`` may be ``{amount, length, shape}`` or a pair.
+    """A :class:`SpurGear` from a table; ``tip_relief``: ``{amount, length, shape}`` or a pair.
 
     With ``helix_angle`` (degrees, + right hand) or ``normal_module`` it is a
     :class:`HelicalGear`: ``normal_module``, or ``module`` as the transverse module
@@ -1506,16 +1513,18 @@ def gear_from_dict(table, where="gear"):
         if "helix_angle" in t or "normal_module" in t:
             beta = _num("helix_angle", t.pop("helix_angle", 0.0))
             if "normal_module" in t and "module" in t:
-                raise GearParameterError("module", t["module"],
-                                         "left out when normal_module is given (module is the transverse one)")  # fmt: skip
+                raise GearParameterError("module", t["module"], "left out when normal_module "
+                                         "is given (module is the transverse one)")  # fmt: skip
             if "module" in t:
-                t["normal_module"] = _num("module", t.pop("module"), 0.0, strict=True) * math.cos(math.radians(beta))
+                mt = _num("module", t.pop("module"), 0.0, strict=True)
+                t["normal_module"] = mt * math.cos(math.radians(beta))
             return HelicalGear(helix_angle=beta, **t)
         return SpurGear(**t)
     except GearParameterError as exc:
         raise GearParameterError(f"{where}.{exc.name}", exc.value, exc.allowed) from None
     except TypeError:
-        raise GearParameterError(where, table, "teeth, module (or normal_module) and face_width at least") from None
+        need = "teeth, module (or normal_module) and face_width at least"
+        raise GearParameterError(where, table, need) from None
 
 
 def pair_from_dict(config):
@@ -1535,8 +1544,10 @@ def pair_from_dict(config):
         pair = GearPairGeometry(g1, g2, centre_distance=config.get("centre_distance"),
                                 backlash=config.get("backlash"))  # fmt: skip
     except GearParameterError as exc:  # name the tables of the file
-        name = exc.name.replace("g1", "gear1", 1) if exc.name.startswith("g1") else (
-            exc.name.replace("g2", "gear2", 1) if exc.name.startswith("g2") else exc.name)  # fmt: skip
+        name = exc.name
+        for short, table in (("g1", "gear1"), ("g2", "gear2")):
+            if name.startswith(short):
+                name = table + name[len(short):]
         raise GearParameterError(name, exc.value, exc.allowed) from None
     options = {k: config[k] for k in ("torque", "method", "samples", "harmonics") if k in config}
     return pair, options
