@@ -62,6 +62,11 @@ ISO_RIM_MIN = 1.0
 SAINSOT_HF_RANGE = (1.4, 7.0)
 #: Timoshenko shear coefficient of a rectangular section, as used for gear teeth
 SHEAR_FACTOR = 1.2
+#: positions beyond which the pair compliance comes from its Chebyshev interpolant
+CHEBYSHEV_MIN_POSITIONS = 1024
+CHEBYSHEV_NODES = 64
+#: largest interpolation error accepted (relative to the term's largest value)
+CHEBYSHEV_TOLERANCE = 1e-11
 #: the body boundary the potential-energy stiffness assumes, stated in every result's notes
 FOUNDATION_NOTE = ("fillet foundation (Sainsot et al. 2004): each gear's rim is clamped at its "
                    "bore on a rigid shaft; a larger bore stiffens the mesh")  # fmt: skip
@@ -1240,6 +1245,32 @@ class GearPairGeometry:
             return 1
         return int(24 * max(1, math.ceil(self.overlap_ratio)))
 
+    def _compliance_on_path(self, s, points, notes, root):
+        """:meth:`pair_compliance` at positions `s`; for many positions (face-width slices)
+        from its Chebyshev interpolant over the path of contact (each term is smooth there:
+        64 nodes reproduce it to ~1e-14), checked against direct evaluation between the
+        nodes, with direct evaluation wherever the check fails."""
+        if s.size <= CHEBYSHEV_MIN_POSITIONS:
+            return self.pair_compliance(s, points, notes, root)
+        g = self.path_of_contact
+        n = CHEBYSHEV_NODES
+        x = np.cos(np.pi * (np.arange(n) + 0.5) / n)
+        check = np.cos(np.pi * np.arange(1, n, 7) / n)  # between the nodes
+        both = self.pair_compliance(np.concatenate([(x + 1) * g / 2, (check + 1) * g / 2]),
+                                    points, notes, root)  # fmt: skip
+        u = 2 * np.asarray(s, dtype=float) / g - 1
+        out = {}
+        for name, v in both.items():
+            if np.ndim(v) == 0:  # the Hertzian term does not depend on the position
+                out[name] = v
+                continue
+            fit = np.polynomial.chebyshev.chebfit(x, v[:n], n - 1)
+            got = np.polynomial.chebyshev.chebval(check, fit)
+            if np.max(np.abs(got - v[n:])) > CHEBYSHEV_TOLERANCE * np.max(np.abs(v)):
+                return self.pair_compliance(s, points, None, root)
+            out[name] = np.polynomial.chebyshev.chebval(u, fit)
+        return out
+
     def _pair_stiffness(self, s, active, points, notes, root="trochoid"):
         """Pair stiffness and compliance terms on the grid (cached: the gears are frozen)."""
         key = (s.shape, float(s[0, 0]), float(s[-1, -1]), points, root)
@@ -1248,7 +1279,7 @@ class GearPairGeometry:
             k = np.zeros_like(s)
             comps, found = {}, []
             idx = np.nonzero(active)
-            c = self.pair_compliance(s[idx], points, found, root)
+            c = self._compliance_on_path(s[idx], points, found, root)
             # a rim on a web: ISO's blank factor on the solid-disc stiffness
             k[idx] = pair_rim_factor(*(self.helical or (self.g1, self.g2)), found) / sum(c.values())
             for name, v in c.items():

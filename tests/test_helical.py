@@ -548,3 +548,18 @@ def test_load_per_slice_over_the_mesh_cycle():
     # the stiffness varying over the cycle moves K only at second order (measured 5e-4)
     assert mis.face_load_factor == pytest.approx(ref.face_load_factor, rel=0.01)
     assert np.argmax(mis.slice_load.mean(axis=0)) == np.argmax(ref.load) == 0
+
+
+@pytest.mark.parametrize("case", [PAIRS[0], PAIRS[4]])
+def test_many_slice_positions_from_the_interpolant_equal_direct_evaluation(case, monkeypatch):
+    """Beyond CHEBYSHEV_MIN_POSITIONS the pair compliance comes from a 64-node Chebyshev
+    interpolant over the path of contact: equal to direct evaluation to ~1e-14; with a
+    tolerance nothing meets, the direct evaluation is used (exactly equal)."""
+    fast = _pair(*case, bore_diameter=0.02).mesh_stiffness(samples=64, slices=24)
+    monkeypatch.setattr(G, "CHEBYSHEV_MIN_POSITIONS", 10**9)
+    direct = _pair(*case, bore_diameter=0.02).mesh_stiffness(samples=64, slices=24)
+    assert np.allclose(fast.k, direct.k, rtol=1e-12, atol=0)
+    monkeypatch.setattr(G, "CHEBYSHEV_MIN_POSITIONS", 16)
+    monkeypatch.setattr(G, "CHEBYSHEV_TOLERANCE", -1.0)
+    fallback = _pair(*case, bore_diameter=0.02).mesh_stiffness(samples=64, slices=24)
+    assert np.array_equal(fallback.k, direct.k)
