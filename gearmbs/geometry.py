@@ -483,10 +483,15 @@ class HelicalGear:
         except GearParameterError as exc:
             name = {"module": "normal_module"}.get(exc.name, exc.name)
             raise GearParameterError(name, getattr(self, name, exc.value), exc.allowed) from None
-        object.__setattr__(self, "teeth", spur.teeth)
-        mn = _num("normal_module", self.normal_module, 0.0, strict=True)
-        object.__setattr__(self, "normal_module", mn)
-        object.__setattr__(self, "_spur", spur)
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        set_("normal_module", _num("normal_module", self.normal_module, 0.0, strict=True))
+        set_("pressure_angle", _num("pressure_angle", self.pressure_angle))
+        for k in ("profile_shift", "addendum", "dedendum", "thickness_reduction"):
+            set_(k, float(getattr(self, k)))
+        for k in ("teeth", "face_width", "tip_relief", "bore_diameter", "E", "poisson", "density",
+                  "rim_thickness", "web_thickness"):  # fmt: skip
+            set_(k, getattr(spur, k))  # validated by the transverse section, the same quantity
+        set_("_spur", spur)
 
     def _transverse(self):
         if self.helix_angle == 0.0:  # exactly the spur gear
