@@ -39,24 +39,35 @@ COORDINATES = ("x", "y", "z", "rx", "ry", "rz")
 BEARING_KEYS = ("radial", "axial", "tilt", "torsion")
 
 
-def _frame(pair, centre_angle):
+def _sense(sense):
+    if sense not in (1, -1):
+        raise GearParameterError("sense", sense, "+1 (gear 1 driving about +z) or -1")
+    return sense
+
+
+def _frame(pair, centre_angle, sense=1):
     psi = float(centre_angle)
     aw = pair.working_pressure_angle
     c = np.array([math.cos(psi), math.sin(psi), 0.0])
-    n_t = np.array([math.sin(aw - psi), math.cos(aw - psi), 0.0])
+    # sense -1: the other common tangent, the mirror about the line of centres
+    lx, ly = math.sin(aw), _sense(sense) * math.cos(aw)
+    n_t = np.array(
+        [math.cos(psi) * lx - math.sin(psi) * ly, math.sin(psi) * lx + math.cos(psi) * ly, 0.0]
+    )
     rw1 = pair.g1.base_radius / math.cos(aw)
     rw2 = pair.g2.base_radius / math.cos(aw)
     return c, n_t, rw1, rw2
 
 
-def line_of_action(pair, centre_angle=0.0):
-    """The mesh direction ``h = n_t + sigma tan(beta_b) e_z`` (unit transverse part)."""
-    _, n_t, _, _ = _frame(pair, centre_angle)
-    sigma = -math.copysign(1.0, pair.helix_angle) if pair.helix_angle != 0 else 0.0
-    return n_t + np.array([0.0, 0.0, sigma * math.tan(pair.base_helix_angle)])
+def line_of_action(pair, centre_angle=0.0, sense=1):
+    """The mesh direction ``h = n_t + sigma tan(beta_b) e_z`` (unit transverse part),
+    ``sigma = -sense sign(beta_1)``: the other flank (``sense = -1``) leans the other way."""
+    _, n_t, _, _ = _frame(pair, centre_angle, sense)
+    hand = (pair.helix_angle > 0) - (pair.helix_angle < 0)
+    return n_t + np.array([0.0, 0.0, -sense * hand * math.tan(pair.base_helix_angle)])
 
 
-def mesh_vector(pair, centre_angle=0.0, axial_offset=0.0):
+def mesh_vector(pair, centre_angle=0.0, axial_offset=0.0, sense=1):
     """The 12-vector ``v`` with ``delta = v . q`` of the lumped pair's coordinates.
 
     Parameters
@@ -66,16 +77,20 @@ def mesh_vector(pair, centre_angle=0.0, axial_offset=0.0):
         psi (rad): direction of gear 2's centre from gear 1's.
     axial_offset : float
         Axial position (m) of the contact point from the gears' mid-planes (a slice's).
+    sense : {1, -1}
+        Gear 1's running sense about +z (the flank in contact): -1 mirrors the line of
+        action about the line of centres, as :meth:`gearmbs.gearbox.GearboxConfig.mesh_geometry`
+        does, so the rotations enter as ``sense (rb1 rz1 + rb2 rz2)``.
     """
-    c, _, rw1, rw2 = _frame(pair, centre_angle)
-    h = line_of_action(pair, centre_angle)
+    c, _, rw1, rw2 = _frame(pair, centre_angle, sense)
+    h = line_of_action(pair, centre_angle, sense)
     ez = np.array([0.0, 0.0, 1.0])
     r1 = rw1 * c + axial_offset * ez
     r2 = -rw2 * c + axial_offset * ez
     return np.concatenate([h, np.cross(r1, h), -h, -np.cross(r2, h)])
 
 
-def slice_vectors(pair, slices, centre_angle=0.0):
+def slice_vectors(pair, slices, centre_angle=0.0, sense=1):
     """Mesh vectors of `slices` equal face-width slices, ``(n, 12)``: slice j touches at
     ``z_j - b/2`` from the mid-planes, ``z_j = (j + 1/2) b / n``."""
     n = int(slices)
@@ -83,7 +98,7 @@ def slice_vectors(pair, slices, centre_angle=0.0):
         raise GearParameterError("slices", slices, "an integer >= 1")
     b = pair.face_width
     z = (np.arange(n) + 0.5) * (b / n) - b / 2
-    return np.array([mesh_vector(pair, centre_angle, zj) for zj in z])
+    return np.array([mesh_vector(pair, centre_angle, zj, sense) for zj in z])
 
 
 class LumpedHelicalPair:

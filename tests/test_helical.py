@@ -563,3 +563,28 @@ def test_many_slice_positions_from_the_interpolant_equal_direct_evaluation(case,
     monkeypatch.setattr(G, "CHEBYSHEV_TOLERANCE", -1.0)
     fallback = _pair(*case, bore_diameter=0.02).mesh_stiffness(samples=64, slices=24)
     assert np.array_equal(fallback.k, direct.k)
+
+
+@pytest.mark.parametrize("beta", [15.0, -25.0])
+def test_the_other_running_sense_loads_the_other_flank(beta):
+    """sense = -1: the line of action mirrored about the line of centres (the gearbox's
+    convention), the rotations entering as -(rb1 rz1 + rb2 rz2), and the flank normal of
+    the other flank from its tooth trace and profile, whose axial lean is reversed."""
+    p = _pair(20, 60, 3e-3, 20.0, beta, 0.3, -0.1, 0.03)
+    aw, psi = p.working_pressure_angle, 0.7
+    v = H.mesh_vector(p, centre_angle=psi, sense=-1)
+    lx, ly = math.sin(aw), -math.cos(aw)  # GearboxConfig.mesh_geometry with s = -1
+    n = (math.cos(psi) * lx - math.sin(psi) * ly, math.sin(psi) * lx + math.cos(psi) * ly)
+    assert np.allclose(v[[0, 1, 5, 6, 7, 11]],
+                       [n[0], n[1], -p.g1.base_radius, -n[0], -n[1], -p.g2.base_radius],
+                       rtol=0, atol=1e-15)  # fmt: skip
+    rw1 = p.g1.base_radius / math.cos(aw)
+    beta_w = math.atan(math.tan(math.radians(beta)) * rw1 / p.g1.pitch_radius)
+    trace = np.array([0.0, math.sin(beta_w), math.cos(beta_w)])  # at psi = 0
+    profile = np.array([math.cos(aw), math.sin(aw), 0.0])  # normal to (sin aw, -cos aw)
+    normal = -np.cross(trace, profile)  # oriented along the mirrored line of action
+    h = H.mesh_vector(p, sense=-1)[:3]
+    assert np.allclose(h, normal / math.hypot(normal[0], normal[1]), rtol=0, atol=1e-12)
+    assert np.sign(h[2]) == np.sign(beta)  # right hand, sense -1: gear 1 thrust -z
+    with pytest.raises(gm.GearParameterError, match="sense"):
+        H.mesh_vector(p, sense=0)
