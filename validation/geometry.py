@@ -1,11 +1,14 @@
-"""Validation of the mesh stiffness and transmission error from geometry (issue 10).
+"""Validation of the mesh stiffness and transmission error from geometry (issues 10, 16, 18).
 
 ``python -m validation.geometry --out validation/geometry-report`` writes ``report.md``,
 ``results.json`` and figures: convergence of the energy integrals and of the sampling,
 the potential-energy mean against ISO 6336-1 c_gamma_alpha over a range of tooth
 numbers, the double-contact share against eps_alpha - 1, the loaded TE against F / k,
-and the seed article's gears from geometry against the typical-value preset. The fast
-subset is in ``tests/test_geometry.py``. About 20 s.
+and the seed article's gears from geometry against the typical-value preset; helical
+gears (ISO's c' and c_gamma by hand, the fluctuation against the overlap ratio, K_H_beta
+of the face-width slices against ISO's formula, the lumped 12-coordinate pair's statics
+and tilt); issue 18's bore and zero-torque numbers. The fast subsets are in
+``tests/test_geometry.py`` and ``tests/test_helical.py``. About 15 s.
 """
 
 import argparse
@@ -187,6 +190,34 @@ def face_load_rows():
     return rows
 
 
+def lumped_rows():
+    """The lumped helical pair: statics against F_t tan(beta) and F_a r_w; a misalignment
+    relieved by gear 1's tilt spring against the closed form of the slope left."""
+    from gearmbs import face_load as FL
+    from gearmbs import helical as H
+
+    p = helical_pair(15.0, 0.030)
+    bearings = ({"radial": 3e8, "axial": 2e8, "tilt": 4e5}, {"radial": 5e8, "axial": 1e8, "tilt": 9e5})
+    T = 120.0
+    st = H.LumpedHelicalPair(p, bearings, mesh_stiffness=5e8).statics(T)
+    Fa = T / p.g1.pitch_radius * math.tan(math.radians(15.0))
+    rw = [g.base_radius / math.cos(p.working_pressure_angle) for g in (p.g1, p.g2)]
+    statics = {"F_t tan(beta)": Fa, "axial reactions": [float(x) for x in st["axial_force"]],
+               "F_a r_w": [Fa * r for r in rw], "tilting moments": [float(x) for x in st["tilting_moment"]]}
+    spur = helical_pair(0.0, 0.030)
+    n, k, b, gamma = 20, 5e8, 0.03, 1e-4
+    ks = k * b**2 * (n**2 - 1) / (12 * n**2)
+    F = T / spur.g1.base_radius
+    rigid = {"radial": 1e16, "axial": 1e16, "tilt": 1e16}
+    tilt = []
+    for ratio in (0.1, 1.0, 10.0, 1e12):
+        model = H.LumpedHelicalPair(spur, (dict(rigid, tilt=ratio * ks), rigid), mesh_stiffness=k, slices=n)
+        fl = model.contact_statics(T, misalignment=gamma)["face_load"]
+        ref = FL.face_load(k, F, b, slices=n, misalignment=gamma * ratio / (ratio + 1))
+        tilt.append({"k_t/k_s": ratio, "K lumped": fl.face_load_factor, "K closed form": ref.face_load_factor})
+    return statics, tilt
+
+
 def issue18_rows():
     """The numbers of issue 18 after the fixes (z 20/60, m 3 mm, b 30 mm, steel)."""
     import warnings
@@ -223,6 +254,7 @@ def run(out):
     hfl, hconv = helical_fluctuation()
     flrows = face_load_rows()
     bores, relief = issue18_rows()
+    lstat, ltilt = lumped_rows()
     p = pair(25, 40, tip_relief=(10e-6, 3e-3))
     ms = p.mesh_stiffness(torque=100.0)
     fig, _ = plot_mesh_stiffness([ms, p.mesh_stiffness("iso6336", torque=100.0)],
@@ -287,6 +319,11 @@ def run(out):
         ("K_H_beta of 200 slices against ISO 6336-1's simplified formula (rel.)",
          max(abs(r["K_slices"] / r["K_iso"] - 1) for r in flrows), 1e-2),
         ("no-torque stiffness with tip relief = the zero-load limit (rel.)", relief["max_rel_diff"], 1e-12),
+        ("lumped helical pair: axial reactions = F_t tan(beta), tilting moments = F_a r_w (rel.)",
+         max(max(abs(abs(a) / lstat["F_t tan(beta)"] - 1) for a in lstat["axial reactions"]),
+             max(abs(m / r - 1) for m, r in zip(lstat["tilting moments"], lstat["F_a r_w"]))), 1e-9),
+        ("lumped K_H_beta with gear 1's tilt spring against the slope-left closed form (rel.)",
+         max(abs(r["K lumped"] / r["K closed form"] - 1) for r in ltilt), 1e-6),
     ]  # fmt: skip
     lines = ["# Mesh stiffness from geometry: validation report", "",
              "Regenerate with `python -m validation.geometry --out validation/geometry-report` "
@@ -372,6 +409,21 @@ def run(out):
     lines += [f"| {r['F_beta_y_um']:g} | {r['K_slices']:.4f} | {r['K_iso']:.4f} | {r['contact_width_mm']:.2f} |"
               for r in flrows]  # fmt: skip
     lines += ["", "![](face_load.png)", "",
+              "### The lumped helical pair (12 coordinates, `gearmbs.helical`)", "",
+              f"Statics at T1 = {120:g} N m (bearings: radial 3e8 / 5e8 N/m, axial 2e8 / 1e8 N/m, "
+              "tilt 4e5 / 9e5 N m/rad, mesh 5e8 N/m): axial bearing reactions "
+              f"{lstat['axial reactions'][0]:.3f} / {lstat['axial reactions'][1]:.3f} N against "
+              f"F_t tan(beta) = {lstat['F_t tan(beta)']:.3f} N; tilting moments "
+              f"{lstat['tilting moments'][0]:.4f} / {lstat['tilting moments'][1]:.4f} N m against "
+              f"F_a r_w = {lstat['F_a r_w'][0]:.4f} / {lstat['F_a r_w'][1]:.4f} N m.", "",
+              "A misalignment of 0.1 mrad on the spur pair (20 slices), gear 1 on a tilt spring k_t: "
+              "the loads tilt it until the gap slope left is s k_t / (k_t + k_s), with "
+              "k_s = k b^2 (n^2 - 1) / (12 n^2) the slices' tilting stiffness; "
+              "`LumpedHelicalPair.contact_statics` (each slice through the dead zone's flank "
+              "contact) against `face_load` of that slope:", "",
+              "| k_t / k_s | K_H_beta lumped | closed form |", "|---|---|---|"]  # fmt: skip
+    lines += [f"| {r['k_t/k_s']:g} | {r['K lumped']:.6f} | {r['K closed form']:.6f} |" for r in ltilt]
+    lines += ["",
               "## Issue 18: the bore, the tip relief at zero torque", "",
               "z 20/60, m 3 mm, b 30 mm, E 206 GPa (ISO's steel reference, so E/E_st = 1). Sainsot's "
               "foundation clamps each rim at its bore on a rigid shaft; a solid blank (bore 0) is clamped "
@@ -390,7 +442,8 @@ def run(out):
     (out / "results.json").write_text(json.dumps(
         {"convergence": conv, "against_iso": iso_rows, "te": te_rows, "seed": seed_rows, "seed_response": response, "ross": ross,
          "helical_iso": hiso, "helical_fluctuation": hfl, "helical_slices": hconv, "face_load": flrows,
-         "issue18_bores": bores, "issue18_relief": relief,
+         "issue18_bores": bores, "issue18_relief": relief, "lumped_statics": lstat,
+         "lumped_tilt": ltilt,
          "checks": [{"name": n, "measured": v, "tolerance": t} for n, v, t in checks]},
         indent=1, default=float))  # fmt: skip
     return checks
