@@ -588,3 +588,11 @@ def test_the_other_running_sense_loads_the_other_flank(beta):
     assert np.sign(h[2]) == np.sign(beta)  # right hand, sense -1: gear 1 thrust -z
     with pytest.raises(gm.GearParameterError, match="sense"):
         H.mesh_vector(p, sense=0)
+
+
+def test_a_helical_pair_feeds_the_torsional_models():
+    """Everything is along the transverse line of action, as x = rb1 theta1 + rb2 theta2."""
+    p = _pair(*PAIRS[0], bore_diameter=0.035)
+    params = gm.GearPairParams.from_geometry(p, torque=100.0, zeta=0.05, Omega=0.9)
+    assert params.km == pytest.approx(p.mesh_stiffness(torque=100.0).mean, rel=1e-12)
+    assert params.rb1 == pytest.approx(p.g1.base_radius, rel=1e-12)
