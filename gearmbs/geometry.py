@@ -1041,7 +1041,8 @@ class GearPairGeometry:
             raise GearParameterError("centre_distance", a_w,
                                      f">= the tight-mesh centre distance {tight:.9g} m (the teeth "
                                      f"would interpenetrate by {-jn:.3g} m along the line of action)")  # fmt: skip
-        self.geometric_backlash = max(jn, 0.0)
+        # a tight mesh leaves round-off (helical: ~1e-18 m), not backlash
+        self.geometric_backlash = jn if jn > 1e-12 * m else 0.0
         self.backlash = (self.geometric_backlash if backlash is None
                          else _num("backlash", backlash, 0.0))  # fmt: skip
         # path of contact on the line of action, from T1 (gear 1's tangency point)

@@ -443,8 +443,11 @@ def test_bore_boundary_assumption_is_stated_and_extrapolation_warns():
     assert any("clamped at its bore on a rigid shaft" in n for n in ms.notes)
     small = G.GearPairGeometry(G.SpurGear(20, 3e-3, face_width=0.03, bore_diameter=0.005),
                                G.SpurGear(60, 3e-3, face_width=0.03, bore_diameter=0.005))  # fmt: skip
-    with pytest.warns(gm.GearUnitWarning, match="h_f = r_f/r_int = 10.5 .*extrapolation"):
+    with pytest.warns(gm.GearUnitWarning) as rec:
         ms = small.mesh_stiffness(samples=16)
+    msgs = [str(w.message) for w in rec]
+    for z, hf in ((20, "10.5"), (60, "34.5")):  # r_f / 2.5 mm for both gears
+        assert any(f"z = {z} gear: h_f = r_f/r_int = {hf} " in m and "extrapolation" in m for m in msgs)
     assert any("extrapolation" in n for n in ms.notes)
 
 

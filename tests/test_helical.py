@@ -555,13 +555,13 @@ def test_many_slice_positions_from_the_interpolant_equal_direct_evaluation(case,
     """Beyond CHEBYSHEV_MIN_POSITIONS the pair compliance comes from a 64-node Chebyshev
     interpolant over the path of contact: equal to direct evaluation to ~1e-14; with a
     tolerance nothing meets, the direct evaluation is used (exactly equal)."""
-    fast = _pair(*case, bore_diameter=0.02).mesh_stiffness(samples=64, slices=24)
+    fast = _pair(*case, bore_diameter=0.035).mesh_stiffness(samples=64, slices=24)
     monkeypatch.setattr(G, "CHEBYSHEV_MIN_POSITIONS", 10**9)
-    direct = _pair(*case, bore_diameter=0.02).mesh_stiffness(samples=64, slices=24)
+    direct = _pair(*case, bore_diameter=0.035).mesh_stiffness(samples=64, slices=24)
     assert np.allclose(fast.k, direct.k, rtol=1e-12, atol=0)
     monkeypatch.setattr(G, "CHEBYSHEV_MIN_POSITIONS", 16)
     monkeypatch.setattr(G, "CHEBYSHEV_TOLERANCE", -1.0)
-    fallback = _pair(*case, bore_diameter=0.02).mesh_stiffness(samples=64, slices=24)
+    fallback = _pair(*case, bore_diameter=0.035).mesh_stiffness(samples=64, slices=24)
     assert np.array_equal(fallback.k, direct.k)
 
 
@@ -592,7 +592,12 @@ def test_the_other_running_sense_loads_the_other_flank(beta):
 
 def test_a_helical_pair_feeds_the_torsional_models():
     """Everything is along the transverse line of action, as x = rb1 theta1 + rb2 theta2."""
+    import warnings
+
     p = _pair(*PAIRS[0], bore_diameter=0.035)
-    params = gm.GearPairParams.from_geometry(p, torque=100.0, zeta=0.05, Omega=0.9)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the tight mesh's round-off is no backlash
+        params = gm.GearPairParams.from_geometry(p, torque=100.0, zeta=0.05, Omega=0.9)
+    assert p.geometric_backlash == 0.0
     assert params.km == pytest.approx(p.mesh_stiffness(torque=100.0).mean, rel=1e-12)
     assert params.rb1 == pytest.approx(p.g1.base_radius, rel=1e-12)
