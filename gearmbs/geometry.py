@@ -1,4 +1,4 @@
-"""Spur-gear geometry, mesh stiffness and static transmission error from the teeth.
+"""Spur- and helical-gear geometry, mesh stiffness and static transmission error from the teeth.
 
 Engineers know a gear by its teeth, module, pressure angle, face width, profile shift
 and tip relief; the dynamic models want ``k(t)`` and ``e(t)`` as Fourier series. This
@@ -7,6 +7,10 @@ module goes from one to the other:
 - :class:`SpurGear` and :class:`GearPairGeometry`: involute geometry (radii, base pitch,
   tooth thickness, working pressure angle and centre distance with profile shifts,
   contact ratio, single- and double-tooth zones, backlash).
+- :class:`HelicalGear`: normal module and pressure angle, helix (sign = hand); its
+  transverse section is a :class:`SpurGear`; the pair adds the overlap and total contact
+  ratios and the contact lines on the plane of action (ISO 21771), and its stiffness and
+  TE come from face-width slices staggered by the helix.
 - :meth:`GearPairGeometry.mesh_stiffness`: ISO 6336-1 Method B (``c'``, ``c_gamma_alpha``)
   or the potential-energy method (Hertz, bending, shear, axial compression of the
   involute flank on its trochoidal fillet, and the fillet foundation, per tooth pair,
