@@ -1,4 +1,4 @@
-"""Spur-gear geometry, mesh stiffness and static transmission error from the teeth.
+"""Spur- and helical-gear geometry, mesh stiffness and static transmission error from the teeth.
 
 Engineers know a gear by its teeth, module, pressure angle, face width, profile shift
 and tip relief; the dynamic models want ``k(t)`` and ``e(t)`` as Fourier series. This
@@ -7,6 +7,10 @@ module goes from one to the other:
 - :class:`SpurGear` and :class:`GearPairGeometry`: involute geometry (radii, base pitch,
   tooth thickness, working pressure angle and centre distance with profile shifts,
   contact ratio, single- and double-tooth zones, backlash).
+- :class:`HelicalGear`: normal module and pressure angle, helix (sign = hand); its
+  transverse section is a :class:`SpurGear`; the pair adds the overlap and total contact
+  ratios and the contact lines on the plane of action (ISO 21771), and its stiffness and
+  TE come from face-width slices staggered by the helix.
 - :meth:`GearPairGeometry.mesh_stiffness`: ISO 6336-1 Method B (``c'``, ``c_gamma_alpha``)
   or the potential-energy method (Hertz, bending, shear, axial compression of the
   involute flank on its trochoidal fillet, and the fillet foundation, per tooth pair,
@@ -35,7 +39,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import GearParameterError, check_keys
+from ..errors import GearParameterError, GearUnitWarning, check_keys
 from ..pair.excitation import fourier_series
 from ..errors import check_count as _count
 from ..errors import check_number as _number
@@ -53,10 +57,23 @@ SAINSOT_COEFFICIENTS = (
     (-50.952e-5, 185.50e-3, 0.0538e-4, 53.300e-3, 0.2895, 0.9236),
     (-6.2042e-5, 9.0889e-3, -4.0964e-4, 7.8297e-3, -0.1472, 0.6904),
 )
+#: a solid blank (no bore) is clamped on a shaft seat of this fraction of its root diameter
+DEFAULT_SEAT_RATIO = 0.5
+#: ISO 6336-1 (C_R): the web-to-face-width and rim-to-module ranges of the fit
+ISO_WEB_RANGE = (0.2, 1.2)
+ISO_RIM_MIN = 1.0
 #: range of rim-to-bore ratio h_f = r_f / r_int over which Sainsot's fit was made
 SAINSOT_HF_RANGE = (1.4, 7.0)
 #: Timoshenko shear coefficient of a rectangular section, as used for gear teeth
 SHEAR_FACTOR = 1.2
+#: positions beyond which the pair compliance comes from its Chebyshev interpolant
+CHEBYSHEV_MIN_POSITIONS = 1024
+CHEBYSHEV_NODES = 64
+#: largest interpolation error accepted (relative to the term's largest value)
+CHEBYSHEV_TOLERANCE = 1e-11
+#: the body boundary the potential-energy stiffness assumes, stated in every result's notes
+FOUNDATION_NOTE = ("fillet foundation (Sainsot et al. 2004): each gear's rim is clamped at its "
+                   "bore on a rigid shaft; a larger bore stiffens the mesh")  # fmt: skip
 
 
 def involute(alpha):
@@ -141,15 +158,30 @@ class SpurGear:
     tip_relief : TipRelief or (amount, length), optional
         Linear tip relief (m, m along the line of action), or a :class:`TipRelief`.
     bore_diameter : float
-        Bore (shaft seat) diameter (m); 0 for a solid blank.
+        Bore (shaft seat) diameter (m); 0 for a solid blank. The potential-energy
+        stiffness takes the gear body as Sainsot et al.'s (2004) rim **clamped at this
+        bore on a rigid shaft**: a larger bore (a thinner rim on a rigid shaft) stiffens
+        the mesh. A solid blank has no bore: it is held by its shaft, taken as a seat of
+        ``DEFAULT_SEAT_RATIO = 0.5`` of the root diameter (:attr:`seat_diameter`, said in
+        ``MeshStiffness.notes``); a gearbox gives its gears the shaft's diameter. The fit
+        covers ``h_f = r_f / r_int`` in [1.4, 7]; outside it (a small bore) ``h_f`` is
+        clamped to the range with a :class:`gearmbs.GearUnitWarning` and a note.
     E, poisson, density : float
-        Young's modulus (Pa), Poisson's ratio and density (kg/m^3) of the gear.
+        Young's modulus (Pa), Poisson's ratio and density (kg/m^3) of the gear. The
+        default E = 206 GPa is ISO 6336-1's steel reference, so ISO's ``E / E_st`` is 1
+        for steel and both methods describe the same material.
     thickness_reduction : float
         Circular tooth-thickness allowance at the reference circle (m); it opens backlash.
     cutter_tip_radius : float, optional
         Tip radius of the generating rack (m); default the full radius
         ``(dedendum - addendum) m / (1 - sin(alpha))``, which makes the fillet (a trochoid)
         meet the root circle tangentially.
+    rim_thickness, web_thickness : float, optional
+        A rim on a web instead of a solid disc (m, both or neither): the rim's radial
+        thickness s_R below the root circle and the web's axial thickness b_s. Both
+        methods soften the solid-disc mesh by ISO 6336-1's blank factor
+        ``C_R = 1 + ln(b_s / b) / (5 exp(s_R / (5 m)))`` (:func:`rim_factor`), fitted for
+        ``0.2 <= b_s / b <= 1.2`` and ``s_R >= m`` (clamped there, with a warning).
 
     Examples
     --------
@@ -167,11 +199,13 @@ class SpurGear:
     dedendum: float = 1.25
     tip_relief: object = None
     bore_diameter: float = 0.0
-    E: float = 2.1e11
+    E: float = ISO_STEEL_E * 1e6
     poisson: float = 0.3
     density: float = 7850.0
     thickness_reduction: float = 0.0
     cutter_tip_radius: float = None
+    rim_thickness: float = None
+    web_thickness: float = None
 
     def __post_init__(self):
         t = self.teeth
@@ -211,6 +245,13 @@ class SpurGear:
                 raise GearParameterError("tip_relief", tr,
                                          "a TipRelief or an (amount, length) pair in m") from None  # fmt: skip
         set_("tip_relief", tr)
+        if (self.rim_thickness is None) != (self.web_thickness is None):
+            missing = "web_thickness" if self.web_thickness is None else "rim_thickness"
+            raise GearParameterError(missing, None, "given with the other (a rim on a web "
+                                     "needs both, in m)")  # fmt: skip
+        if self.rim_thickness is not None:
+            set_("rim_thickness", _num("rim_thickness", self.rim_thickness, 0.0, strict=True))
+            set_("web_thickness", _num("web_thickness", self.web_thickness, 0.0, strict=True))
         if self.root_radius <= 0:
             raise GearParameterError("dedendum", self.dedendum,
                                      f"a dedendum leaving a root circle (root radius {self.root_radius:g} m)")  # fmt: skip
@@ -327,6 +368,14 @@ class SpurGear:
 
     # -- blank ---------------------------------------------------------------------------
     @property
+    def seat_diameter(self):
+        """Diameter (m) where the body is clamped for the fillet foundation: the bore, or
+        ``DEFAULT_SEAT_RATIO`` of the root diameter for a solid blank."""
+        if self.bore_diameter > 0:
+            return self.bore_diameter
+        return DEFAULT_SEAT_RATIO * 2 * self.root_radius
+
+    @property
     def mass(self):
         """Blank mass (kg): a cylinder of the reference diameter less the bore.
 
@@ -354,6 +403,178 @@ class SpurGear:
         return Gear(z=self.teeth, module=self.module, face_width=self.face_width,
                     inertia=self.inertia if inertia is None else inertia,
                     pressure_angle=self.alpha)  # fmt: skip
+
+
+#: above this helix angle (degrees) a gear is unusual: a warning, not an error
+HELIX_WARN_DEG = 45.0
+#: helix angles (degrees) from this on are refused
+HELIX_MAX_DEG = 75.0
+
+
+@dataclass(frozen=True)
+class HelicalGear:
+    """An involute helical gear cut with a standard rack in the normal section (ISO 21771).
+
+    Parameters
+    ----------
+    teeth : int
+    normal_module : float
+        m_n (m).
+    pressure_angle : float
+        Normal pressure angle alpha_n (degrees), default 20.
+    helix_angle : float
+        Reference helix angle beta (degrees): positive right hand, negative left hand;
+        0 is a spur gear. Beyond 45 degrees a :class:`gearmbs.GearUnitWarning`; 75 and
+        more are refused.
+    face_width : float
+        b (m), required.
+    profile_shift, addendum, dedendum : float
+        In normal modules (x, h_aP*, h_fP*).
+    tip_relief, bore_diameter, E, poisson, density, cutter_tip_radius : optional
+        As :class:`SpurGear`; the tip relief is measured along the transverse line of
+        action, the cutter tip radius in the normal section.
+    thickness_reduction : float
+        Normal tooth-thickness allowance at the reference circle (m).
+
+    Notes
+    -----
+    The transverse section is an involute spur gear (:attr:`transverse`) of module
+    ``m_t = m_n / cos(beta)``, pressure angle ``alpha_t = atan(tan(alpha_n) / cos(beta))``,
+    shift, addendum and dedendum coefficients ``x cos(beta)``, ... (the same lengths),
+    tooth-thickness allowance ``/ cos(beta)`` and cutter tip radius ``/ cos(beta)^2``
+    (the curvature of the normal rack's tip round seen in the transverse plane, at its
+    lowest point), at most the transverse rack's full round.
+
+    Examples
+    --------
+    >>> g = HelicalGear(teeth=20, normal_module=3e-3, helix_angle=15.0, face_width=0.03)
+    >>> round(g.transverse_module * 1e3, 6), round(g.base_helix_angle_deg, 4)
+    (3.105829, 14.0761)
+    """
+
+    teeth: int
+    normal_module: float
+    pressure_angle: float = 20.0
+    helix_angle: float = 0.0
+    face_width: float = None
+    profile_shift: float = 0.0
+    addendum: float = 1.0
+    dedendum: float = 1.25
+    tip_relief: object = None
+    bore_diameter: float = 0.0
+    E: float = ISO_STEEL_E * 1e6
+    poisson: float = 0.3
+    density: float = 7850.0
+    thickness_reduction: float = 0.0
+    cutter_tip_radius: float = None
+    rim_thickness: float = None
+    web_thickness: float = None
+
+    def __post_init__(self):
+        b = _num("helix_angle", self.helix_angle)
+        if abs(b) >= HELIX_MAX_DEG:
+            hint = " (it is in degrees, not rad)" if 0 < abs(b) < 1.3 else ""
+            raise GearParameterError("helix_angle", self.helix_angle,
+                                     f"|beta| < {HELIX_MAX_DEG:g} degrees{hint}")  # fmt: skip
+        if abs(b) > HELIX_WARN_DEG:
+            warnings.warn(f"`helix_angle` = {b!r} degrees is unusual for a helical gear (usually "
+                          f"0 to {HELIX_WARN_DEG:g}): the axial force F_t tan(beta) exceeds the "
+                          "tangential one", GearUnitWarning, stacklevel=3)  # fmt: skip
+        object.__setattr__(self, "helix_angle", b)
+        # the transverse section validates every other field, with the normal names
+        try:
+            spur = self._transverse()
+        except GearParameterError as exc:
+            name = {"module": "normal_module"}.get(exc.name, exc.name)
+            raise GearParameterError(name, getattr(self, name, exc.value), exc.allowed) from None
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        set_("normal_module", _num("normal_module", self.normal_module, 0.0, strict=True))
+        set_("pressure_angle", _num("pressure_angle", self.pressure_angle))
+        for k in ("profile_shift", "addendum", "dedendum", "thickness_reduction"):
+            set_(k, float(getattr(self, k)))
+        for k in ("teeth", "face_width", "tip_relief", "bore_diameter", "E", "poisson", "density",
+                  "rim_thickness", "web_thickness"):  # fmt: skip
+            set_(k, getattr(spur, k))  # validated by the transverse section, the same quantity
+        set_("_spur", spur)
+
+    def _transverse(self):
+        if self.helix_angle == 0.0:  # exactly the spur gear
+            return SpurGear(self.teeth, self.normal_module, self.pressure_angle, self.face_width,
+                            self.profile_shift, self.addendum, self.dedendum, self.tip_relief,
+                            self.bore_diameter, self.E, self.poisson, self.density,
+                            self.thickness_reduction, self.cutter_tip_radius,
+                            self.rim_thickness, self.web_thickness)  # fmt: skip
+        mn = _num("normal_module", self.normal_module, 0.0, strict=True)
+        an = _num("pressure_angle", self.pressure_angle)
+        if not 10.0 <= an <= 35.0:
+            raise GearParameterError("pressure_angle", an, "in [10, 35] degrees")
+        cb = math.cos(math.radians(self.helix_angle))
+        at = math.degrees(math.atan(math.tan(math.radians(an)) / cb))
+        shift = _num("profile_shift", self.profile_shift, -1.0, high=2.0)
+        ha = _num("addendum", self.addendum, 0.0, strict=True, high=2.0)
+        hf = _num("dedendum", self.dedendum, 0.0, strict=True, high=2.5)
+        red = _num("thickness_reduction", self.thickness_reduction, 0.0)
+        rho = self.cutter_tip_radius
+        if rho is None:  # the full radius of the normal rack
+            rho = (hf - ha) * mn / (1 - math.sin(math.radians(an)))
+        rho = _num("cutter_tip_radius", rho, 0.0)
+        full_t = (hf * cb - ha * cb) * (mn / cb) / (1 - math.sin(math.radians(at)))  # as SpurGear
+        return SpurGear(self.teeth, mn / cb, at, self.face_width, shift * cb, ha * cb, hf * cb,
+                        self.tip_relief, self.bore_diameter, self.E, self.poisson, self.density,
+                        red / cb, min(rho / cb**2, full_t), self.rim_thickness,
+                        self.web_thickness)  # fmt: skip
+
+    @property
+    def transverse(self):
+        """The transverse section as a :class:`SpurGear` (exactly the spur gear at beta = 0)."""
+        return self._spur
+
+    @property
+    def beta(self):
+        """Helix angle (rad), signed by the hand."""
+        return math.radians(self.helix_angle)
+
+    @property
+    def hand(self):
+        """``"right"``, ``"left"`` or ``"spur"``."""
+        return "right" if self.helix_angle > 0 else "left" if self.helix_angle < 0 else "spur"
+
+    @property
+    def transverse_module(self):
+        """``m_t = m_n / cos(beta)`` (m)."""
+        return self._spur.module
+
+    @property
+    def normal_pressure_angle(self):
+        """alpha_n (rad)."""
+        return math.radians(self.pressure_angle)
+
+    @property
+    def transverse_pressure_angle(self):
+        """``alpha_t = atan(tan(alpha_n) / cos(beta))`` (rad)."""
+        return self._spur.alpha
+
+    @property
+    def base_helix_angle(self):
+        """Base helix angle ``beta_b = atan(tan(beta) cos(alpha_t))`` (rad), signed."""
+        return math.atan(math.tan(self.beta) * math.cos(self.transverse_pressure_angle))
+
+    @property
+    def base_helix_angle_deg(self):
+        return math.degrees(self.base_helix_angle)
+
+    @property
+    def lead(self):
+        """Lead of the helix ``pi d / tan(beta)`` (m); inf for spur."""
+        if self.beta == 0:
+            return math.inf
+        return 2 * math.pi * self.pitch_radius / math.tan(abs(self.beta))
+
+    def __getattr__(self, name):
+        # radii, pitches, thicknesses, blank mass and inertia: those of the transverse section
+        if name.startswith("_"):
+            raise AttributeError(name)
+        return getattr(self.__dict__["_spur"], name)
 
 
 # -- the tooth as a non-uniform cantilever ----------------------------------------------
@@ -401,6 +622,10 @@ def hertz_compliance(face_width, E1, poisson1, E2, poisson2):
 def fillet_foundation_compliance(gear, beta, u_f, half_thickness_root, notes=None):
     """Fillet-foundation compliance (m/N) of Sainsot et al. (2004).
 
+    Boundary assumption: the rim is clamped at the bore (radius ``r_int``) on a rigid
+    shaft; outside the fit's ``h_f = r_f / r_int`` in [1.4, 7] (a solid blank, a small
+    bore) ``h_f`` is clamped to the range, with a :class:`gearmbs.GearUnitWarning`.
+
     ``1/k_f = cos^2(beta) / (E b) [L* (u_f/S_f)^2 + M* (u_f/S_f) + P* (1 + Q* tan^2 beta)]``
     with ``S_f`` the root thickness, ``u_f`` the distance from the root circle to where
     the force line crosses the tooth centreline, and ``L*, M*, P*, Q*`` the fitted
@@ -409,15 +634,21 @@ def fillet_foundation_compliance(gear, beta, u_f, half_thickness_root, notes=Non
     rf = gear.root_radius
     S_f = 2.0 * half_thickness_root
     theta_f = half_thickness_root / rf
-    r_int = gear.bore_diameter / 2
+    r_int = gear.seat_diameter / 2
     lo, hi = SAINSOT_HF_RANGE
-    h_f = rf / r_int if r_int > 0 else math.inf
+    h_f = rf / r_int
+    if gear.bore_diameter == 0 and notes is not None:
+        notes.append(f"fillet foundation of the z = {gear.teeth} gear: a solid blank, clamped on "
+                     f"an assumed shaft seat of {DEFAULT_SEAT_RATIO:g} x the root diameter "
+                     f"({gear.seat_diameter:.4g} m); give bore_diameter = the shaft's")  # fmt: skip
     if not lo <= h_f <= hi:
         clipped = min(max(h_f, lo), hi)
+        msg = (f"fillet foundation of the z = {gear.teeth} gear: h_f = r_f/r_int = {h_f:.3g} is "
+               f"outside Sainsot's fit range {lo}..{hi} (rim clamped at the bore on a rigid "
+               f"shaft); h_f = {clipped:g} used, an extrapolation")  # fmt: skip
         if notes is not None:
-            what = "a solid blank" if r_int == 0 else f"h_f = r_f/r_int = {h_f:.3g}"
-            notes.append(f"fillet foundation: {what} is outside Sainsot's fit range "
-                         f"{lo}..{hi}; h_f = {clipped:g} used")  # fmt: skip
+            notes.append(msg)
+        warnings.warn(msg, GearUnitWarning, stacklevel=3)
         h_f = clipped
     vals = [A / theta_f**2 + B * h_f**2 + C * h_f / theta_f + D / theta_f + Ecoef * h_f + F
             for A, B, C, D, Ecoef, F in SAINSOT_COEFFICIENTS]  # fmt: skip
@@ -425,6 +656,34 @@ def fillet_foundation_compliance(gear, beta, u_f, half_thickness_root, notes=Non
     ratio = np.asarray(u_f) / S_f
     return (np.cos(beta) ** 2 / (gear.E * gear.face_width)
             * (L * ratio**2 + M * ratio + P * (1.0 + Q * np.tan(beta) ** 2)))  # fmt: skip
+
+
+def rim_factor(gear, notes=None):
+    """ISO 6336-1's blank factor C_R of `gear`: 1 for a solid disc, else
+    ``1 + ln(b_s / b) / (5 exp(s_R / (5 m_n)))`` with ``b_s / b`` clamped to [0.2, 1.2] and
+    ``s_R / m_n >= 1`` (a :class:`gearmbs.GearUnitWarning` where clamped: the fit is
+    extrapolated). ``m_n`` is the normal module (the transverse one for spur gears)."""
+    if gear.rim_thickness is None:
+        return 1.0
+    b = gear.face_width
+    mn = getattr(gear, "normal_module", gear.module)
+    bs, sR = gear.web_thickness / b, gear.rim_thickness / mn
+    lo, hi = ISO_WEB_RANGE
+    if not (lo <= bs <= hi and sR >= ISO_RIM_MIN):
+        msg = (f"rim factor C_R of the z = {gear.teeth} gear: b_s/b = {bs:.3g}, s_R/m_n = {sR:.3g} "
+               f"outside ISO 6336-1's fit ({lo} <= b_s/b <= {hi}, s_R/m_n >= {ISO_RIM_MIN:g}); "
+               "clamped there, an extrapolation")  # fmt: skip
+        warnings.warn(msg, GearUnitWarning, stacklevel=3)
+        if notes is not None:
+            notes.append(msg)
+    bs, sR = min(max(bs, lo), hi), max(sR, ISO_RIM_MIN)
+    return 1.0 + math.log(bs) / (5.0 * math.exp(sR / 5.0))
+
+
+def pair_rim_factor(g1, g2, notes=None):
+    """The pair's blank factor: ``1 / C_R = 1 + sum_i (1 / C_R,i - 1)`` (ISO's C_R when one
+    gear has a rim on a web; both webbed add their compliances)."""
+    return 1.0 / (1.0 + sum(1.0 / rim_factor(g, notes) - 1.0 for g in (g1, g2)))
 
 
 ROOTS = ("trochoid", "straight", "base-circle")
@@ -645,6 +904,10 @@ class TransmissionError:
     model_error : ndarray
         The error ``e`` for the dynamic models: ``te - F / k_tangent``, so that the
         static solution of ``k (x - e) = F`` is the loaded transmission error.
+    slices : int
+        Face-width slices; ``load_share`` has ``slices`` blocks of pair columns.
+    face_width : float
+        b (m), for the load per unit width.
     """
 
     angle: np.ndarray
@@ -656,10 +919,24 @@ class TransmissionError:
     model_error: np.ndarray
     teeth: int
     base_radius: float
+    slices: int = 1
+    face_width: float = None
 
     @property
     def mean(self):
         return float(np.mean(self.te))
+
+    @property
+    def slice_load(self):
+        """Force on each face-width slice over the mesh cycle (N), shape (n, slices)."""
+        share = self.load_share.reshape(len(self.angle), self.slices, -1).sum(axis=2)
+        return share * self.force
+
+    @property
+    def face_load_factor(self):
+        """K_H_beta of the mesh cycle's mean load across the face: its largest load per
+        unit width over the mean ``F / b`` (1 for an aligned, uncrowned mesh)."""
+        return float(np.max(np.mean(self.slice_load, axis=0)) * self.slices / self.force)
 
     @property
     def peak_to_peak(self):
@@ -724,9 +1001,13 @@ class GearPairGeometry:
     """
 
     def __init__(self, g1, g2, centre_distance=None, backlash=None):
+        self.helical = None
+        if isinstance(g1, HelicalGear) or isinstance(g2, HelicalGear):
+            self.helical = _helical_pair(g1, g2)
+            g1, g2 = g1.transverse, g2.transverse
         for name, g in (("g1", g1), ("g2", g2)):
             if not isinstance(g, SpurGear):
-                raise GearParameterError(name, g, "a gearmbs.geometry.SpurGear")
+                raise GearParameterError(name, g, "a gearmbs.geometry.SpurGear or HelicalGear")
         if not math.isclose(g1.module, g2.module, rel_tol=1e-12):
             raise GearParameterError("g2.module", g2.module, f"equal to g1.module = {g1.module:g} m")
         if not math.isclose(g1.pressure_angle, g2.pressure_angle, rel_tol=1e-12):
@@ -764,7 +1045,8 @@ class GearPairGeometry:
             raise GearParameterError("centre_distance", a_w,
                                      f">= the tight-mesh centre distance {tight:.9g} m (the teeth "
                                      f"would interpenetrate by {-jn:.3g} m along the line of action)")  # fmt: skip
-        self.geometric_backlash = max(jn, 0.0)
+        # a tight mesh leaves round-off (helical: ~1e-18 m), not backlash
+        self.geometric_backlash = jn if jn > 1e-12 * m else 0.0
         self.backlash = (self.geometric_backlash if backlash is None
                          else _num("backlash", backlash, 0.0))  # fmt: skip
         # path of contact on the line of action, from T1 (gear 1's tangency point)
@@ -800,6 +1082,86 @@ class GearPairGeometry:
     def contact_ratio(self):
         """Transverse contact ratio ``eps_alpha = g_alpha / p_b``."""
         return self.path_of_contact / self.base_pitch
+
+    transverse_contact_ratio = contact_ratio
+
+    @property
+    def helix_angle(self):
+        """Gear 1's reference helix angle beta (rad, signed by its hand; 0 for spur)."""
+        return self.helical[0].beta if self.helical else 0.0
+
+    @property
+    def base_helix_angle(self):
+        """|beta_b| (rad), ``tan(beta_b) = tan(beta) cos(alpha_t)``."""
+        return abs(self.helical[0].base_helix_angle) if self.helical else 0.0
+
+    @property
+    def normal_module(self):
+        return self.helical[0].normal_module if self.helical else self.g1.module
+
+    @property
+    def face_width(self):
+        """The common face width ``min(b1, b2)`` (m), the width of the contact."""
+        return min(self.g1.face_width, self.g2.face_width)
+
+    @property
+    def overlap_ratio(self):
+        """``eps_beta = b sin|beta| / (pi m_n)`` (0 for spur)."""
+        return self.face_width * math.sin(abs(self.helix_angle)) / (math.pi * self.normal_module)
+
+    @property
+    def total_contact_ratio(self):
+        """``eps_gamma = eps_alpha + eps_beta``."""
+        return self.contact_ratio + self.overlap_ratio
+
+    @property
+    def stagger_sign(self):
+        """+1 when gear 1 is right hand, -1 left hand, 0 spur: the sign of ``ds/dz`` of
+        the contact lines (:meth:`contact_lines`)."""
+        return (self.helix_angle > 0) - (self.helix_angle < 0)
+
+    @property
+    def stagger(self):
+        """Shift of the contact along the transverse line of action across the face,
+        ``b tan(beta_b) = eps_beta p_bt`` (m)."""
+        return self.face_width * math.tan(self.base_helix_angle)
+
+    def contact_lines(self, angle):
+        """The contact lines on the plane of action at gear 1's rotation `angle` (rad).
+
+        The plane of action is ``z`` in [0, b] across the face by ``s`` in [0, g_alpha]
+        along the transverse path of contact (from its start, gear 2's tip). Tooth pair i
+        touches along ``s = angle rb1 + i p_bt + h z tan(beta_b)``, a line inclined at the
+        base helix angle, ``h = +1`` when gear 1 is right hand (its tooth at larger z is
+        further round in its positive rotation, so further along the path), -1 left hand;
+        a spur pair's lines run straight across the face.
+
+        Returns
+        -------
+        dict with ``segments`` (ndarray (n, 2, 2): the end points ``(z, s)`` of each line in
+        m), ``lengths`` (m, each ``dz / cos(beta_b)``) and ``total`` (m). Over one mesh
+        cycle the mean total is ``b eps_alpha / cos(beta_b)``.
+        """
+        a = _num("angle", angle)
+        b, g, pb = self.face_width, self.path_of_contact, self.base_pitch
+        t = self.stagger_sign * math.tan(self.base_helix_angle)
+        s0 = a * self.g1.base_radius
+        lo = math.floor((-abs(t) * b - s0) / pb) - 1
+        hi = math.ceil((g + abs(t) * b - s0) / pb) + 1
+        segs = []
+        for i in range(lo, hi + 1):
+            c = s0 + i * pb  # s at z = 0
+            if t == 0.0:
+                if 0.0 <= c <= g:
+                    segs.append(((0.0, c), (b, c)))
+                continue
+            z1, z2 = sorted((-c / t, (g - c) / t))  # 0 <= c + z t <= g
+            za, zb = max(0.0, z1), min(b, z2)
+            if zb > za:
+                segs.append(((za, c + za * t), (zb, c + zb * t)))
+        seg = np.array(segs, dtype=float).reshape(-1, 2, 2)
+        lengths = (seg[:, 1, 0] - seg[:, 0, 0]) / math.cos(self.base_helix_angle)
+        return {"segments": seg, "lengths": lengths, "total": float(np.sum(lengths))}
 
     @property
     def speed_ratio(self):
@@ -854,13 +1216,70 @@ class GearPairGeometry:
             gap = gap + r.gap(r.length - s)
         return gap
 
-    def _grid(self, samples):
+    def _grid(self, samples, slices=1):
         angle = np.arange(samples) * (self.mesh_angle / samples)
         s0 = angle * self.g1.base_radius
         npairs = int(math.ceil(self.contact_ratio)) + 1
-        s = s0[:, None] + self.base_pitch * np.arange(npairs)[None, :]
-        active = s <= self.path_of_contact * (1 + 1e-12)
-        return angle, s, active
+        if slices == 1 and self.base_helix_angle == 0.0:
+            s = s0[:, None] + self.base_pitch * np.arange(npairs)[None, :]
+            active = s <= self.path_of_contact * (1 + 1e-12)
+            return angle, s, active
+        s, active = self.slice_positions(angle, slices)
+        return angle, s.reshape(samples, -1), active.reshape(samples, -1)
+
+    def slice_positions(self, angle, slices):
+        """Where each face-width slice's tooth pairs touch on the path of contact.
+
+        Slice j is centred at ``z_j = (j + 1/2) b / n``; its pairs touch at
+        ``s = angle rb1 + h z_j tan(beta_b) + i p_bt`` (m from the start of contact, see
+        :meth:`contact_lines`). Returns ``(s, active)`` of shape ``angle.shape + (n,
+        pairs)``: pair i of slice j, and whether it lies on the path of contact.
+        """
+        n = _count("slices", slices, 1)
+        a = np.asarray(angle, dtype=float)
+        pb, g = self.base_pitch, self.path_of_contact
+        z = (np.arange(n) + 0.5) * (self.face_width / n)
+        t = self.stagger_sign * math.tan(self.base_helix_angle)
+        lead = a[..., None] * self.g1.base_radius + z * t
+        base = lead - pb * np.floor(lead / pb + 1e-9)  # in [-1e-9 pb, pb): pair 0 entered last
+        s = base[..., None] + pb * np.arange(int(math.ceil(self.contact_ratio)) + 1)
+        active = (s >= -1e-9 * pb) & (s <= g * (1 + 1e-12))
+        return np.clip(s, 0.0, g), active
+
+    def default_slices(self):
+        """Face-width slices by default: 1 for spur; for helical 24 per unit of overlap
+        ratio (at least 24). The mean does not depend on them; at an integer overlap ratio
+        the RMS fluctuation the slicing leaves is about 1/27 of the same gears cut straight
+        (validation report; < 1/10 tested)."""
+        if self.base_helix_angle == 0.0:
+            return 1
+        return int(24 * max(1, math.ceil(self.overlap_ratio)))
+
+    def _compliance_on_path(self, s, points, notes, root):
+        """:meth:`pair_compliance` at positions `s`; for many positions (face-width slices)
+        from its Chebyshev interpolant over the path of contact (each term is smooth there:
+        64 nodes reproduce it to ~1e-14), checked against direct evaluation between the
+        nodes, with direct evaluation wherever the check fails."""
+        if s.size <= CHEBYSHEV_MIN_POSITIONS:
+            return self.pair_compliance(s, points, notes, root)
+        g = self.path_of_contact
+        n = CHEBYSHEV_NODES
+        x = np.cos(np.pi * (np.arange(n) + 0.5) / n)
+        check = np.cos(np.pi * np.arange(1, n, 7) / n)  # between the nodes
+        both = self.pair_compliance(np.concatenate([(x + 1) * g / 2, (check + 1) * g / 2]),
+                                    points, notes, root)  # fmt: skip
+        u = 2 * np.asarray(s, dtype=float) / g - 1
+        out = {}
+        for name, v in both.items():
+            if np.ndim(v) == 0:  # the Hertzian term does not depend on the position
+                out[name] = v
+                continue
+            fit = np.polynomial.chebyshev.chebfit(x, v[:n], n - 1)
+            got = np.polynomial.chebyshev.chebval(check, fit)
+            if np.max(np.abs(got - v[n:])) > CHEBYSHEV_TOLERANCE * np.max(np.abs(v)):
+                return self.pair_compliance(s, points, None, root)
+            out[name] = np.polynomial.chebyshev.chebval(u, fit)
+        return out
 
     def _pair_stiffness(self, s, active, points, notes, root="trochoid"):
         """Pair stiffness and compliance terms on the grid (cached: the gears are frozen)."""
@@ -870,8 +1289,9 @@ class GearPairGeometry:
             k = np.zeros_like(s)
             comps, found = {}, []
             idx = np.nonzero(active)
-            c = self.pair_compliance(s[idx], points, found, root)
-            k[idx] = 1.0 / sum(c.values())
+            c = self._compliance_on_path(s[idx], points, found, root)
+            # a rim on a web: ISO's blank factor on the solid-disc stiffness
+            k[idx] = pair_rim_factor(*(self.helical or (self.g1, self.g2)), found) / sum(c.values())
             for name, v in c.items():
                 comps[name] = np.full(s.shape, np.nan)
                 comps[name][idx] = v
@@ -882,8 +1302,9 @@ class GearPairGeometry:
         return k.copy(), {n: v.copy() for n, v in comps.items()}
 
     def mesh_stiffness(self, method="potential-energy", torque=None, samples=256, harmonics=10,
-                       points=40, shape="constant", application_factor=1.0, root="trochoid"):  # fmt: skip
-        """Mesh stiffness over one base pitch of gear 1.
+                       points=40, shape="constant", application_factor=1.0, root="trochoid",
+                       slices=None):  # fmt: skip
+        """Mesh stiffness over one base pitch of gear 1, along the transverse line of action.
 
         Parameters
         ----------
@@ -891,7 +1312,9 @@ class GearPairGeometry:
         torque : float, optional
             Torque on gear 1 (N m). Potential energy: with tip relief, only the pairs
             that touch under this load count (tangent stiffness); without relief the
-            stiffness does not depend on load. ISO: the low-load correction of c'.
+            stiffness does not depend on load. No torque (or 0) gives the zero-load
+            limit: the pairs with the smallest relief gap at each instant. ISO: the
+            low-load correction of c'.
         samples : int
             Points over the mesh cycle.
         harmonics : int
@@ -905,24 +1328,34 @@ class GearPairGeometry:
             mean and double the single-contact level in the double-contact zones.
         application_factor : float
             ISO only: K_A in the specific load ``F_t K_A / b``.
+        slices : int, optional
+            Potential energy: the face width cut into `slices` transverse spur slices of
+            width b/n, each carrying 1/n of the pair stiffness at its own contact
+            position, staggered by the helix (:meth:`slice_positions`); default
+            :meth:`default_slices` (1 for spur). ``pairs`` then counts the tooth pairs
+            in contact averaged over the slices.
         """
         samples = _count("samples", samples, 8)
         harmonics = _count("harmonics", harmonics, 0)
         points = _count("points", points, 2)
+        slices = self.default_slices() if slices is None else _count("slices", slices, 1)
         if torque is not None:
             torque = _num("torque", torque, 0.0)
-        angle, s, active = self._grid(samples)
-        pairs = active.sum(axis=1)
+        angle, s, active = self._grid(samples, slices)
+        pairs = active.sum(axis=1) if slices == 1 else active.sum(axis=1) / slices
         if method == "potential-energy":
-            notes = []
+            notes = [FOUNDATION_NOTE]
             kp, comps = self._pair_stiffness(s, active, points, notes, root)
+            kp = kp / slices
             if torque is not None and torque > 0:
                 te = self._loaded(s, active, kp, torque / self.g1.base_radius)
                 touching = active & (te[:, None] > self.relief_gap(s) * (1 + 1e-12))
-            else:
-                touching = active & (self.relief_gap(s) <= 0.0)
+            else:  # the zero-load limit: the pairs with the smallest relief gap touch first
+                gap = np.where(active, self.relief_gap(s), np.inf)
+                first = np.min(gap, axis=1, keepdims=True)
+                touching = active & (gap <= first + 1e-12 * self.base_pitch)
             k = np.sum(np.where(touching, kp, 0.0), axis=1)
-            pairs = touching.sum(axis=1)
+            pairs = touching.sum(axis=1) / slices if slices > 1 else touching.sum(axis=1)
             return MeshStiffness("potential-energy", angle, k, _harmonics_of(k, harmonics), pairs,
                                  _zones_of(pairs, angle), self.g1.teeth, torque,
                                  components={n: v for n, v in comps.items()},
@@ -942,15 +1375,34 @@ class GearPairGeometry:
                                  notes=tuple(notes))  # fmt: skip
         raise GearParameterError("method", method, "'potential-energy' or 'iso6336'")
 
-    def iso6336(self, torque=None, application_factor=1.0, solid_blank=True, rim_thickness=None,
+    def iso6336(self, torque=None, application_factor=1.0, solid_blank=None, rim_thickness=None,
                 web_thickness=None):  # fmt: skip
         """ISO 6336-1 Method B single stiffness c' and mesh stiffness c_gamma_alpha (N/(mm um)).
+
+        Helical gears: q' (Eq. 82) with the virtual tooth numbers
+        ``z_n = z / (cos^2(beta_b) cos(beta))`` and the normal profile shifts, C_B with
+        the normal pressure angle and the normal rack's dedendum,
+        ``c' = c'_th C_M C_R C_B cos(beta)`` and ``c_gamma_beta = 0.85 c_gamma_alpha``;
+        for spur gears all of them reduce to the spur formulas.
+
+        Blank: by default C_R from the gears' ``rim_thickness`` and ``web_thickness``
+        (:func:`pair_rim_factor`, 1 for solid discs); ``solid_blank=True`` forces 1,
+        ``solid_blank=False`` takes the pair-level `rim_thickness` and `web_thickness` (m).
 
         Returns ``(details, notes)``: every intermediate value and the validity notes.
         """
         g1, g2 = self.g1, self.g2
         C = ISO_Q_CONSTANTS
         z1, z2, x1, x2 = g1.teeth, g2.teeth, g1.profile_shift, g2.profile_shift
+        alpha_n, hfp = g1.pressure_angle, (g1.dedendum + g2.dedendum) / 2
+        cos_beta = 1.0
+        if self.helical and self.helix_angle != 0.0:
+            h1, h2 = self.helical
+            cos_beta = math.cos(self.helix_angle)
+            zn = 1.0 / (math.cos(self.base_helix_angle) ** 2 * cos_beta)
+            z1, z2 = z1 * zn, z2 * zn
+            x1, x2 = h1.profile_shift, h2.profile_shift
+            alpha_n, hfp = h1.pressure_angle, (h1.dedendum + h2.dedendum) / 2
         q = (C[0] + C[1] / z1 + C[2] / z2 + C[3] * x1 + C[4] * x1 / z1 + C[5] * x2
              + C[6] * x2 / z2 + C[7] * x1**2 + C[8] * x2**2)  # fmt: skip
         notes = []
@@ -960,16 +1412,16 @@ class GearPairGeometry:
             notes.append(f"ISO 6336-1 Eq. 82 holds for -0.5 <= x1 + x2 <= 2.0 (here {x1 + x2:g})")
         c_th = 1.0 / q
         C_M = 0.8
-        if solid_blank:
+        if solid_blank is None:
+            C_R = pair_rim_factor(*(self.helical or (g1, g2)), notes)
+        elif solid_blank:
             C_R = 1.0
         else:
             b = min(g1.face_width, g2.face_width)
             bs = min(max(web_thickness / b, 0.2), 1.2)
             sR = max(rim_thickness / g1.module, 1.0)
             C_R = 1.0 + math.log(bs) / (5.0 * math.exp(sR / 5.0))
-        hfp = (g1.dedendum + g2.dedendum) / 2
-        C_B = (1.0 + 0.5 * (1.2 - hfp)) * (1.0 - 0.02 * (20.0 - g1.pressure_angle))
-        cos_beta = 1.0  # spur
+        C_B = (1.0 + 0.5 * (1.2 - hfp)) * (1.0 - 0.02 * (20.0 - alpha_n))
         c_prime = c_th * C_M * C_R * C_B * cos_beta
         b_mm = min(g1.face_width, g2.face_width) * 1e3
         w = None
@@ -991,53 +1443,80 @@ class GearPairGeometry:
         details = {"q_prime": q, "c_th": c_th, "C_M": C_M, "C_R": C_R, "C_B": C_B,
                    "cos_beta": cos_beta, "E_ratio": E / ISO_STEEL_E, "specific_load": w,
                    "c_prime": c_prime, "contact_ratio": eps, "c_gamma_alpha": c_ga,
+                   "z_n": (z1, z2), "c_gamma_beta": 0.85 * c_ga,
                    "units": "N/(mm um) for c_th, c_prime, c_gamma_alpha; mm um/N for q_prime"}  # fmt: skip
         return details, notes
 
     # -- loaded contact --------------------------------------------------------------------
     def _loaded(self, s, active, kp, force):
         """Approach te (m) with sum_i kp_i max(te - gap_i, 0) = force, per row."""
-        gap = np.where(active, self.relief_gap(s), np.inf)
-        te = np.empty(s.shape[0])
-        for r in range(s.shape[0]):
-            order = np.argsort(gap[r])
-            g, k = gap[r][order], kp[r][order]
-            ksum = gsum = 0.0
-            for i in range(len(g)):
-                if not math.isfinite(g[i]):
-                    break
-                ksum += k[i]
-                gsum += k[i] * g[i]
-                t = (force + gsum) / ksum
-                nxt = g[i + 1] if i + 1 < len(g) else math.inf
-                if t <= nxt:
-                    break
-            te[r] = t
-        return te
+        from .load_distribution import contact_approach
 
-    def transmission_error(self, torque, samples=256, points=40, root="trochoid"):
+        return contact_approach(kp, np.where(active, self.relief_gap(s), np.inf), force)
+
+    def transmission_error(self, torque, samples=256, points=40, root="trochoid", slices=None,
+                           lead_crowning=0.0, lead_slope=0.0, misalignment=0.0):  # fmt: skip
         """Loaded static transmission error under `torque` on gear 1 (N m).
 
         The pairs in contact share the normal force ``F = T1 / rb1`` as springs of the
         potential-energy pair stiffness, each pair closing its tip-relief gap first:
         ``sum_i k_i max(te - gap_i, 0) = F``. With unmodified profiles ``te = F / k``.
+
+        With `slices` (default :meth:`default_slices`) each face-width slice's pairs are
+        springs of 1/n of the pair stiffness at their staggered positions, their gap the
+        tip relief plus the lead gap of `lead_crowning` (C_beta, m), `lead_slope` (m over
+        the face) and `misalignment` (rad; :func:`gearmbs.geometry.load_distribution.lead_gap`).
+        ``load_share`` then has one column per slice and pair (slice-major).
         """
+        from .load_distribution import lead_gap
+
         torque = _num("torque", torque, 0.0)
-        angle, s, active = self._grid(samples)
+        slices = self.default_slices() if slices is None else _count("slices", slices, 1)
+        angle, s, active = self._grid(samples, slices)
         kp, _ = self._pair_stiffness(s, active, points, None, root)
-        F = torque / self.g1.base_radius
-        if F > 0:
-            te = self._loaded(s, active, kp, F)
-        else:  # zero load: the first pair to touch
-            te = np.min(np.where(active, self.relief_gap(s), np.inf), axis=1)
+        kp = kp / slices
         gap = self.relief_gap(s)
+        if lead_crowning or lead_slope or misalignment:
+            h = self.g1.tip_radius - self.g1.root_radius
+            if _num("lead_crowning", lead_crowning, 0.0) > h:
+                raise GearParameterError("lead_crowning", lead_crowning,
+                                         f"<= the tooth height {h:g} m")  # fmt: skip
+            b = self.face_width
+            z = (np.arange(slices) + 0.5) * (b / slices)
+            lg = lead_gap(z, b, lead_crowning, _num("lead_slope", lead_slope),
+                          _num("misalignment", misalignment))  # fmt: skip
+            gap = gap + np.repeat(lg, s.shape[1] // slices)[None, :]
+        F = torque / self.g1.base_radius
+        from .load_distribution import contact_approach
+
+        te = contact_approach(kp, np.where(active, gap, np.inf), F)
         share_force = np.where(active, kp * np.clip(te[:, None] - gap, 0.0, None), 0.0)
         touching = active & (te[:, None] - gap >= -1e-15)
         k_t = np.sum(np.where(touching, kp, 0.0), axis=1)
         share = share_force / F if F > 0 else touching / touching.sum(axis=1, keepdims=True)
         result = TransmissionError(angle, te, share, k_t, F, torque, te - F / k_t, self.g1.teeth,
-                                   self.g1.base_radius)
+                                   self.g1.base_radius, slices, self.face_width)  # fmt: skip
         return result
+
+
+def _helical_pair(g1, g2):
+    """Check two gears for an external helical mesh; returns ``(g1, g2)``."""
+    for name, g in (("g1", g1), ("g2", g2)):
+        if not isinstance(g, HelicalGear):
+            raise GearParameterError(name, g, "a HelicalGear like the other gear (a spur gear is "
+                                     "HelicalGear(..., helix_angle=0))")  # fmt: skip
+    if not math.isclose(g1.normal_module, g2.normal_module, rel_tol=1e-12):
+        raise GearParameterError("g2.normal_module", g2.normal_module,
+                                 f"equal to g1.normal_module = {g1.normal_module:g} m")  # fmt: skip
+    if g1.helix_angle != 0 and g1.helix_angle * g2.helix_angle > 0:
+        raise GearParameterError("g2.helix_angle", g2.helix_angle,
+                                 f"the opposite hand of g1 ({g1.helix_angle:g} deg, "
+                                 f"{g1.hand} hand): "
+                                 f"an external helical mesh needs -{g1.helix_angle:g}")  # fmt: skip
+    if not math.isclose(g1.helix_angle, -g2.helix_angle, rel_tol=1e-12, abs_tol=0.0):
+        raise GearParameterError("g2.helix_angle", g2.helix_angle,
+                                 f"-g1.helix_angle = {-g1.helix_angle:g} deg")  # fmt: skip
+    return g1, g2
 
 
 def seed_paper_geometry(face_width=85e-3, bore_diameter=0.0):
@@ -1051,15 +1530,20 @@ def seed_paper_geometry(face_width=85e-3, bore_diameter=0.0):
     return GearPairGeometry(g1, g2)
 
 
-#: keys of a gear table in a gear-pair TOML file (the SpurGear fields)
-GEAR_KEYS = tuple(f.name for f in dataclasses.fields(SpurGear))
+#: keys of a gear table in a gear-pair TOML file (the SpurGear fields, and the helix)
+GEAR_KEYS = tuple(f.name for f in dataclasses.fields(SpurGear)) + ("helix_angle", "normal_module")
 #: top-level keys of a gear-pair TOML file
 PAIR_KEYS = ("gear1", "gear2", "centre_distance", "backlash", "torque", "method", "samples",
              "harmonics")  # fmt: skip
 
 
 def gear_from_dict(table, where="gear"):
-    """A :class:`SpurGear` from a table; ``tip_relief`` may be ``{amount, length, shape}`` or a pair."""
+    """A :class:`SpurGear` from a table; ``tip_relief``: ``{amount, length, shape}`` or a pair.
+
+    With ``helix_angle`` (degrees, + right hand) or ``normal_module`` it is a
+    :class:`HelicalGear`: ``normal_module``, or ``module`` as the transverse module
+    (``m_n = m_t cos(beta)``), not both.
+    """
     check_keys(table, GEAR_KEYS, where)
     t = dict(table)
     tr = t.get("tip_relief")
@@ -1067,11 +1551,21 @@ def gear_from_dict(table, where="gear"):
         check_keys(tr, ("amount", "length", "shape"), f"{where}.tip_relief")
         t["tip_relief"] = TipRelief(**tr)
     try:
+        if "helix_angle" in t or "normal_module" in t:
+            beta = _num("helix_angle", t.pop("helix_angle", 0.0))
+            if "normal_module" in t and "module" in t:
+                raise GearParameterError("module", t["module"], "left out when normal_module "
+                                         "is given (module is the transverse one)")  # fmt: skip
+            if "module" in t:
+                mt = _num("module", t.pop("module"), 0.0, strict=True)
+                t["normal_module"] = mt * math.cos(math.radians(beta))
+            return HelicalGear(helix_angle=beta, **t)
         return SpurGear(**t)
     except GearParameterError as exc:
         raise GearParameterError(f"{where}.{exc.name}", exc.value, exc.allowed) from None
     except TypeError:
-        raise GearParameterError(where, table, "teeth, module and face_width at least") from None
+        need = "teeth, module (or normal_module) and face_width at least"
+        raise GearParameterError(where, table, need) from None
 
 
 def pair_from_dict(config):
@@ -1087,7 +1581,14 @@ def pair_from_dict(config):
             raise GearParameterError(k, None, f"a [{k}] table (teeth, module, face_width, ...)")
     g1 = gear_from_dict(config["gear1"], "gear1")
     g2 = gear_from_dict(config["gear2"], "gear2")
-    pair = GearPairGeometry(g1, g2, centre_distance=config.get("centre_distance"),
-                            backlash=config.get("backlash"))  # fmt: skip
+    try:
+        pair = GearPairGeometry(g1, g2, centre_distance=config.get("centre_distance"),
+                                backlash=config.get("backlash"))  # fmt: skip
+    except GearParameterError as exc:  # name the tables of the file
+        name = exc.name
+        for short, table in (("g1", "gear1"), ("g2", "gear2")):
+            if name.startswith(short):
+                name = table + name[len(short):]
+        raise GearParameterError(name, exc.value, exc.allowed) from None
     options = {k: config[k] for k in ("torque", "method", "samples", "harmonics") if k in config}
     return pair, options

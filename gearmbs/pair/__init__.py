@@ -38,10 +38,12 @@ from .mesh import (  # noqa: F401
     mesh_force_at_phase,
     mesh_excitation,
     make_contact_force,
+    make_net_load,
     make_two_flank_forces,
 )
 from .sdof import (  # noqa: F401
     METHODS,
+    as_dimensionless,
     stiffness,
     forcing,
     static_deflection,
@@ -54,17 +56,19 @@ from .sdof import (  # noqa: F401
     SDOFResult,
     simulate,
 )
-from .system import OscillatorSystem  # noqa: F401
-from . import system  # noqa: F401  (registers the oscillator with gearmbs.system)
+from .system import (  # noqa: F401
+    OscillatorSystem,
+)
 
 __all__ = [
-    "OscillatorSystem",
     "BatchResult",
     "DimensionlessParams",
     "Gear",
     "GearPairParams",
     "METHODS",
+    "OscillatorSystem",
     "SDOFResult",
+    "as_dimensionless",
     "as_harmonics",
     "contact_indicator_symbolic",
     "contact_region",
@@ -81,6 +85,7 @@ __all__ = [
     "make_contact_force",
     "make_dead_zone",
     "make_flank_contact",
+    "make_net_load",
     "make_radial_dead_zone",
     "make_two_flank_forces",
     "mesh_excitation",

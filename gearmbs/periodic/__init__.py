@@ -5,6 +5,9 @@ harmonic balance condensed on the mesh deflections).
 """
 
 from .oscillator import (  # noqa: F401
+    sample_count,
+    FourierBasis,
+    newton_solve,
     PeriodicOrbit,
     floquet_multipliers,
     harmonic_balance,
@@ -26,6 +29,7 @@ from .gearbox import (  # noqa: F401
 
 __all__ = [
     "Branch",
+    "FourierBasis",
     "GearboxBranch",
     "GearboxHB",
     "PeriodicOrbit",
@@ -37,7 +41,9 @@ __all__ = [
     "gearbox_frequency_response_hb",
     "gearbox_harmonic_balance",
     "harmonic_balance",
+    "newton_solve",
     "periodic_orbit",
+    "sample_count",
     "shooting",
     "special_points",
 ]
