@@ -197,10 +197,13 @@ def _run_chunk(plist, periods, transient, steps_per_period, tangent):
                           on_divergence="mark")  # fmt: skip
 
 
+@positional_for_now("direction", "periods", "transient", "steps_per_period", "tangent",
+                    "progress", "executor", "chunks", "resume")
 def bifurcation(
     params,
     name,
     values,
+    *,
     direction="up",
     periods=100,
     transient=300,
@@ -275,56 +278,62 @@ def bifurcation(
         raise GearParameterError(
             "executor", executor, "None unless direction='independent' (continuation is sequential)"
         )
+    settings = dict(periods=periods, transient=transient, steps_per_period=N)
     if direction == "independent":
-        values_sorted = values
-        plist = [p.with_value(name, v) for v in values]
-        if executor is None:
-            results = [
-                simulate_batch(plist, periods=periods, transient=transient, steps_per_period=N,
-                               tangent=tangent, progress=progress,
-                               on_divergence="mark")  # fmt: skip
-            ]
-        else:
-            n = chunks or 8
-            parts = [list(c) for c in np.array_split(np.arange(len(plist)), min(n, len(plist)))]
-            futures = [
-                executor.submit(_run_chunk, [plist[i] for i in c], periods, transient, N, tangent)
-                for c in parts
-            ]
-            results = _gather(futures, progress, len(plist), [len(c) for c in parts])
-    else:
-        values_sorted = np.sort(values) if direction == "up" else np.sort(values)[::-1]
-        # every value is validated before the first step
-        plist = [p.with_value(name, v) for v in values_sorted]
-        settings = dict(periods=periods, transient=transient, steps_per_period=N)
-        results, state, start = [], None, 0
-        if resume is not None:
-            _check_resume(resume, name, direction, p, values_sorted, settings, tangent)
-            start = len(resume.values)
-            state = None if resume.last_state is None else [resume.last_state]
-        it = range(start, len(plist))
-        if progress:
-            from tqdm.auto import tqdm
+        results = _independent_runs(p, name, values, settings, tangent, progress, executor,
+                                    chunks)  # fmt: skip
+        return _assemble(name, values, direction, p, results, tangent, settings, None, None)
+    return _continuation_runs(p, name, values, direction, settings, tangent, progress, resume)
 
-            it = tqdm(it, desc=f"gearmbs sweep {name} {direction}", initial=start,
-                      total=len(plist))  # fmt: skip
-        try:
-            for k in it:
-                r = simulate_batch([plist[k]], periods=periods, transient=transient,
-                                   steps_per_period=N, initial_state=state,
-                                   tangent=tangent, on_divergence="mark")  # fmt: skip
-                # a diverged value is marked (NaN) and the next starts afresh from the
-                # static deflection
-                state = None if r.diverged[0] else [(r.final_u[0], r.final_du[0])]
-                results.append(r)
-        except (KeyboardInterrupt, Exception) as exc:
-            partial = _assemble(name, values_sorted, direction, p, results, tangent, settings,
-                                state, resume)  # fmt: skip
-            raise SweepInterrupted(partial, exc) from exc
-        return _assemble(name, values_sorted, direction, p, results, tangent, settings, state,
-                         resume)  # fmt: skip
-    return _assemble(name, values_sorted, direction, p, results, tangent,
-                     dict(periods=periods, transient=transient, steps_per_period=N), None, None)
+
+def _independent_runs(p, name, values, settings, tangent, progress, executor, chunks):
+    """Every value from the static deflection: one batch, or chunks on an executor."""
+    periods, transient, N = (settings[k] for k in ("periods", "transient", "steps_per_period"))
+    plist = [p.with_value(name, v) for v in values]
+    if executor is None:
+        return [simulate_batch(plist, periods=periods, transient=transient, steps_per_period=N,
+                               tangent=tangent, progress=progress, on_divergence="mark")]  # fmt: skip
+    n = chunks or 8
+    parts = [list(c) for c in np.array_split(np.arange(len(plist)), min(n, len(plist)))]
+    futures = [
+        executor.submit(_run_chunk, [plist[i] for i in c], periods, transient, N, tangent)
+        for c in parts
+    ]
+    return _gather(futures, progress, len(plist), [len(c) for c in parts])
+
+
+def _continuation_runs(p, name, values, direction, settings, tangent, progress, resume):
+    """Values in sweep order, each from the previous final state; interruptible, resumable."""
+    periods, transient, N = (settings[k] for k in ("periods", "transient", "steps_per_period"))
+    values_sorted = np.sort(values) if direction == "up" else np.sort(values)[::-1]
+    # every value is validated before the first step
+    plist = [p.with_value(name, v) for v in values_sorted]
+    results, state, start = [], None, 0
+    if resume is not None:
+        _check_resume(resume, name, direction, p, values_sorted, settings, tangent)
+        start = len(resume.values)
+        state = None if resume.last_state is None else [resume.last_state]
+    it = range(start, len(plist))
+    if progress:
+        from tqdm.auto import tqdm
+
+        it = tqdm(it, desc=f"gearmbs sweep {name} {direction}", initial=start,
+                  total=len(plist))  # fmt: skip
+    try:
+        for k in it:
+            r = simulate_batch([plist[k]], periods=periods, transient=transient,
+                               steps_per_period=N, initial_state=state,
+                               tangent=tangent, on_divergence="mark")  # fmt: skip
+            # a diverged value is marked (NaN) and the next starts afresh from the
+            # static deflection
+            state = None if r.diverged[0] else [(r.final_u[0], r.final_du[0])]
+            results.append(r)
+    except (KeyboardInterrupt, Exception) as exc:
+        partial = _assemble(name, values_sorted, direction, p, results, tangent, settings,
+                            state, resume)  # fmt: skip
+        raise SweepInterrupted(partial, exc) from exc
+    return _assemble(name, values_sorted, direction, p, results, tangent, settings, state,
+                     resume)  # fmt: skip
 
 
 def _check_resume(resume, name, direction, p, values_sorted, settings, tangent):
