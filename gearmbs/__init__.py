@@ -13,7 +13,7 @@ import importlib.util
 import sys
 import warnings
 
-from . import analysis, gearbox, geometry, io, pair, periodic, presets  # noqa: F401  (gm.io, ...)
+from . import analysis, gearbox, geometry, io, pair, periodic, presets, system  # noqa: F401
 from .pair.backlash import dead_zone
 from .errors import DivergenceError, GearParameterError, GearUnitWarning
 from .pair.excitation import fourier_series
@@ -29,15 +29,49 @@ from .periodic import (
 from .analysis import (
     Bifurcation,
     Classification,
+    EnergyBalance,
+    GearboxEnergyBalance,
+    Spectrum,
     amplitude_spectrum,
+    energy_balance,
     bifurcation,
     classify,
     frequency_response,
     largest_lyapunov,
 )
 
+# every result type at the top level (gearmbs.mbs.MBSResult stays with exudyn)
+from .gearbox import (  # noqa: E402
+    Campbell,
+    GearboxConfig,
+    GearboxResult,
+    LateralBatch,
+    Modes,
+)
+from .geometry import FaceLoad, MeshStiffness, TransmissionError  # noqa: E402
+from .periodic import GearboxBranch  # noqa: E402
+from .results import Result  # noqa: E402
+from .system import Sections, System, as_system  # noqa: E402
+
 __all__ = [
     "BatchResult",
+    "Campbell",
+    "EnergyBalance",
+    "FaceLoad",
+    "GearboxBranch",
+    "GearboxConfig",
+    "GearboxEnergyBalance",
+    "GearboxResult",
+    "LateralBatch",
+    "MeshStiffness",
+    "Modes",
+    "Result",
+    "Sections",
+    "Spectrum",
+    "System",
+    "TransmissionError",
+    "as_system",
+    "energy_balance",
     "Branch",
     "PeriodicOrbit",
     "frequency_response_hb",

@@ -389,3 +389,19 @@ def plot_energy_balance(balance, title=None):
     ax.set_xlabel("energy over the window")
     ax.set_title(title or f"residual {balance.relative_residual:.2e} (relative)", fontsize=10)
     return fig, ax
+
+
+def plot_modes(modes, max_modes=30, title=None):
+    """Natural frequencies (Hz) as stems, coloured by mode kind."""
+    plt = _plt()
+    f = np.asarray(modes.omega, float)[:max_modes] / (2 * np.pi)
+    kinds = list(modes.kind)[:max_modes]
+    fig, ax = plt.subplots(figsize=(7, 3.4), layout="constrained")
+    for kind in dict.fromkeys(kinds):
+        sel = [i for i, k in enumerate(kinds) if k == kind]
+        ax.stem(np.array(sel) + 1, f[sel], label=kind, linefmt=None, basefmt=" ")
+    ax.set_xlabel("mode")
+    ax.set_ylabel("natural frequency (Hz)")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax.set_title(title or f"{len(f)} lowest modes", fontsize=10)
+    return fig, ax

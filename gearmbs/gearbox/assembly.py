@@ -17,6 +17,7 @@ import numpy as np
 from .beam import disc_matrices, shaft_matrices
 from ..errors import GearParameterError
 from .description import GearboxConfig
+from ..results import Result
 
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 #: coordinate groups used to name mode kinds
@@ -385,7 +386,7 @@ class SoftModeWarning(RuntimeWarning):
 
 
 @dataclass
-class Modes:
+class Modes(Result):
     """Undamped natural modes (the rigid-body modes the kinematics predict left out).
 
     Attributes
@@ -411,6 +412,13 @@ class Modes:
     note : str
         Plain-text remark (complex modes, soft modes near round-off), empty if none.
     """
+
+    plot_function = "plot_modes"
+
+    def columns(self):
+        """Mode number, natural frequency in rad/s and Hz (the kinds are in :meth:`table`)."""
+        w = np.asarray(self.omega, float)
+        return {"mode": np.arange(1, w.size + 1), "omega_rad_s": w, "f_hz": w / (2 * np.pi)}
 
     omega: np.ndarray
     shapes: np.ndarray
@@ -569,7 +577,7 @@ def modes(assembly, speed=0.0):
 
 
 @dataclass
-class Campbell:
+class Campbell(Result):
     """Complex eigenvalues against speed, with whirl direction.
 
     Attributes
@@ -583,6 +591,14 @@ class Campbell:
     whirl : ndarray of str
         ``"forward"``, ``"backward"`` or ``"none"`` (no lateral motion) per entry.
     """
+
+    def columns(self):
+        """Speed (rad/s, rpm) and each mode's damped frequency (Hz) and damping ratio."""
+        cols = {"speed_rad_s": self.speeds, "speed_rpm": self.speeds * 60 / (2 * np.pi)}
+        for k in range(self.frequencies.shape[1]):
+            cols[f"mode{k + 1}_hz"] = self.frequencies[:, k] / (2 * np.pi)
+            cols[f"mode{k + 1}_damping"] = self.damping[:, k]
+        return cols
 
     speeds: np.ndarray
     frequencies: np.ndarray

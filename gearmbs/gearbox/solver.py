@@ -21,6 +21,7 @@ from ..errors import DivergenceError, GearParameterError
 from ..pair.excitation import derivative_harmonics, fourier_series
 from ..jit import kernel
 from ..pair.mesh import make_contact_force, make_two_flank_forces, mesh_excitation, step_numpy
+from ..results import Result
 
 _radial = make_radial_dead_zone(math.sqrt, max)
 
@@ -81,7 +82,7 @@ def secular_roots(m1, m2, me, km, k1, k2, alpha, psi):
 
 
 @dataclass
-class GearboxResult:
+class GearboxResult(Result):
     """Recorded part of a gearbox run (standalone solver or exudyn model).
 
     Built from full coordinate histories; every quantity follows from them with the
@@ -94,6 +95,17 @@ class GearboxResult:
     coordinates, velocities : ndarray
         (samples, 6 * nodes) histories of all node coordinates (locked ones zero).
     """
+
+    def columns(self):
+        """Time (s) and, per mesh, the deflection (m) and the mesh force (N)."""
+        names = [m.name for m in self.assembly.config.meshes]
+        d = np.atleast_2d(self.delta)
+        F = np.atleast_2d(self.mesh_force)
+        cols = {"t_s": self.t}
+        for i, n in enumerate(names):
+            cols[f"{n}_delta_m"] = d[i]
+            cols[f"{n}_force_N"] = F[i]
+        return cols
 
     assembly: object
     t: np.ndarray
@@ -476,13 +488,22 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
 
 
 @dataclass
-class LateralBatch:
+class LateralBatch(Result):
     """Results of :func:`simulate_lateral_batch`, one row per input speed.
 
     ``delta`` and ``mesh_force`` are (speeds, meshes, samples); ``poincare_state`` the free
     state once per mesh period; ``lyapunov`` in 1/s; ``failed`` the first non-finite step
     (-1 if none).
     """
+
+    def columns(self):
+        """Per input speed (rad/s, rpm): each mesh's deflection peak-to-peak and RMS (m)."""
+        cols = {"speed_rad_s": self.speeds, "speed_rpm": self.speeds * 60 / (2 * np.pi)}
+        if self.delta.shape[2]:
+            for i, m in enumerate(self.assembly.config.meshes):
+                cols[f"{m.name}_delta_pp_m"] = self.peak_to_peak(i)
+                cols[f"{m.name}_delta_rms_m"] = self.rms(i)
+        return cols
 
     assembly: object
     speeds: np.ndarray

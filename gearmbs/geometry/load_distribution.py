@@ -24,6 +24,7 @@ import numpy as np
 
 from ..pair.backlash import make_flank_contact
 from ..errors import GearParameterError
+from ..results import Result
 
 _contact = make_flank_contact(np.maximum)
 
@@ -102,7 +103,7 @@ def lead_gap(z, face_width, lead_crowning=0.0, lead_slope=0.0, misalignment=0.0)
 
 
 @dataclass(frozen=True)
-class FaceLoad:
+class FaceLoad(Result):
     """Static load distribution across the face.
 
     Attributes

@@ -43,6 +43,7 @@ from ..errors import GearParameterError, GearUnitWarning, check_keys
 from ..pair.excitation import fourier_series
 from ..errors import check_count as _count
 from ..errors import check_number as _number
+from ..results import Result
 
 #: ISO 6336-1 Table (Eq. 82): constants of the flexibility polynomial q', mm um / N
 ISO_Q_CONSTANTS = (0.04723, 0.15551, 0.25791, -0.00635, -0.11654, -0.00193, -0.24188,
@@ -793,7 +794,7 @@ def _zones_of(pairs, angle):
 
 
 @dataclass(frozen=True)
-class MeshStiffness:
+class MeshStiffness(Result):
     """Mesh stiffness over one base pitch of gear 1's rotation.
 
     Attributes
@@ -884,7 +885,7 @@ class MeshStiffness:
 
 
 @dataclass(frozen=True)
-class TransmissionError:
+class TransmissionError(Result):
     """Loaded static transmission error over one base pitch of gear 1's rotation.
 
     Attributes
