@@ -15,14 +15,20 @@ TOML layout (more keys may be added, none of these renamed)::
 
     [[shafts]]    name, length, outer_diameter, inner_diameter, elements, E, G, density
     [[gears]]     name, shaft, position, teeth, pitch_diameter | module, pressure_angle,
-                  mass, polar_inertia, diametral_inertia, face_width
+                  mass, polar_inertia, diametral_inertia, face_width, bore_diameter, density
+                  (mass and inertias optional: a disc of the pitch diameter less the bore)
     [[bearings]]  name, shaft + position | gear, kxx, kyy, kxy, kyx, cxx, cyy, cxy, cyx,
                   clearance, kzz, rigid
     [[meshes]]    name, driving, driven, stiffness, stiffness_harmonics, damping_ratio,
-                  backlash, error_mean, error, orientation, flanks, phase, centre_distance,
-                  gap_damping
-    [operation]   input, input_torque, input_speed, load, load_torque, drive,
-                  controller_stiffness, controller_damping
+                  backlash | full_backlash, error_mean, error, orientation, flanks, phase,
+                  centre_distance, gap_damping
+                  (stiffness optional: ISO 6336-1 from the gears; damping_ratio optional:
+                  DEFAULT_MESH_DAMPING_RATIO)
+    [operation]   input, input_torque, input_speed | input_speed_rpm, load, load_torque,
+                  drive, controller_stiffness, controller_damping
+
+Values not given are taken from the geometry or from documented defaults, and every one
+of them is listed by :meth:`GearboxConfig.describe` (and :attr:`GearboxConfig.sources`).
 """
 
 import dataclasses
@@ -35,6 +41,15 @@ from .errors import GearParameterError, check_keys, warn_unusual
 from .excitation import as_harmonics, series_minimum
 
 FLANKS = ("single", "two")
+#: density of steel (kg/m^3), the default of gears and shafts
+STEEL_DENSITY = 7850.0
+#: mesh damping ratio taken when a mesh gives none: the lower part of the 0.03 to 0.17
+#: measured for steel spur gears (Ozguven and Houser, J. Sound Vib. 121, 1988), so the
+#: resonances are not underestimated
+DEFAULT_MESH_DAMPING_RATIO = 0.05
+#: pitch-line velocities (m/s) usual for spur gears; beyond, a unit slip is likely
+PITCH_LINE_VELOCITY_RANGE = (1e-3, 60.0)
+RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
 PHASES = ("angle", "time")
 DRIVES = ("torque", "speed")
 
@@ -55,6 +70,36 @@ def _num(key, value, minimum=None, strict=False):
 
 def _set(obj, name, value):
     object.__setattr__(obj, name, value)
+
+
+def disc_inertia(diameter, bore_diameter, face_width, density=STEEL_DENSITY):
+    """Mass and inertias of a uniform annular disc (a gear blank to its pitch circle).
+
+    ``m = rho pi (d^2 - d_b^2) b / 4``, polar ``I_p = m (d^2 + d_b^2) / 8``, diametral
+    (about a diameter through the centre) ``I_d = I_p / 2 + m b^2 / 12``.
+
+    Parameters
+    ----------
+    diameter, bore_diameter, face_width : float
+        Outer (pitch) diameter, bore and axial width (m).
+    density : float
+        kg/m^3 (steel by default).
+
+    Returns
+    -------
+    (float, float, float)
+        kg, kg m^2, kg m^2.
+
+    Examples
+    --------
+    >>> m, Ip, Id = disc_inertia(0.06, 0.0, 0.03)
+    >>> round(m, 5), round(Ip * 1e4, 5)
+    (0.66586, 2.99637)
+    """
+    d, db, b = diameter, bore_diameter, face_width
+    m = density * math.pi * (d * d - db * db) * b / 4.0
+    Ip = m * (d * d + db * db) / 8.0
+    return m, Ip, Ip / 2.0 + m * b * b / 12.0
 
 
 @dataclass(frozen=True)
@@ -119,10 +164,14 @@ class GearSpec:
         Pitch diameter (m); or give ``module`` (m) and it is ``module * teeth``.
     pressure_angle : float
         Degrees (default 20).
-    mass, polar_inertia : float
-        kg and kg m^2.
-    diametral_inertia : float
-        Inertia about a diameter (kg m^2); default half the polar one (thin disc).
+    mass, polar_inertia : float, optional
+        kg and kg m^2. Default: a uniform disc of the pitch diameter less the bore, of
+        width `face_width` and the given `density` (:func:`disc_inertia`).
+    diametral_inertia : float, optional
+        Inertia about a diameter (kg m^2); default that disc's when the mass comes from
+        it, otherwise half the polar one (thin disc).
+    density : float
+        kg/m^3 of the blank for the disc defaults (steel, 7850, by default).
     shaft, position : str, float
         Carrying shaft and axial position on it (m from its start); ``shaft=None``: the
         gear is carried directly by the bearings that name it.
@@ -131,13 +180,14 @@ class GearSpec:
     profile_shift, tip_relief, bore_diameter : optional
         Tooth geometry for meshes with ``stiffness = "iso6336" | "potential-energy"``
         (see :class:`gearmbs.geometry.SpurGear`); the bore defaults to the carrying
-        shaft's outer diameter.
+        shaft's outer diameter (also for the disc defaults when read by
+        :meth:`GearboxConfig.from_dict`; a gear built directly without one is solid).
     """
 
     name: str
     teeth: int
-    mass: float
-    polar_inertia: float
+    mass: float = None
+    polar_inertia: float = None
     pitch_diameter: float = None
     module: float = None
     pressure_angle: float = 20.0
@@ -148,6 +198,7 @@ class GearSpec:
     profile_shift: float = 0.0
     tip_relief: object = None
     bore_diameter: float = None
+    density: float = STEEL_DENSITY
 
     def __post_init__(self):
         key = f"gears[{self.name}]"
@@ -174,18 +225,41 @@ class GearSpec:
         if not 0.0 < a < 90.0:
             raise GearParameterError(f"{key}.pressure_angle", a, "in (0, 90) degrees")
         _set(self, "pressure_angle", a)
+        if self.face_width is not None:
+            _set(self, "face_width", _num(f"{key}.face_width", self.face_width, 0.0, strict=True))
+        _set(self, "density", _num(f"{key}.density", self.density, 0.0, strict=True))
+        disc = None
+        if self.mass is None or self.polar_inertia is None:
+            disc = self._disc(key)
+            for n, v in zip(("mass", "polar_inertia"), disc):
+                if getattr(self, n) is None:
+                    _set(self, n, v)
         _set(self, "mass", _num(f"{key}.mass", self.mass, 0.0, strict=True))
         _set(self, "polar_inertia",
              _num(f"{key}.polar_inertia", self.polar_inertia, 0.0, strict=True))  # fmt: skip
-        di = self.polar_inertia / 2.0 if self.diametral_inertia is None else self.diametral_inertia
+        di = self.diametral_inertia
+        if di is None:
+            di = disc[2] if disc is not None else self.polar_inertia / 2.0
         _set(self, "diametral_inertia", _num(f"{key}.diametral_inertia", di, 0.0, strict=True))
         if self.shaft is not None:
             if self.position is None:
                 raise GearParameterError(f"{key}.position", None,
                                          f"an axial position (m) on shaft {self.shaft!r}")  # fmt: skip
             _set(self, "position", _num(f"{key}.position", self.position))
-        if self.face_width is not None:
-            _set(self, "face_width", _num(f"{key}.face_width", self.face_width, 0.0, strict=True))
+
+    def _disc(self, key):
+        missing = "mass" if self.mass is None else "polar_inertia"
+        if self.face_width is None:
+            raise GearParameterError(f"{key}.{missing}", None,
+                                     "a value, or `face_width` (m) for a disc of the pitch "
+                                     "diameter less the bore")  # fmt: skip
+        bore = 0.0 if self.bore_diameter is None else _num(f"{key}.bore_diameter",
+                                                           self.bore_diameter, 0.0)  # fmt: skip
+        if bore >= self.pitch_diameter:
+            raise GearParameterError(f"{key}.bore_diameter", bore,
+                                     f"< the pitch diameter {self.pitch_diameter:g} m for a "
+                                     "disc mass (or give mass and polar_inertia)")  # fmt: skip
+        return disc_inertia(self.pitch_diameter, bore, self.face_width, self.density)
 
     @property
     def pitch_radius(self):
@@ -265,13 +339,21 @@ class MeshSpec:
     driving, driven : str
         Gear names.
     stiffness : float
-        Mean mesh stiffness km (N/m).
+        Mean mesh stiffness km (N/m). Read by :meth:`GearboxConfig.from_dict`, it may be
+        left out (ISO 6336-1 Method B from the gears) or be ``"iso6336"`` or
+        ``"potential-energy"``.
     stiffness_harmonics : sequence of (k_n, phi_n)
         N/m, rad: ``k = km + sum k_n cos(n phi_m + phi_n)``.
     damping_ratio : float
-        zeta of the mesh mode, ``c = 2 zeta sqrt(km me)`` (Eq. 9 as the torsional pair).
+        zeta of the mesh mode, ``c = 2 zeta sqrt(km me)`` (Eq. 9 as the torsional pair);
+        default :data:`DEFAULT_MESH_DAMPING_RATIO` (0.05).
     backlash : float
-        Half backlash along the line of action (m).
+        **Half** backlash along the line of action (m): the teeth are free over
+        ``|delta - e| < backlash``.
+    full_backlash : float, optional
+        The full (total) backlash along the line of action (m), ``2 * backlash``; give
+        either key (both only if they agree). It is taken into `backlash` and reads None
+        afterwards.
     error_mean, error : float, sequence of (e_j, theta_j)
         Static transmission error (m; m, rad), Eq. 8.
     orientation : float
@@ -290,10 +372,10 @@ class MeshSpec:
     name: str
     driving: str
     driven: str
-    stiffness: float
+    stiffness: float = None
     stiffness_harmonics: tuple = ()
-    damping_ratio: float = 0.0
-    backlash: float = 0.0
+    damping_ratio: float = DEFAULT_MESH_DAMPING_RATIO
+    backlash: float = None
     error_mean: float = 0.0
     error: tuple = ()
     orientation: float = 0.0
@@ -301,9 +383,14 @@ class MeshSpec:
     phase: str = "angle"
     centre_distance: float = None
     gap_damping: bool = True
+    full_backlash: float = None
 
     def __post_init__(self):
         key = f"meshes[{self.name}]"
+        if self.stiffness is None:
+            raise GearParameterError(f"{key}.stiffness", None,
+                                     "a number (N/m); GearboxConfig.from_dict takes ISO 6336 "
+                                     "from the gears when it is left out")  # fmt: skip
         if isinstance(self.stiffness, str):
             raise GearParameterError(f"{key}.stiffness", self.stiffness,
                                      "a number (N/m), or 'iso6336' / 'potential-energy' in a "
@@ -318,7 +405,18 @@ class MeshSpec:
                                      f"harmonics keeping k > 0 (minimum {kmin:.4g} N/m)")  # fmt: skip
         _set(self, "stiffness_harmonics", h)
         _set(self, "damping_ratio", _num(f"{key}.damping_ratio", self.damping_ratio, 0.0))
-        _set(self, "backlash", _num(f"{key}.backlash", self.backlash, 0.0))
+        if self.full_backlash is not None:
+            full = _num(f"{key}.full_backlash", self.full_backlash, 0.0)
+            if self.backlash is not None and not math.isclose(
+                float(self.backlash), full / 2.0, rel_tol=1e-9, abs_tol=1e-15
+            ):
+                raise GearParameterError(f"{key}.backlash", self.backlash,
+                                         f"the half of full_backlash = {full:g} m when both "
+                                         "are given (give one)")  # fmt: skip
+            _set(self, "backlash", full / 2.0)
+        _set(self, "backlash", _num(f"{key}.backlash",
+                                    0.0 if self.backlash is None else self.backlash, 0.0))  # fmt: skip
+        _set(self, "full_backlash", None)  # taken into `backlash` (replace() stays consistent)
         _set(self, "error_mean", _num(f"{key}.error_mean", self.error_mean))
         _set(self, "error", as_harmonics(self.error, f"{key}.error"))
         _set(self, "orientation", _num(f"{key}.orientation", self.orientation))
@@ -329,7 +427,8 @@ class MeshSpec:
         if self.driving == self.driven:
             raise GearParameterError(f"{key}.driven", self.driven, "a gear other than `driving`")
         warn_unusual(f"{key}.stiffness", self.stiffness, 1e6, 1e11, "N/m", "a mean mesh stiffness")
-        warn_unusual(f"{key}.backlash", self.backlash, 1e-7, 1e-3, "m", "a half backlash")
+        warn_unusual(f"{key}.backlash", self.backlash, 1e-7, 1e-3, "m",
+                     "a half backlash (`full_backlash` takes the total)")  # fmt: skip
         for a, _ in self.error:
             warn_unusual(f"{key}.error", a, 1e-8, 1e-3, "m", "a transmission-error harmonic")
 
@@ -351,6 +450,9 @@ class Operation:
         Nominal input speed (rad/s, >= 0; 0: at rest, enough for modes, while a time
         simulation needs a speed); the mesh frequencies follow from it. The whole
         ``[operation]`` table may be left out for modal analysis.
+    input_speed_rpm : float, optional
+        The same in rpm (``input_speed = input_speed_rpm * 2 pi / 60``); give either. It
+        is taken into `input_speed` and reads None afterwards.
     load_torque : float, optional
         N m opposing the load's rotation; default the torque that balances the input
         through the tooth ratios.
@@ -366,7 +468,7 @@ class Operation:
         mesh frequency estimate and critically damped about the input inertia.
     """
 
-    input_speed: float = 0.0
+    input_speed: float = None
     input_torque: float = None
     load_torque: float = None
     input: str = None
@@ -376,9 +478,21 @@ class Operation:
     drive: str = None
     controller_stiffness: float = None
     controller_damping: float = None
+    input_speed_rpm: float = None
 
     def __post_init__(self):
-        _set(self, "input_speed", _num("operation.input_speed", self.input_speed, 0.0))
+        if self.input_speed_rpm is not None:
+            rpm = _num("operation.input_speed_rpm", self.input_speed_rpm, 0.0)
+            if self.input_speed is not None and not math.isclose(
+                float(self.input_speed), rpm * RPM, rel_tol=1e-9, abs_tol=1e-12
+            ):
+                raise GearParameterError("operation.input_speed", self.input_speed,
+                                         f"input_speed_rpm * 2 pi / 60 = {rpm * RPM:.6g} rad/s "
+                                         "when both are given (give one)")  # fmt: skip
+            _set(self, "input_speed", rpm * RPM)
+        _set(self, "input_speed", _num("operation.input_speed",
+                                       0.0 if self.input_speed is None else self.input_speed, 0.0))  # fmt: skip
+        _set(self, "input_speed_rpm", None)  # taken into `input_speed`
         if self.input_torque is not None:
             _set(self, "input_torque", _num("operation.input_torque", self.input_torque))
         if self.drive is None:
@@ -487,6 +601,56 @@ def _resolve_geometry(cfg, from_geometry):
     return dataclasses.replace(cfg, meshes=tuple(meshes))
 
 
+def _gear_defaults(entry, index, shafts, sources):
+    """Note the gear values the disc will supply; its bore defaults to the shaft's diameter."""
+    if not isinstance(entry, dict):
+        return entry
+    entry = {_ALIASES.get(k, k): v for k, v in entry.items()}
+    name = entry.get("name", f"gear{index + 1}")
+    key = f"gears[{name}]"
+    missing = [n for n in ("mass", "polar_inertia") if n not in entry]
+    if not missing:
+        return entry
+    if "diametral_inertia" not in entry:
+        missing.append("diametral_inertia")
+    rho = entry.get("density", STEEL_DENSITY)
+    if "bore_diameter" not in entry:
+        sh = shafts.get(entry.get("shaft"))
+        entry["bore_diameter"] = sh.outer_diameter if sh is not None else 0.0
+        where = (f"the outer diameter of shaft {sh.name!r}" if sh is not None
+                 else "0, a solid blank")  # fmt: skip
+        sources.append((f"{key}.bore_diameter", f"default: {where}"))
+    if "density" not in entry:
+        sources.append((f"{key}.density", "default: steel"))
+    for n in missing:
+        sources.append((f"{key}.{n}", f"geometry: disc of the pitch diameter less the bore, "
+                                      f"face width, density {rho:g} kg/m^3"))  # fmt: skip
+    return entry
+
+
+def _mesh_defaults(entry, index, sources):
+    """Note the mesh values that come from geometry or defaults."""
+    if not isinstance(entry, dict):
+        return entry
+    entry = dict(entry)
+    key = f"meshes[{entry.get('name', f'mesh{index + 1}')}]"
+    if "stiffness" not in entry:
+        entry["stiffness"] = "iso6336"
+        entry.setdefault("stiffness_harmonics", 0)
+        sources.append((f"{key}.stiffness", "geometry: ISO 6336-1 Method B c_gamma_alpha b "
+                                            "(stiffness not given)"))  # fmt: skip
+    elif isinstance(entry["stiffness"], str):
+        sources.append((f"{key}.stiffness", f"geometry: {entry['stiffness']}"))
+    if "damping_ratio" not in entry:
+        sources.append((f"{key}.damping_ratio",
+                        f"default: DEFAULT_MESH_DAMPING_RATIO = {DEFAULT_MESH_DAMPING_RATIO:g}"))  # fmt: skip
+    if "full_backlash" in entry:
+        sources.append((f"{key}.backlash", "half of full_backlash"))
+    elif "backlash" not in entry:
+        sources.append((f"{key}.backlash", "default: 0 (no backlash)"))
+    return entry
+
+
 def _build(cls, table, entry, index):
     where = f"{table}[{index}]"
     if not isinstance(entry, dict):
@@ -516,7 +680,9 @@ class GearboxConfig:
     Build with :meth:`from_dict` or :meth:`from_toml`; :meth:`to_dict` gives the dict
     back. Derived quantities used by every model live here: the carrier of each gear,
     the running sense and nominal speed of each carrier, the drive-side line of action
-    and the equivalent mass of each mesh.
+    and the equivalent mass of each mesh. :attr:`sources` lists ``(key, where from)`` for
+    every value :meth:`from_dict` took from the geometry or a default (:meth:`describe`
+    prints them with their values).
     """
 
     shafts: tuple
@@ -525,6 +691,7 @@ class GearboxConfig:
     meshes: tuple
     operation: Operation
     _sense: dict = field(default=None, repr=False, compare=False)
+    sources: tuple = field(default=(), repr=False, compare=False)
 
     @classmethod
     def from_dict(cls, config):
@@ -541,15 +708,23 @@ class GearboxConfig:
                 raise GearParameterError(k, "...", f"one of the tables {known}{hint}")
         tables = {}
         from_geometry = {}
+        sources = []
         for t, c in _TABLES.items():
             entries = config.get(t, [])
             if not isinstance(entries, (list, tuple)):
                 raise GearParameterError(t, entries, "an array of tables ([[...]] in TOML)")
+            if t == "gears":
+                shafts = {s.name: s for s in tables["shafts"]}
+                entries = [_gear_defaults(e, i, shafts, sources) for i, e in enumerate(entries)]
             if t == "meshes":
+                entries = [_mesh_defaults(e, i, sources) for i, e in enumerate(entries)]
                 entries = [_geometry_placeholder(e, i, from_geometry) for i, e in enumerate(entries)]
             tables[t] = tuple(_build(c, t, e, i) for i, e in enumerate(entries))
-        op = _build(Operation, "operation", config.get("operation", {}), 0)
-        cfg = cls(**tables, operation=op)
+        op_entry = config.get("operation", {})
+        if isinstance(op_entry, dict) and "input_speed_rpm" in op_entry:
+            sources.append(("operation.input_speed", "from input_speed_rpm"))
+        op = _build(Operation, "operation", op_entry, 0)
+        cfg = cls(**tables, operation=op, sources=tuple(sources))
         return _resolve_geometry(cfg, from_geometry) if from_geometry else cfg
 
     @classmethod
@@ -645,6 +820,12 @@ class GearboxConfig:
                                          f"the sum of the pitch radii, {a:.6g} m "
                                          "(profile-shifted pairs are not modelled)")  # fmt: skip
         self._carriers_and_senses()
+        lo, hi = PITCH_LINE_VELOCITY_RANGE
+        for m in self.meshes:
+            warn_unusual(f"meshes[{m.name}] pitch-line velocity from operation.input_speed = "
+                         f"{self.operation.input_speed:g} rad/s", self.pitch_line_velocity(m),
+                         lo, hi, "m/s", "a spur gear (input_speed is in rad/s; give "
+                         "input_speed_rpm for rpm)")  # fmt: skip
         op = self.operation
         for role in ("input", "load"):
             name = getattr(op, role)
@@ -810,6 +991,95 @@ class GearboxConfig:
         if op.load is not None:
             return op.load if op.load in self.carriers else self.carrier(op.load)
         return self.carrier(self.meshes[-1].driven) if self.meshes else self.carriers[-1]
+
+    def pitch_line_velocity(self, mesh):
+        """Nominal pitch-line velocity ``r1 |Omega_1|`` of a mesh (m/s)."""
+        m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
+        return self.gear(m.driving).pitch_radius * abs(self.speed(self.carrier(m.driving)))
+
+    def static_mesh_force(self, mesh):
+        """Nominal static mesh force along the line of action, ``T1 / rb1`` (N), with T1 the
+        torque the driving gear carries (the input torque through the speed ratios, no
+        losses)."""
+        m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
+        w_in = abs(self.speed_ratio(self.input_carrier))
+        torque = abs(self.input_torque) * w_in / abs(self.speed_ratio(self.carrier(m.driving)))
+        return torque / self.gear(m.driving).base_radius
+
+    def excited(self, mesh):
+        """Whether a mesh has any excitation: stiffness or transmission-error harmonics."""
+        m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
+        return any(abs(a) > 1e-12 * m.stiffness for a, _ in m.stiffness_harmonics) or any(
+            a != 0.0 for a, _ in m.error)
+
+    def describe(self):
+        """The run's description in physical units, every value from geometry or a default
+        marked (plain text, one fact a line).
+
+        Lists the operating point (rad/s, rpm, Hz; torques), each gear (diameters, mass,
+        inertias), each mesh (stiffness, damping ratio and coefficient, equivalent mass,
+        the rigid-bearing mesh mode, half and full backlash, mesh frequency, pitch-line
+        velocity, static force, excitation) and then :attr:`sources`. A gearbox whose
+        meshes have no excitation at all says so.
+        """
+        src = dict(self.sources)
+
+        def mark(key):
+            return f"   [{src[key].split(':')[0]}]" if key in src else ""
+
+        op = self.operation
+        w = op.input_speed
+        lines = ["operating point:",
+                 f"  input speed {w:.6g} rad/s = {w / RPM:.6g} rpm = {w / (2 * math.pi):.6g} Hz"
+                 f" (carrier {self.input_carrier!r}){mark('operation.input_speed')}",
+                 f"  input torque {self.input_torque:.6g} N m, load torque {self.load_torque:.6g} "
+                 f"N m, drive {op.drive!r}"]  # fmt: skip
+        lines.append("gears:")
+        for g in self.gears:
+            k = f"gears[{g.name}]"
+            bore = "" if g.bore_diameter is None else f", bore {g.bore_diameter * 1e3:.5g} mm"
+            fw = "" if g.face_width is None else f", face width {g.face_width * 1e3:.5g} mm"
+            lines.append(f"  {g.name}: {g.teeth} teeth, pitch diameter {g.pitch_diameter * 1e3:.5g}"
+                         f" mm{fw}{bore}{mark(k + '.bore_diameter')}")  # fmt: skip
+            for n, unit in (("mass", "kg"), ("polar_inertia", "kg m^2"),
+                            ("diametral_inertia", "kg m^2")):  # fmt: skip
+                lines.append(f"    {n} {getattr(g, n):.6g} {unit}{mark(f'{k}.{n}')}")
+        lines.append("meshes:")
+        quiet = []
+        for m in self.meshes:
+            k = f"meshes[{m.name}]"
+            me = self.equivalent_mass(m)
+            wm = self.mesh_frequency(m)
+            f0 = math.sqrt(m.stiffness / me) / (2 * math.pi)
+            b = self.gear(m.driving).face_width or self.gear(m.driven).face_width
+            spec = f" = {m.stiffness / b / 1e9:.4g} N/(mm um)" if b else ""
+            lines += [f"  {m.name}: {m.driving} drives {m.driven}",
+                      f"    stiffness {m.stiffness:.6g} N/m{spec}{mark(k + '.stiffness')}",
+                      f"    damping ratio {m.damping_ratio:.4g}, damping {self.mesh_damping(m):.5g}"
+                      f" N s/m{mark(k + '.damping_ratio')}",
+                      f"    equivalent mass {me:.6g} kg, mesh mode on rigid bearings "
+                      f"sqrt(km/me) / 2 pi = {f0:.6g} Hz",
+                      f"    backlash {m.backlash * 1e6:.4g} um half, {2 * m.backlash * 1e6:.4g} um "
+                      f"full (along the line of action){mark(k + '.backlash')}",
+                      f"    mesh frequency {wm:.6g} rad/s = {wm / (2 * math.pi):.6g} Hz, "
+                      f"pitch-line velocity {self.pitch_line_velocity(m):.4g} m/s, static force "
+                      f"{self.static_mesh_force(m):.6g} N"]  # fmt: skip
+            if self.excited(m):
+                ns = sum(1 for a, _ in m.stiffness_harmonics if abs(a) > 1e-12 * m.stiffness)
+                lines.append(f"    excitation: {ns} stiffness harmonics, {len(m.error)} "
+                             f"transmission-error harmonics")  # fmt: skip
+            else:
+                quiet.append(m.name)
+                lines.append("    excitation: none (constant stiffness, no transmission error)")
+        if self.meshes and len(quiet) == len(self.meshes):
+            lines.append("NOTE: no excitation at all: no mesh has stiffness or transmission-error "
+                         "harmonics, so the response is the static deflection (give "
+                         "`stiffness_harmonics`, `error`, or stiffness = 'potential-energy' with "
+                         "error = 'geometry')")  # fmt: skip
+        if self.sources:
+            lines.append("values from geometry or defaults:")
+            lines += [f"  {key}: {why}" for key, why in self.sources]
+        return "\n".join(lines)
 
 
 def lumped_pair_config(params, bearings, orientation=0.0, flanks="single", phase="time",

@@ -1,0 +1,138 @@
+"""The engineer's workflow in physical units (issue 19): defaults from geometry, stated."""
+
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gearmbs as gm
+from gearmbs.gearbox import DEFAULT_MESH_DAMPING_RATIO, GearboxConfig
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "reducer_20_60.toml"
+
+
+def reducer(**mesh):
+    """The issue's reducer: 20/60 teeth, m 3 mm, b 30 mm, shafts 30/40 mm, 3000 rpm, 100 N m."""
+    bearing = dict(kxx=2e8, kyy=2e8)
+    return dict(
+        shafts=[dict(name="input", length=0.2, outer_diameter=0.03),
+                dict(name="output", length=0.2, outer_diameter=0.04)],
+        gears=[dict(name="pinion", shaft="input", position=0.1, teeth=20, module=3e-3,
+                    face_width=0.03),
+               dict(name="wheel", shaft="output", position=0.1, teeth=60, module=3e-3,
+                    face_width=0.03)],
+        bearings=[dict(name=f"b{i}", shaft=s, position=p, **bearing)
+                  for i, (s, p) in enumerate([("input", 0.0), ("input", 0.2), ("output", 0.0),
+                                              ("output", 0.2)])],
+        meshes=[dict(name="mesh", driving="pinion", driven="wheel", **mesh)],
+        operation=dict(input_speed_rpm=3000.0, input_torque=100.0))
+
+
+def test_disc_inertias_against_hand_values_and_quadrature():
+    from scipy.integrate import quad
+
+    cfg = GearboxConfig.from_dict(reducer())
+    p, w = cfg.gear("pinion"), cfg.gear("wheel")
+    # by hand: m = 7850 pi (0.06^2 - 0.03^2) / 4 * 0.03 = 7850 * pi * 6.75e-4 * 0.03
+    #          = 0.4993954 kg; Ip = m (0.06^2 + 0.03^2) / 8 = m * 5.625e-4 = 2.809099e-4 kg m^2
+    assert p.bore_diameter == 0.03  # the shaft's outer diameter
+    assert p.mass == pytest.approx(0.4993954, rel=1e-6)
+    assert p.polar_inertia == pytest.approx(2.809099e-4, rel=1e-6)
+    # wheel, bore 40 mm: 7850 pi (0.0324 - 0.0016) / 4 * 0.03 = 5.696808 kg
+    assert w.mass == pytest.approx(5.696808, rel=1e-6)
+    # independently: integrate rho dV r^2 over the annulus, and rho dV (r^2/2 + z^2) for the
+    # diametral inertia (x^2 averaged over the angle is r^2 / 2), to quadrature precision
+    for g in (p, w):
+        r0, r1, b, rho = g.bore_diameter / 2, g.pitch_radius, g.face_width, 7850.0
+        Ip = quad(lambda r: rho * b * 2 * math.pi * r**3, r0, r1)[0]
+        m = quad(lambda r: rho * b * 2 * math.pi * r, r0, r1)[0]
+        Id = Ip / 2 + quad(lambda z: rho * math.pi * (r1**2 - r0**2) * z**2, -b / 2, b / 2)[0]
+        assert g.mass == pytest.approx(m, rel=1e-12)
+        assert g.polar_inertia == pytest.approx(Ip, rel=1e-12)
+        assert g.diametral_inertia == pytest.approx(Id, rel=1e-12)
+
+
+def test_given_values_win_and_density_is_used():
+    d = reducer()
+    d["gears"][0].update(mass=1.0, polar_inertia=5e-4)
+    d["gears"][1].update(density=2700.0, bore_diameter=0.0)  # a solid aluminium wheel
+    cfg = GearboxConfig.from_dict(d)
+    assert (cfg.gear("pinion").mass, cfg.gear("pinion").polar_inertia) == (1.0, 5e-4)
+    assert cfg.gear("pinion").diametral_inertia == 2.5e-4  # thin disc of the given inertia
+    # 2700 pi 0.18^2 / 4 * 0.03 = 2.061199 kg
+    assert cfg.gear("wheel").mass == pytest.approx(2.061199, rel=1e-6)
+    keys = dict(cfg.sources)
+    assert "gears[pinion].mass" not in keys and "gears[wheel].mass" in keys
+
+
+def test_missing_mass_without_face_width_names_the_key():
+    d = reducer()
+    del d["gears"][0]["face_width"]
+    with pytest.raises(gm.GearParameterError, match=r"gears\[pinion\]\.mass"):
+        GearboxConfig.from_dict(d)
+
+
+def test_default_mesh_stiffness_is_iso6336_by_hand():
+    cfg = GearboxConfig.from_dict(reducer())
+    m = cfg.meshes[0]
+    # ISO 6336-1 Method B by hand, x1 = x2 = 0:
+    # q' = 0.04723 + 0.15551/20 + 0.25791/60 = 0.059304 mm um/N, c_th = 1/q' = 16.86227
+    # c' = c_th C_M C_R C_B (E/206000) = 16.86227 * 0.8 * 1 * 0.975 * (210000/206000) = 13.40796
+    #   (F_t/b = (100/0.03)/30 = 111 N/mm >= 100: no low-load reduction)
+    # eps_alpha = (sqrt(33^2 - rb1^2) + sqrt(93^2 - rb2^2) - 120 sin 20) / (pi 3 cos 20)
+    rb1, rb2 = 30 * math.cos(math.radians(20)), 90 * math.cos(math.radians(20))
+    eps = (math.sqrt(33**2 - rb1**2) + math.sqrt(93**2 - rb2**2)
+           - 120 * math.sin(math.radians(20))) / (math.pi * 3 * math.cos(math.radians(20)))
+    assert eps == pytest.approx(1.670776, abs=1e-6)
+    c_ga = 13.40796 * (0.75 * eps + 0.25)  # N/(mm um)
+    assert m.stiffness == pytest.approx(c_ga * 30 * 1e6, rel=1e-6)  # b = 30 mm, N/m
+    assert m.damping_ratio == DEFAULT_MESH_DAMPING_RATIO
+    assert "meshes[mesh].stiffness" in dict(cfg.sources)
+
+
+def test_speed_in_rpm_full_backlash_and_their_conflicts():
+    cfg = GearboxConfig.from_dict(reducer(full_backlash=20e-6, stiffness=5e8))
+    assert cfg.operation.input_speed == pytest.approx(3000 * 2 * math.pi / 60, rel=1e-15)
+    assert cfg.mesh_frequency("mesh") / (2 * math.pi) == pytest.approx(1000.0, rel=1e-12)
+    assert cfg.meshes[0].backlash == pytest.approx(10e-6, rel=1e-15)
+    d = reducer(full_backlash=20e-6, backlash=20e-6, stiffness=5e8)
+    with pytest.raises(gm.GearParameterError, match=r"meshes\[mesh\]\.backlash"):
+        GearboxConfig.from_dict(d)
+    d = reducer(stiffness=5e8)
+    d["operation"]["input_speed"] = 3000.0
+    with pytest.raises(gm.GearParameterError, match="operation.input_speed"):
+        GearboxConfig.from_dict(d)
+
+
+def test_rpm_typed_as_rad_s_warns_with_the_usual_range():
+    d = reducer(stiffness=5e8)
+    d["operation"] = dict(input_speed=3000.0, input_torque=100.0)  # meant as rpm
+    with pytest.warns(gm.GearUnitWarning, match=r"pitch-line velocity.*= 90.0 m/s.*input_speed_rpm"):
+        GearboxConfig.from_dict(d)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", gm.GearUnitWarning)
+        GearboxConfig.from_dict(reducer(stiffness=5e8))  # 3000 rpm: 9.4 m/s, no warning
+
+
+def test_describe_lists_every_default_and_says_when_nothing_excites():
+    cfg = GearboxConfig.from_dict(reducer())
+    text = cfg.describe()
+    for key, _ in cfg.sources:
+        assert key in text
+    for key in ("gears[pinion].mass", "gears[wheel].polar_inertia", "meshes[mesh].stiffness",
+                "meshes[mesh].damping_ratio", "operation.input_speed"):
+        assert key in dict(cfg.sources)
+    assert "3000 rpm" in text and "1000 Hz" in text
+    assert "no excitation at all" in text
+    excited = GearboxConfig.from_dict(reducer(error=[[3e-6, 0.0]]))
+    assert "no excitation" not in excited.describe()
+
+
+def test_example_reducer_reads_with_no_masses_or_stiffness():
+    text = EXAMPLE.read_text()
+    for key in ("mass", "inertia", "stiffness", "damping_ratio"):
+        assert f"\n{key}" not in text
+    cfg = GearboxConfig.from_toml(EXAMPLE)
+    assert len(cfg.sources) >= 10
