@@ -163,16 +163,20 @@ def plot_phase_portraits(results, labels, ncols=3, title=None):
     return fig
 
 
-def plot_campbell(campbell, ax=None, orders=(), max_modes=12, title=None):
+def plot_campbell(campbell, ax=None, orders=(), max_modes=12, title=None, labels=None,
+                  critical=None):
     """Campbell diagram: damped natural frequencies (Hz) against input speed (rpm).
 
     Forward whirl solid, backward dashed, no lateral motion dotted. `orders` is a
     sequence of ``(label, factor)``: excitation lines ``f = factor * speed`` (e.g. the
-    mesh frequency, ``factor = z1``, or the 1x running speed).
+    mesh frequency, ``factor = z1``, or the 1x running speed), drawn in grey and named at
+    their ends. `labels` names the modes (one per mode, lowest first, e.g.
+    :func:`gearmbs.critical_speeds.mode_labels`) in a legend outside the axes;
+    `critical` (a :class:`gearmbs.critical_speeds.CriticalSpeeds`) marks the crossings.
     """
     plt = _plt()
     if ax is None:
-        fig, ax = plt.subplots(figsize=(7, 5))
+        fig, ax = plt.subplots(figsize=(10 if labels else 7, 5), layout="constrained")
     else:
         fig = ax.figure
     rpm = campbell.speeds * 60 / (2 * np.pi)
@@ -181,19 +185,37 @@ def plot_campbell(campbell, ax=None, orders=(), max_modes=12, title=None):
     for j in range(n):
         f = campbell.frequencies[:, j] / (2 * np.pi)
         w = campbell.whirl[:, j]
+        first = True
         for kind, ls in styles.items():
             sel = w == kind
             if np.any(sel):
-                ax.plot(rpm[sel], f[sel], ls, color=f"C{j % 10}", marker=".", ms=3)
+                lab = None
+                if labels is not None and first and j < len(labels):
+                    lab = f"{j + 1}: {f[0]:.0f} Hz, {labels[j]}"
+                    first = False
+                ax.plot(rpm[sel], f[sel], ls, color=f"C{j % 10}", marker=".", ms=3, label=lab)
     fmax = campbell.frequencies[:, :n].max() / (2 * np.pi)
     for label, factor in orders:
-        ax.plot(rpm, factor * campbell.speeds / (2 * np.pi), "k-", lw=0.8, alpha=0.6)
-        ax.annotate(label, (rpm[-1], min(factor * campbell.speeds[-1] / (2 * np.pi), fmax)),
-                    fontsize=8, ha="right", va="bottom")  # fmt: skip
+        ax.plot(rpm, factor * campbell.speeds / (2 * np.pi), "-", color="0.45", lw=0.8)
+        f_end = factor * campbell.speeds[-1] / (2 * np.pi)
+        if f_end <= 1.05 * fmax:
+            ax.annotate(label, (rpm[-1], f_end), fontsize=7, ha="right", va="bottom")
+        else:  # the line leaves through the top: name it there
+            ax.annotate(label, (1.05 * fmax / factor * 60, 1.05 * fmax), fontsize=7,
+                        ha="right", va="top", rotation=0)  # fmt: skip
+    if critical is not None:
+        rows = [r for r in critical if r.frequency_hz <= 1.05 * fmax]
+        if rows:
+            ax.plot([r.rpm for r in rows], [r.frequency_hz for r in rows], "o", mfc="none",
+                    mec="k", ms=6, label="critical speeds")  # fmt: skip
+    ax.set_xlim(rpm[0], rpm[-1])
     ax.set_ylim(0, 1.05 * fmax)
     ax.set_xlabel("input speed (rpm)")
     ax.set_ylabel("natural frequency (Hz)")
     ax.set_title(title or "Campbell diagram (solid: forward, dashed: backward whirl)")
+    if labels is not None:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, title="modes at rest",
+                  title_fontsize=7, frameon=False)  # fmt: skip
     return fig, ax
 
 

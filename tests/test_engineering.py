@@ -136,3 +136,107 @@ def test_example_reducer_reads_with_no_masses_or_stiffness():
         assert f"\n{key}" not in text
     cfg = GearboxConfig.from_toml(EXAMPLE)
     assert len(cfg.sources) >= 10
+
+
+# ---- ISO 6336-1 K_v and the computed dynamic factor -----------------------------------
+
+
+def test_iso_kv_method_b_against_a_hand_worked_case():
+    from gearmbs.dynamic_factor import iso_kv, iso_resonance_speed
+
+    # c' = 14 N/(mm um), F_t K_A / b = 200 N/mm (so N_S = 0.85), eps_gamma = 1.6,
+    # f_pb,eff = 10 um, f_f,eff = 8 um, no tip relief. By hand:
+    # B_p = 14*10/200 = 0.7, B_f = 14*8/200 = 0.56, B_k = 1
+    # K = 0.32*0.7 + 0.34*0.56 + 0.23 = 0.6444;  main = 0.224 + 0.1904 + 0.90 + 1 = 2.3144
+    # C_v7 = 0.125 sin(pi (1.6 - 2)) + 0.875 = 0.7561179; super = 0.47 (0.7 + 0.56) + C_v7
+    #      = 1.3483179; at N = 1.3: 1.3483179 + (2.3144 - 1.3483179) (1.5 - 1.3) / 0.35
+    #      = 1.9003648
+    kv = iso_kv([0.5, 1.0, 1.3, 2.0], 14.0, 200.0, 1.6, 10.0, 8.0)
+    assert kv.N_S == 0.85
+    assert kv.range == ["sub-critical", "main resonance", "intermediate", "super-critical"]
+    assert kv.Kv == pytest.approx([1.3222, 2.3144, 1.9003648, 1.3483179], abs=1e-7)
+    # low load: N_S = 0.5 + 0.35 sqrt(50/100) = 0.7474874, so N = 0.8 is in the main resonance
+    low = iso_kv([0.8], 14.0, 50.0, 1.6, 10.0, 8.0)
+    assert low.N_S == pytest.approx(0.7474874, abs=1e-7) and low.range == ["main resonance"]
+    # n_E1 = 30000 / (20 pi) sqrt(20 / 0.01) = 477.46483 * 44.721360 = 21352.87 rpm
+    assert iso_resonance_speed(20, 20.0, 0.01) == pytest.approx(21352.87, abs=0.01)
+    with pytest.raises(gm.GearParameterError, match="contact_ratio"):
+        iso_kv([1.0], 14.0, 200.0, 0.9, 10.0, 8.0)
+
+
+def rigid_pair():
+    """The reducer's gears on rigid bearings: the torsional mesh mode alone, linear."""
+    return dict(
+        gears=[dict(name="pinion", teeth=20, module=3e-3, face_width=0.03, bore_diameter=0.02),
+               dict(name="wheel", teeth=60, module=3e-3, face_width=0.03, bore_diameter=0.04)],
+        bearings=[dict(name="b1", gear="pinion", rigid=True, kxx=0, kyy=0),
+                  dict(name="b2", gear="wheel", rigid=True, kxx=0, kyy=0)],
+        meshes=[dict(name="mesh", driving="pinion", driven="wheel", error=[[2e-6, 0.0]],
+                     phase="time")],
+        operation=dict(input_speed_rpm=3000.0, input_torque=100.0))
+
+
+def test_linear_dynamic_factor_peaks_at_iso_main_resonance():
+    from gearmbs.dynamic_factor import iso_kv_for_mesh, speed_sweep
+
+    cfg = GearboxConfig.from_dict(rigid_pair())
+    kv = iso_kv_for_mesh(cfg, [3000.0])
+    nE1 = kv.details["n_E1_input_rpm"]
+    N = np.linspace(0.7, 1.3, 31)
+    sw = speed_sweep(cfg, N * nE1, periods=10, transient=150, steps_per_period=64)
+    # closed form of the linear pair: me q'' + c q' + k q = -me e'' with q = delta - e and
+    # e = e1 cos(w t); the dynamic force k q + c q' has amplitude
+    # k e1 |1 + 2 i zeta r| r^2 / |1 - r^2 + 2 i zeta r|, r = w / sqrt(k/me) = N (k = c_ga b)
+    m = cfg.meshes[0]
+    z = m.damping_ratio
+    amp = m.stiffness * 2e-6 * np.abs(1 + 2j * z * N) * N**2 / np.abs(1 - N**2 + 2j * z * N)
+    expected = 1 + amp / cfg.static_mesh_force(m)
+    # sampled at 64 points a period the maximum is low by at most amp (1 - cos(pi/64)) = 1.2e-3 amp
+    assert np.all(np.abs(sw.dynamic_factor - expected) <= 2e-3 * amp)
+    fine = np.linspace(0.7, 1.3, 60001)
+    peak = fine[np.argmax(np.abs(1 + 2j * z * fine) * fine**2 / np.abs(1 - fine**2 + 2j * z * fine))]
+    assert abs(peak - 1.0) < 0.01
+    assert abs(N[np.argmax(sw.dynamic_factor)] - peak) <= (N[1] - N[0]) / 2
+    assert iso_kv_for_mesh(cfg, [N[np.argmax(sw.dynamic_factor)] * nE1]).range == ["main resonance"]
+
+
+# ---- critical speeds -------------------------------------------------------------------
+
+SEED_COUPLED_HZ = [735.154541, 1131.660988, 1272.468818, 1600.080166, 4390.743915]
+
+
+def test_critical_speeds_of_the_seed_pair_against_the_secular_equation():
+    from gearmbs.critical_speeds import critical_speeds
+    from gearmbs.gearbox import lumped_pair_config
+
+    cfg = lumped_pair_config(gm.presets.seed_paper(), ({"kxx": 8e8, "kyy": 5e8},
+                                                      {"kxx": 6e8, "kyy": 4e8}))
+    z1 = cfg.gear("gear1").teeth
+    top = 1.1 * SEED_COUPLED_HZ[-1] * 2 * math.pi / z1
+    cs = critical_speeds(cfg, np.linspace(0.0, top, 12), orders=[("mesh", float(z1))])
+    # gears on their bearings carry no gyroscopic term: the frequencies do not move with speed
+    # and each crossing is at f / z1 exactly (the secular-equation roots of the notes, 1e-9)
+    assert [r.rpm for r in cs] == pytest.approx([60 * f / z1 for f in SEED_COUPLED_HZ], rel=1e-8)
+    assert [r.mode for r in cs] == [1, 2, 3, 4, 5]
+    for r in cs:
+        assert sum(r.groups.values()) == pytest.approx(1.0, abs=1e-12)
+        assert sum(r.parts.values()) == pytest.approx(1.0, abs=1e-12)
+        assert 0.0 <= r.mesh["mesh"] <= 1.0 + 1e-12
+    # the top mode is the mesh mode: most of its strain energy is in the mesh
+    assert cs.first_mesh_dominated("mesh", 0.5).mode == 5
+    assert "mesh" in cs.rows[-1].label
+
+
+def test_rigid_bearing_critical_speed_is_omega0_over_z1():
+    from gearmbs.critical_speeds import critical_speeds
+
+    cfg = GearboxConfig.from_dict(rigid_pair())
+    m = cfg.meshes[0]
+    w0 = math.sqrt(m.stiffness / cfg.equivalent_mass(m))
+    cs = critical_speeds(cfg, np.linspace(0.0, 2 * w0 / 20, 5))
+    (row,) = cs.of_order("mesh mesh")
+    assert row.speed == pytest.approx(w0 / 20, rel=1e-12)
+    assert row.mesh["mesh"] == pytest.approx(1.0, rel=1e-12)  # the only spring is the mesh
+    assert row.kind == "torsional"
+    assert len(cs.of_order("2x mesh mesh")) == 1 and cs.of_order("2x mesh mesh")[0].speed == (
+        pytest.approx(w0 / 40, rel=1e-12))
