@@ -348,39 +348,169 @@ def cmd_reproduce(args):
     return 0
 
 
+def _rpm_grid(text):
+    """``A:B:N`` -> N input speeds from A to B rpm."""
+    import numpy as np
+
+    try:
+        a, b, n = text.split(":")
+        a, b, n = float(a), float(b), int(n)
+    except ValueError:
+        raise CLIError(f"--rpm {text!r}: give first:last:count in rpm, e.g. 500:6000:56") from None
+    if not (0 < a < b and n >= 2):
+        raise CLIError(f"--rpm {text!r}: need 0 < first < last and count >= 2")
+    return np.linspace(a, b, n)
+
+
+def _write_text(path, text):
+    from gearmbs.io import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+    return path
+
+
+def _gearbox_report(out, config_name, description, sections):
+    """``report.md``: the description, the derived values, each table and figure of the run."""
+    lines = [f"# gearmbs gearbox run: {config_name}", "",
+             "## Description (values from geometry or defaults marked)", "", "```",
+             description, "```", ""]  # fmt: skip
+    for title, table, figures in sections:
+        lines += [f"## {title}", ""]
+        if table:
+            lines += ["```", table, "```", ""]
+        lines += [f"![{f}]({f})" for f in figures] + [""]
+    files = sorted(p.name for p in out.iterdir() if p.suffix in (".csv", ".npz", ".txt"))
+    lines += ["## Files", ""] + [f"- [{f}]({f})" for f in files]
+    _write_text(out / "report.md", "\n".join(lines) + "\n")
+
+
 def cmd_gearbox(args):
     import numpy as np
 
     import gearmbs as gm
-    from gearmbs.assembly import campbell
+    from gearmbs.assembly import assemble, campbell
+    from gearmbs.critical_speeds import critical_speeds, default_orders, energy_shares, mode_label
     from gearmbs.gearbox import GearboxConfig
     from gearmbs.io import save_csv
+    from gearmbs.plotting import plot_campbell
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = GearboxConfig.from_toml(args.config)
+    description = cfg.describe()
+    _write_text(out / "description.txt", description + "\n")
+    print(description)
+    print()
+    sections = []
+    rpm_per = 60 / (2 * math.pi)
     if args.action == "modes":
-        m = gm.mbs.GearboxModel(cfg, mesh="linear")
-        md = m.modes()
-        (out / "modes.txt").write_text(md.table() + "\n")
-        save_csv(out / "modes.csv", {"omega_rad_s": md.omega, "f_hz": md.frequency_hz,
-                                     "lateral": md.fractions[:, 0], "axial": md.fractions[:, 1],
-                                     "torsional": md.fractions[:, 2]},
-                 "kinds: " + " ".join(md.kind))  # fmt: skip
-        print(md.table())
+        a = assemble(cfg)
+        md = gm.assembly.modes(a)
+        labels, mesh_share = [], []
+        for j in range(md.omega.size):
+            _, parts, mesh = energy_shares(a, md.shapes[:, j])
+            labels.append(mode_label(md.kind[j], parts, mesh))
+            mesh_share.append(max(mesh.values(), default=0.0))
+        n = md.omega.size if args.all else min(args.show, md.omega.size)
+        rows = [f"{'mode':>4s} {'f (Hz)':>11s} {'omega (rad/s)':>13s}  mode shape (kinetic-energy "
+                "shares; mesh strain share)"]  # fmt: skip
+        rows += [f"{j + 1:4d} {md.frequency_hz[j]:11.3f} {md.omega[j]:13.1f}  {labels[j]}"
+                 for j in range(n)]  # fmt: skip
+        if n < md.omega.size:
+            rows.append(f"... {md.omega.size - n} more modes up to {md.frequency_hz[-1]:.6g} Hz "
+                        "(--all lists them; all are in modes.csv)")  # fmt: skip
+        table = "\n".join(rows)
+        _write_text(out / "modes.txt", "\n".join(rows[:1] + rows[1:n + 1]) + "\n")
+        save_csv(out / "modes.csv", {"mode": np.arange(1, md.omega.size + 1),
+                                     "f_hz": md.frequency_hz, "omega_rad_s": md.omega,
+                                     "kinetic_lateral": md.fractions[:, 0],
+                                     "kinetic_axial": md.fractions[:, 1],
+                                     "kinetic_torsional": md.fractions[:, 2],
+                                     "strain_mesh": np.array(mesh_share)},
+                 "kinds: " + " ".join(md.kind) + "\nshares are fractions of 1 (kinetic energy "
+                 "per coordinate group; strain energy in the meshes)")  # fmt: skip
+        print(table)
+        sections.append(("Natural modes (at rest)", table, []))
     elif args.action == "campbell":
-        top = args.max_speed or 2.5 * cfg.operation.input_speed
+        w_in = cfg.operation.input_speed
+        if args.max_rpm is not None:
+            top = args.max_rpm / rpm_per
+        elif args.max_speed is not None:
+            top = args.max_speed
+        elif w_in > 0:
+            top = 2.5 * w_in
+        else:
+            raise CLIError("gearbox campbell: give --max-rpm (or operation.input_speed_rpm)")
         speeds = np.linspace(0.0, top, args.num)
-        cb = campbell(gm.assembly.assemble(cfg), speeds)
-        z1 = cfg.gear(cfg.meshes[0].driving).teeth if cfg.meshes else 1
-        fig, _ = cb.plot(orders=[("1x", 1.0), (f"mesh ({z1}x)", float(z1))])
+        a = assemble(cfg)
+        cb = campbell(a, speeds)
+        orders = default_orders(cfg)
+        cs = critical_speeds(a, speeds, orders, campbell_data=cb)
+        from gearmbs.critical_speeds import mode_labels
+
+        labels = mode_labels(a, min(12, cb.frequencies.shape[1]))
+        fig, _ = plot_campbell(cb, orders=orders, labels=labels, critical=cs,
+                               title=f"Campbell diagram of {Path(args.config).name} "
+                               "(solid: forward, dashed: backward whirl; o: critical speeds)")  # fmt: skip
         save_figure(fig, out / "campbell.png")
-        cols = {"speed_rad_s": speeds}
+        cols = {"speed_rpm": speeds * rpm_per, "speed_rad_s": speeds,
+                "speed_hz": speeds / (2 * np.pi)}  # fmt: skip
         for j in range(cb.frequencies.shape[1]):
             cols[f"mode{j + 1}_hz"] = cb.frequencies[:, j] / (2 * np.pi)
-        save_csv(out / "campbell.csv", cols, "whirl per mode at the top speed: "
-                 + " ".join(cb.whirl[-1]))  # fmt: skip
-        print(f"campbell.png and campbell.csv in {out}/")
+        save_csv(out / "campbell.csv", cols, "natural frequencies in Hz against input speed; "
+                 "whirl per mode at the top speed: " + " ".join(cb.whirl[-1]))  # fmt: skip
+        cs.to_csv(out / "critical_speeds.csv")
+        table = cs.table()
+        print("critical speeds (input speed where an excitation order meets a natural frequency):")
+        print(cs.table(max_rows=None if args.all else args.show))
+        print(f"campbell.png, campbell.csv and critical_speeds.csv in {out}/")
+        sections.append(("Campbell diagram and critical speeds", table, ["campbell.png"]))
+    elif args.action == "sweep":
+        from gearmbs.dynamic_factor import iso_kv_for_mesh, linear_mesh_config, speed_sweep
+        from gearmbs.plotting import plot_speed_sweep
+
+        if args.rpm is None:
+            raise CLIError("gearbox sweep: give --rpm first:last:count (input speeds in rpm)")
+        rpm = _rpm_grid(args.rpm)
+        kw = dict(periods=args.periods, transient=args.transient,
+                  steps_per_period=args.steps_per_period)  # fmt: skip
+        nl = speed_sweep(cfg, rpm, label="nonlinear", **kw)
+        lin = speed_sweep(linear_mesh_config(cfg), rpm, label="linear mesh", **kw)
+        try:
+            iso = iso_kv_for_mesh(cfg, rpm)
+        except gm.GearParameterError as exc:
+            iso = None
+            print(f"note: no ISO 6336-1 K_v ({exc})")
+        cols = {"speed_rpm": rpm, "speed_rad_s": rpm / rpm_per, "speed_hz": rpm / 60,
+                "mesh_frequency_hz": nl.mesh_frequency_hz}  # fmt: skip
+        cols.update(nl.columns())
+        cols.update(lin.columns("_linear"))
+        if iso is not None:
+            cols.update({"iso_resonance_ratio_N": iso.N, "iso_Kv": iso.Kv})
+        save_csv(out / "sweep.csv", cols, f"{Path(args.config).name}: standalone solver, "
+                 f"{args.transient} + {args.periods} mesh periods at {args.steps_per_period} "
+                 f"steps per speed; static mesh force {nl.static_force:.6g} N"
+                 + (f"; ISO n_E1 = {iso.details['n_E1_input_rpm']:.6g} input rpm, N_S = "
+                    f"{iso.N_S:.4g}" if iso is not None else ""))  # fmt: skip
+        fig, _ = plot_speed_sweep([nl, lin], iso=iso,
+                                  title=f"{Path(args.config).name}: response across speed")  # fmt: skip
+        save_figure(fig, out / "sweep.png")
+        rows = [f"{'speed (rpm)':>11s} {'mesh (Hz)':>10s} {'DTE p-p (um)':>12s} "
+                f"{'DTE rms (um)':>12s} {'K_dyn':>7s} {'K_dyn lin':>9s} "
+                f"{'ISO K_v':>7s} {'contact loss':>12s}"]  # fmt: skip
+        for i in range(rpm.size):
+            kv = f"{iso.Kv[i]:7.3f}" if iso is not None else f"{'-':>7s}"
+            rows.append(f"{rpm[i]:11.1f} {nl.mesh_frequency_hz[i]:10.1f} {nl.dte_ptp[i] * 1e6:12.4g} "
+                        f"{nl.dte_rms[i] * 1e6:12.4g} {nl.dynamic_factor[i]:7.3f} "
+                        f"{lin.dynamic_factor[i]:9.3f} {kv} {100 * nl.contact_loss[i]:11.1f}%")  # fmt: skip
+        table = "\n".join(rows)
+        print(table)
+        k = int(np.argmax(nl.dynamic_factor))
+        print(f"largest dynamic factor {nl.dynamic_factor[k]:.4g} at {rpm[k]:.6g} rpm "
+              f"(mesh {nl.mesh_frequency_hz[k]:.6g} Hz); sweep.png and sweep.csv in {out}/")  # fmt: skip
+        sections.append(("Speed sweep (nonlinear and linear mesh, ISO 6336-1 K_v)", table,
+                         ["sweep.png"]))  # fmt: skip
     elif args.action == "response":
         if args.start is None or args.stop is None:
             raise CLIError("gearbox response: give --start and --stop (mesh frequency ratio Omega)")
@@ -390,11 +520,13 @@ def cmd_gearbox(args):
         save_figure(fig, out / "response.png")
         br.to_csv(out / "response.csv")
         print(f"{len(br.values)} orbits in {br.wall_time:.2f} s (input speed "
-              f"{br.input_speed.min():.5g} to {br.input_speed.max():.5g} rad/s), "
+              f"{br.input_speed.min():.5g} to {br.input_speed.max():.5g} rad/s = "
+              f"{br.input_speed.min() * rpm_per:.5g} to {br.input_speed.max() * rpm_per:.5g} rpm), "
               f"{int(np.sum(~br.stable))} unstable")  # fmt: skip
         for sp in br.special:
             print(f"  {sp.kind} at Omega = {sp.value:.6g}")
         print(f"response.png and response.csv in {out}/")
+        sections.append(("Harmonic-balance branch", None, ["response.png"]))
     else:
         m = gm.mbs.GearboxModel(cfg)
         res = m.simulate(periods=args.periods, transient=args.transient,
@@ -403,10 +535,17 @@ def cmd_gearbox(args):
         fig, _ = res.plot()
         save_figure(fig, out / "gearbox.png")
         d = np.atleast_2d(res.delta)
+        rows = []
         for mesh, row in zip(cfg.meshes, d):
-            print(f"{mesh.name}: DTE mean {row.mean() * 1e6:.4g} um, "
-                  f"peak-to-peak {np.ptp(row) * 1e6:.4g} um")  # fmt: skip
+            rows.append(f"{mesh.name}: DTE mean {row.mean() * 1e6:.4g} um (it includes the static "
+                        f"deflection {cfg.static_mesh_force(mesh) / mesh.stiffness * 1e6:.4g} um), "
+                        f"peak-to-peak {np.ptp(row) * 1e6:.4g} um")  # fmt: skip
+        print("\n".join(rows))
         print(f"gearbox.npz and gearbox.png in {out}/ ({res.wall_time:.2f} s in exudyn)")
+        sections.append(("Time simulation (exudyn)", "\n".join(rows), ["gearbox.png"]))
+    if args.report:
+        _gearbox_report(out, Path(args.config).name, description, sections)
+        print(f"report.md in {out}/")
     return 0
 
 
@@ -525,15 +664,29 @@ def make_parser():
     g = sub.add_parser("gearbox", help="geared rotor-bearing system from a TOML description "
                        "(shafts, gears, bearings, meshes): modes, Campbell diagram, simulation")  # fmt: skip
     g.add_argument("config", help="TOML file (see examples/gearbox_two_shafts.toml)")
-    g.add_argument("action", choices=["modes", "campbell", "simulate", "response"])
-    g.add_argument("--out", default="gearmbs-gearbox", help="output folder")
-    g.add_argument("--periods", type=int, default=50, help="simulate: recorded mesh periods")
-    g.add_argument("--transient", type=int, default=50, help="simulate: discarded mesh periods")
+    g.add_argument("action", choices=["modes", "campbell", "simulate", "sweep", "response"])
+    g.add_argument("--out", default="gearmbs-gearbox", help="output folder (default %(default)s)")
+    g.add_argument("--periods", type=int, default=50,
+                   help="simulate, sweep: recorded mesh periods (default %(default)s)")  # fmt: skip
+    g.add_argument("--transient", type=int, default=50,
+                   help="simulate, sweep: discarded mesh periods (default %(default)s)")  # fmt: skip
     g.add_argument("--steps-per-period", type=int, default=256, dest="steps_per_period",
-                   help="simulate: RK4 steps per period of the first mesh")  # fmt: skip
+                   help="simulate, sweep: RK4 steps per period of the first mesh (default "
+                   "%(default)s)")  # fmt: skip
+    g.add_argument("--rpm", default=None,
+                   help="sweep: input speeds first:last:count in rpm, e.g. 500:6000:56")  # fmt: skip
     g.add_argument("--max-speed", type=float, default=None, dest="max_speed",
                    help="campbell: top input speed (rad/s), default 2.5x the nominal")  # fmt: skip
-    g.add_argument("--num", type=int, default=41, help="campbell: number of speeds")
+    g.add_argument("--max-rpm", type=float, default=None, dest="max_rpm",
+                   help="campbell: top input speed in rpm (instead of --max-speed)")  # fmt: skip
+    g.add_argument("--num", type=int, default=41,
+                   help="campbell: number of speeds (default %(default)s)")  # fmt: skip
+    g.add_argument("--show", type=int, default=12,
+                   help="modes, campbell: rows printed (default %(default)s)")  # fmt: skip
+    g.add_argument("--all", action="store_true",
+                   help="modes, campbell: print every mode / critical speed")  # fmt: skip
+    g.add_argument("--report", action="store_true",
+                   help="also write report.md (description, tables, figures) in --out")  # fmt: skip
     g.add_argument("--start", type=float, default=None,
                    help="response: first mesh frequency ratio Omega (harmonic balance)")  # fmt: skip
     g.add_argument("--stop", type=float, default=None, help="response: last Omega")

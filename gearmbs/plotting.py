@@ -352,3 +352,155 @@ def plot_branch(branch, sweep=None, measure="peak_to_peak", ax=None, title=None)
     ax.legend(fontsize=8)
     ax.set_title(title or "Periodic orbits by harmonic balance with Floquet stability")
     return fig, ax
+
+
+def plot_speed_sweep(sweeps, iso=None, critical=None, title=None):
+    """Response across input speed in engineering units: DTE, dynamic factor, bearing
+    forces and contact loss against rpm (mesh frequency on the top axis).
+
+    Parameters
+    ----------
+    sweeps : sequence of :class:`gearmbs.dynamic_factor.SpeedSweep`
+        Overlaid (e.g. the nonlinear and the linear model), each named by its ``label``.
+    iso : IsoKv, optional
+        ISO 6336-1 K_v at the same speeds, drawn on the dynamic-factor panel.
+    critical : sequence of float, optional
+        Critical speeds (rpm) marked as vertical lines.
+    """
+    plt = _plt()
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True, layout="constrained")
+    a_dte, a_kv, a_brg, a_loss = axes.flat
+    for j, sw in enumerate(sweeps):
+        ls = "-" if j == 0 else "--"
+        a_dte.plot(sw.rpm, sw.dte_ptp * 1e6, ls, color=f"C{j}", lw=1.2,
+                   label=f"{sw.label}: peak-to-peak")  # fmt: skip
+        a_dte.plot(sw.rpm, sw.dte_rms * 1e6, ls, color=f"C{j}", lw=0.7, alpha=0.7,
+                   label=f"{sw.label}: RMS")  # fmt: skip
+        a_kv.plot(sw.rpm, sw.dynamic_factor, ls, color=f"C{j}", label=f"{sw.label}: max F / F_static")
+        for k, (b, amp) in enumerate(sw.bearing_force_amplitude.items()):
+            a_brg.plot(sw.rpm, amp, ls, color=f"C{(k + 2) % 10}", lw=1.0,
+                       label=f"{b}" if j == 0 else None)  # fmt: skip
+        a_loss.plot(sw.rpm, 100 * sw.contact_loss, ls, color=f"C{j}", label=sw.label)
+    if iso is not None:
+        a_kv.plot(sweeps[0].rpm, iso.Kv, "k:", lw=1.5, label="ISO 6336-1 K_v (Method B)")
+        nE = iso.details.get("n_E1_input_rpm")
+        if nE:
+            for n, lab in ((iso.N_S, "N_S"), (1.15, "1.15"), (1.5, "1.5")):
+                a_kv.axvline(n * nE, color="0.6", lw=0.6, ls="-.")
+            a_kv.axvline(nE, color="k", lw=0.8, ls="-.", label=f"ISO N = 1 ({nE:.0f} rpm)")
+    for rpm in critical or ():
+        for ax in axes.flat:
+            ax.axvline(rpm, color="0.75", lw=0.6, zorder=0)
+    a_dte.set_ylabel("dynamic transmission error (um)")
+    a_kv.set_ylabel("dynamic factor (1)")
+    a_brg.set_ylabel("bearing force amplitude (N)\n(half peak-to-peak of |F|)")
+    a_loss.set_ylabel("contact loss (% of the time)")
+    for ax in axes[1]:
+        ax.set_xlabel("input speed (rpm)")
+    sw = sweeps[0]
+    z = sw.mesh_frequency_hz[0] / sw.rpm[0]  # Hz per rpm
+    for ax in axes[0]:
+        top = ax.secondary_xaxis("top", functions=(lambda r, z=z: r * z, lambda f, z=z: f / z))
+        top.set_xlabel("mesh frequency (Hz)")
+    fig.legend(*_merged_handles(axes.flat), loc="outside lower center", ncols=4, fontsize=7,
+               frameon=False)  # fmt: skip
+    fig.suptitle(title or "response across speed")
+    return fig, axes
+
+
+def _merged_handles(axes):
+    handles, labels = [], []
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    return handles, labels
+
+
+def plot_waterfall(waterfall, quantity="dte", orders=(), critical=None, title=None, ax=None):
+    """Order map of a run-up: amplitude (colour, dB re the largest) over input speed (rpm)
+    and frequency (Hz), with the excitation orders drawn as lines.
+
+    `waterfall` is a :class:`gearmbs.runup.Waterfall`; `orders` ``(label, factor)`` as for
+    :func:`plot_campbell`; `critical` critical speeds (rpm) marked on the speed axis.
+    """
+    plt = _plt()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(8, 5), layout="constrained")
+    else:
+        fig = ax.figure
+    A = waterfall.amplitude[quantity]
+    ref = A.max() if A.max() > 0 else 1.0
+    db = 20 * np.log10(np.maximum(A / ref, 1e-6))
+    mesh = ax.pcolormesh(waterfall.rpm, waterfall.frequency_hz, db.T, shading="nearest",
+                         vmin=-60, vmax=0, cmap="viridis")  # fmt: skip
+    fmax = waterfall.frequency_hz[-1]
+    for label, factor in orders:
+        f = factor * waterfall.rpm / 60.0
+        ax.plot(waterfall.rpm, f, "w--", lw=0.8)
+        i = np.flatnonzero(f <= fmax)
+        if i.size:
+            ax.annotate(label, (waterfall.rpm[i[-1]], f[i[-1]]), color="w", fontsize=7,
+                        ha="right", va="bottom")  # fmt: skip
+    for rpm in critical or ():
+        ax.axvline(rpm, color="r", lw=0.6, ls=":")
+    ax.set_ylim(0, fmax)
+    ax.set_xlabel("input speed (rpm)")
+    ax.set_ylabel("frequency (Hz)")
+    unit = waterfall.units.get(quantity, "")
+    fig.colorbar(mesh, ax=ax, label=f"{quantity} amplitude (dB re {ref:.3g} {unit})")
+    ax.set_title(title or f"order map of the {waterfall.direction} ({quantity})")
+    return fig, ax
+
+
+def layout_problems(fig):
+    """Texts that stick out of the figure and legends that cover plotted points.
+
+    Returns a list of plain-language problems (empty when the figure is clean): any title,
+    axis label, tick label or legend whose bounding box leaves the figure, and any legend
+    inside an axes that covers a data point of that axes.
+    """
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    box = fig.bbox
+    problems = []
+
+    def inside(bb):
+        tol = 1.0  # pixel
+        return (bb.x0 >= box.x0 - tol and bb.y0 >= box.y0 - tol and bb.x1 <= box.x1 + tol
+                and bb.y1 <= box.y1 + tol)  # fmt: skip
+
+    texts = list(fig.texts) + ([fig._suptitle] if fig._suptitle is not None else [])
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        texts += [ax.title, ax._left_title, ax._right_title, ax.xaxis.label, ax.yaxis.label]
+        texts += [t for t in ax.get_xticklabels() + ax.get_yticklabels() if t.get_visible()]
+        texts += list(ax.texts)
+    for t in texts:
+        if t.get_visible() and t.get_text().strip():
+            bb = t.get_window_extent(r)
+            if not inside(bb):
+                problems.append(f"text {t.get_text()!r} is clipped by the figure edge")
+    legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend()]
+    for lg in legends:
+        bb = lg.get_window_extent(r)
+        if not inside(bb):
+            problems.append("a legend sticks out of the figure")
+    for ax in fig.axes:
+        lg = ax.get_legend()
+        if lg is None:
+            continue
+        bb = lg.get_window_extent(r)
+        for line in ax.get_lines():
+            xy = line.get_xydata()
+            if xy.size == 0:
+                continue
+            pts = ax.transData.transform(xy)
+            hit = ((pts[:, 0] > bb.x0) & (pts[:, 0] < bb.x1) & (pts[:, 1] > bb.y0)
+                   & (pts[:, 1] < bb.y1))  # fmt: skip
+            if np.any(hit) and line.get_marker() not in (None, "None", "", " "):
+                problems.append(f"the legend of {ax.get_title()!r} covers {int(hit.sum())} points "
+                                f"of {line.get_label()!r}")  # fmt: skip
+    return problems
