@@ -489,8 +489,8 @@ def cmd_gearbox(args):
         if iso is not None:
             cols.update({"iso_resonance_ratio_N": iso.N, "iso_Kv": iso.Kv})
         save_csv(out / "sweep.csv", cols, f"{Path(args.config).name}: standalone solver, "
-                 f"{args.transient} + {args.periods} mesh periods at {args.steps_per_period} "
-                 f"steps per speed; static mesh force {nl.static_force:.6g} N"
+                 f"{args.transient} + {args.periods} mesh periods per speed; static mesh "
+                 f"force {nl.static_force:.6g} N"
                  + (f"; ISO n_E1 = {iso.details['n_E1_input_rpm']:.6g} input rpm, N_S = "
                     f"{iso.N_S:.4g}" if iso is not None else ""))  # fmt: skip
         fig, _ = plot_speed_sweep([nl, lin], iso=iso,
@@ -530,7 +530,7 @@ def cmd_gearbox(args):
     else:
         m = gm.mbs.GearboxModel(cfg)
         res = m.simulate(periods=args.periods, transient=args.transient,
-                         steps_per_period=args.steps_per_period)  # fmt: skip
+                         steps_per_period=args.steps_per_period or 256)  # fmt: skip
         res.to_npz(out / "gearbox.npz")
         fig, _ = res.plot()
         save_figure(fig, out / "gearbox.png")
@@ -670,9 +670,9 @@ def make_parser():
                    help="simulate, sweep: recorded mesh periods (default %(default)s)")  # fmt: skip
     g.add_argument("--transient", type=int, default=50,
                    help="simulate, sweep: discarded mesh periods (default %(default)s)")  # fmt: skip
-    g.add_argument("--steps-per-period", type=int, default=256, dest="steps_per_period",
-                   help="simulate, sweep: RK4 steps per period of the first mesh (default "
-                   "%(default)s)")  # fmt: skip
+    g.add_argument("--steps-per-period", type=int, default=None, dest="steps_per_period",
+                   help="simulate, sweep: RK4 steps per period of the first mesh (default: "
+                   "256 for simulate; for sweep what the stiffest mode needs, at least 64)")  # fmt: skip
     g.add_argument("--rpm", default=None,
                    help="sweep: input speeds first:last:count in rpm, e.g. 500:6000:56")  # fmt: skip
     g.add_argument("--max-speed", type=float, default=None, dest="max_speed",

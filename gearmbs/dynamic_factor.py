@@ -228,7 +228,7 @@ class SpeedSweep:
         return cols
 
 
-def speed_sweep(config, rpm, periods=20, transient=200, steps_per_period=128, mesh=0,
+def speed_sweep(config, rpm, periods=20, transient=200, steps_per_period=None, mesh=0,
                 label="nonlinear", chunk=8):  # fmt: skip
     """Steady response at each input speed by the compiled standalone solver.
 
@@ -241,8 +241,9 @@ def speed_sweep(config, rpm, periods=20, transient=200, steps_per_period=128, me
         Recorded and discarded periods of the first mesh at each speed (each speed starts
         from the static state; the transient must outlast the free decay, about
         ``1 / (2 pi zeta)`` periods per e-fold).
-    steps_per_period : int
-        RK4 steps per mesh period.
+    steps_per_period : int, optional
+        RK4 steps per mesh period; default: 1.25 times what the stiffest mode needs for a
+        stable step at the lowest speed of each chunk, and at least 64.
     chunk : int
         Speeds integrated at a time (the full states are kept for the bearing forces).
 
@@ -250,8 +251,9 @@ def speed_sweep(config, rpm, periods=20, transient=200, steps_per_period=128, me
     -------
     SpeedSweep
     """
+    from .assembly import assemble
     from .gearbox import GearboxConfig
-    from .lateral import simulate_lateral_batch
+    from .lateral import max_frequency, mesh_frequency_at, simulate_lateral_batch
 
     cfg = GearboxConfig.from_dict(config)
     rpm = np.atleast_1d(np.asarray(rpm, float))
@@ -267,10 +269,16 @@ def speed_sweep(config, rpm, periods=20, transient=200, steps_per_period=128, me
     names = [b.name for b in cfg.bearings]
     bmax = {b: [] for b in names}
     bamp = {b: [] for b in names}
+    a = assemble(cfg)
+    w_max = max_frequency(a) if steps_per_period is None else None
     for i in range(0, rpm.size, int(chunk)):
-        batch = simulate_lateral_batch(cfg, rpm[i:i + chunk] * RPM, periods=periods,
-                                       transient=transient, steps_per_period=steps_per_period,
-                                       record="state")  # fmt: skip
+        part = rpm[i:i + chunk] * RPM
+        N = steps_per_period
+        if N is None:
+            T = 2 * math.pi / mesh_frequency_at(cfg, cfg.meshes[0], part.min())
+            N = max(64, math.ceil(1.25 * T * w_max / 2.5))
+        batch = simulate_lateral_batch(a, part, periods=periods, transient=transient,
+                                       steps_per_period=N, record="state")  # fmt: skip
         for k in range(batch.speeds.size):
             res = batch.result(k)
             d = batch.delta[k, mesh]

@@ -384,13 +384,17 @@ def plot_speed_sweep(sweeps, iso=None, critical=None, title=None):
     if iso is not None:
         a_kv.plot(sweeps[0].rpm, iso.Kv, "k:", lw=1.5, label="ISO 6336-1 K_v (Method B)")
         nE = iso.details.get("n_E1_input_rpm")
+        lo, hi = sweeps[0].rpm.min(), sweeps[0].rpm.max()
         if nE:
-            for n, lab in ((iso.N_S, "N_S"), (1.15, "1.15"), (1.5, "1.5")):
-                a_kv.axvline(n * nE, color="0.6", lw=0.6, ls="-.")
-            a_kv.axvline(nE, color="k", lw=0.8, ls="-.", label=f"ISO N = 1 ({nE:.0f} rpm)")
+            for n in (iso.N_S, 1.15, 1.5):
+                if lo <= n * nE <= hi:
+                    a_kv.axvline(n * nE, color="0.6", lw=0.6, ls="-.")
+            if lo <= nE <= hi:
+                a_kv.axvline(nE, color="k", lw=0.8, ls="-.", label=f"ISO N = 1 ({nE:.0f} rpm)")
     for rpm in critical or ():
         for ax in axes.flat:
             ax.axvline(rpm, color="0.75", lw=0.6, zorder=0)
+    a_dte.set_xlim(sweeps[0].rpm.min(), sweeps[0].rpm.max())
     a_dte.set_ylabel("dynamic transmission error (um)")
     a_kv.set_ylabel("dynamic factor (1)")
     a_brg.set_ylabel("bearing force amplitude (N)\n(half peak-to-peak of |F|)")
