@@ -240,3 +240,32 @@ def test_rigid_bearing_critical_speed_is_omega0_over_z1():
     assert row.kind == "torsional"
     assert len(cs.of_order("2x mesh mesh")) == 1 and cs.of_order("2x mesh mesh")[0].speed == (
         pytest.approx(w0 / 40, rel=1e-12))
+
+
+# ---- run-up and waterfall --------------------------------------------------------------
+
+
+def test_runup_waterfall_peaks_at_the_critical_speed_and_slow_ramps_approach_steady():
+    from gearmbs.critical_speeds import critical_speeds
+    from gearmbs.runup import run_up
+
+    cfg = GearboxConfig.from_dict(rigid_pair())
+    m = cfg.meshes[0]
+    crit = critical_speeds(cfg, np.linspace(1000, 30000, 4) * 2 * math.pi / 60)
+    row = crit.first_mesh_dominated("mesh mesh")
+    z = m.damping_ratio
+    errors = []
+    for duration in (0.05, 0.1):  # 10000 rpm in 50 ms and in 100 ms
+        wf = run_up(cfg, 15000, 25000, duration, steps_per_period=16).waterfall()
+        amp = wf.order(20.0, "mesh_force")
+        k = int(np.argmax(amp))
+        # the order map's peak sits at the table's critical speed within one window's span
+        assert abs(wf.rpm[k] - row.rpm) <= wf.resolution_rpm
+        # steady amplitude of the dynamic mesh force (linear closed form, as above)
+        N = wf.rpm / row.rpm
+        steady = m.stiffness * 2e-6 * np.abs(1 + 2j * z * N) * N**2 / np.abs(1 - N**2 + 2j * z * N)
+        off = np.abs(N - 1) > 0.15  # quasi-static away from the resonance band (2 zeta = 0.1)
+        assert np.all(np.abs(amp[off] / steady[off] - 1) < 0.01)
+        errors.append(abs(amp[k] / steady.max() - 1))
+    # passing the resonance twice as slowly brings the peak closer to the steady one
+    assert errors[1] < errors[0] < 0.05
