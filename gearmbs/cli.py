@@ -348,6 +348,17 @@ def cmd_reproduce(args):
     return 0
 
 
+def _rpm_range(text):
+    """``A:B`` (or ``A:B:N``, N ignored) -> first and last speed in rpm, both > 0."""
+    try:
+        a, b = (float(x) for x in text.split(":")[:2])
+    except ValueError:
+        raise CLIError(f"--rpm {text!r}: give first:last in rpm, e.g. 500:6000") from None
+    if not (a > 0 and b > 0 and a != b):
+        raise CLIError(f"--rpm {text!r}: need two different speeds > 0 (last < first: coast-down)")
+    return a, b
+
+
 def _rpm_grid(text):
     """``A:B:N`` -> N input speeds from A to B rpm."""
     import numpy as np
@@ -511,6 +522,53 @@ def cmd_gearbox(args):
               f"(mesh {nl.mesh_frequency_hz[k]:.6g} Hz); sweep.png and sweep.csv in {out}/")  # fmt: skip
         sections.append(("Speed sweep (nonlinear and linear mesh, ISO 6336-1 K_v)", table,
                          ["sweep.png"]))  # fmt: skip
+    elif args.action == "runup":
+        from gearmbs.runup import run_up
+
+        if args.rpm is None:
+            raise CLIError("gearbox runup: give --rpm first:last (rpm; last < first for a coast-down)")
+        a0, a1 = _rpm_range(args.rpm)
+        run = run_up(cfg, a0, a1, args.duration, steps_per_period=args.steps_per_period or 32)
+        wf = run.waterfall()
+        a = assemble(cfg)
+        lo, hi = sorted((a0, a1))
+        cs = critical_speeds(a, np.linspace(0.0, hi / rpm_per, 41), default_orders(cfg))
+        crit = [r.rpm for r in cs if lo <= r.rpm <= hi]
+        orders = default_orders(cfg)
+        mesh_factor = [f for lab, f in orders if lab.startswith("mesh")][0]
+        figs = []
+        names = ["dte", "mesh_force"] + [q for q in wf.amplitude if q.startswith("bearing")][:1]
+        for q in names:
+            fname = "waterfall_" + q.replace(" ", "_") + ".png"
+            fig, _ = wf.plot(q, orders=orders, critical=crit,
+                             title=f"{run.direction} {a0:g} to {a1:g} rpm in {args.duration:g} s: "
+                             f"{q}")  # fmt: skip
+            save_figure(fig, out / fname)
+            figs.append(fname)
+        cols = {"speed_rpm": wf.rpm, "speed_rad_s": wf.rpm / rpm_per,
+                "mesh_frequency_hz": mesh_factor * wf.rpm / 60}  # fmt: skip
+        for q in wf.amplitude:
+            cols[f"mesh_order_{q.replace(' ', '_')}_{wf.units[q]}"] = wf.order(mesh_factor, q)
+        save_csv(out / "runup_orders.csv", cols, f"{run.direction}: amplitude of the mesh order "
+                 f"(order tracking, windows of {wf.meta['window']} samples = "
+                 f"{wf.resolution_rpm:.4g} rpm)")  # fmt: skip
+        from gearmbs.io import save_npz
+
+        save_npz(out / "waterfall.npz", {"speed_rpm": wf.rpm, "frequency_hz": wf.frequency_hz,
+                                         **{f"amplitude_{q.replace(' ', '_')}": v
+                                            for q, v in wf.amplitude.items()}},
+                 units=wf.units, direction=run.direction, window=wf.meta["window"])  # fmt: skip
+        trk = cols[f"mesh_order_dte_um"]
+        k = int(np.nanargmax(trk))
+        table = (f"{run.direction} {a0:g} -> {a1:g} rpm in {args.duration:g} s "
+                 f"({run.t.size} samples, {run.wall_time:.1f} s of integration); mesh-order DTE "
+                 f"peak {trk[k]:.4g} um at {wf.rpm[k]:.6g} rpm (window resolution "
+                 f"{wf.resolution_rpm:.4g} rpm)\ncritical speeds in the range:\n"
+                 + "\n".join(cs.table().splitlines()[:1] + [ln for r, ln in zip(cs, cs.table().splitlines()[1:])
+                                                            if lo <= r.rpm <= hi]))  # fmt: skip
+        print(table)
+        print(f"{', '.join(figs)}, runup_orders.csv and waterfall.npz in {out}/")
+        sections.append(("Run-up: waterfall and order tracks", table, figs))
     elif args.action == "response":
         if args.start is None or args.stop is None:
             raise CLIError("gearbox response: give --start and --stop (mesh frequency ratio Omega)")
@@ -664,7 +722,7 @@ def make_parser():
     g = sub.add_parser("gearbox", help="geared rotor-bearing system from a TOML description "
                        "(shafts, gears, bearings, meshes): modes, Campbell diagram, simulation")  # fmt: skip
     g.add_argument("config", help="TOML file (see examples/gearbox_two_shafts.toml)")
-    g.add_argument("action", choices=["modes", "campbell", "simulate", "sweep", "response"])
+    g.add_argument("action", choices=["modes", "campbell", "simulate", "sweep", "runup", "response"])
     g.add_argument("--out", default="gearmbs-gearbox", help="output folder (default %(default)s)")
     g.add_argument("--periods", type=int, default=50,
                    help="simulate, sweep: recorded mesh periods (default %(default)s)")  # fmt: skip
@@ -674,7 +732,10 @@ def make_parser():
                    help="simulate, sweep: RK4 steps per period of the first mesh (default: "
                    "256 for simulate; for sweep what the stiffest mode needs, at least 64)")  # fmt: skip
     g.add_argument("--rpm", default=None,
-                   help="sweep: input speeds first:last:count in rpm, e.g. 500:6000:56")  # fmt: skip
+                   help="sweep: input speeds first:last:count in rpm, e.g. 500:6000:56; "
+                   "runup: first:last (a coast-down when last < first)")  # fmt: skip
+    g.add_argument("--duration", type=float, default=1.0,
+                   help="runup: ramp time in s (default %(default)s)")  # fmt: skip
     g.add_argument("--max-speed", type=float, default=None, dest="max_speed",
                    help="campbell: top input speed (rad/s), default 2.5x the nominal")  # fmt: skip
     g.add_argument("--max-rpm", type=float, default=None, dest="max_rpm",
