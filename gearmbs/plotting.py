@@ -77,7 +77,8 @@ def plot_result(result, kind="overview", periods_shown=20, title=None, spectrum=
             ax.set_xlabel(u_label if phys is not None else r"$u$")
             ax.set_ylabel(r"$du/d\tau$")
             ax.set_title("phase portrait")
-            ax.legend(loc="upper right", fontsize=7)
+            # outside the axes: inside, it covered Poincare points of wide orbits
+            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     if title:
         fig.suptitle(title)
     return fig
@@ -94,8 +95,18 @@ def plot_bifurcation(bif, ax=None, title=None):
         ax.plot(np.full(len(pts), v), pts, ",k", alpha=0.5)
     ax.set_xlabel(bif.name)
     ax.set_ylabel(r"Poincaré $u$")
-    ax.set_title(title or f"bifurcation diagram ({bif.direction} sweep)")
+    ax.set_title(_wrap_title(ax, title or f"bifurcation diagram ({bif.direction} sweep)"),
+                 fontsize=9)  # fmt: skip
     return fig
+
+
+def _wrap_title(ax, text, fontsize=9):
+    """Break a title into lines that fit the width of `ax` (long titles were clipped)."""
+    import textwrap
+
+    width_in = ax.figure.get_figwidth() * ax.get_position().width
+    chars = max(20, int(width_in * 72 / (0.55 * fontsize)))  # mean glyph about 0.55 em
+    return "\n".join(textwrap.wrap(text, chars)) if len(text) > chars else text
 
 
 def plot_frequency_response(curves, labels, measure="rms", ax=None, title=None):
@@ -140,24 +151,32 @@ def plot_overlay(tau, reference, other, labels=("SDOF", "exudyn"), title=None):
 
 
 def plot_phase_portraits(results, labels, ncols=3, title=None):
-    """Grid of phase portraits with Poincare points (Figs. 5 and 7)."""
+    """Grid of phase portraits with Poincare points (Figs. 5 and 7).
+
+    One legend below the panels (inside a panel it covered Poincare points); axes in um of
+    mesh deflection when the results carry physical parameters.
+    """
     plt = _plt()
     n = len(results)
     nrows = -(-n // ncols)
     fig, axes = plt.subplots(
-        nrows, ncols, figsize=(3.6 * ncols, 3.1 * nrows), squeeze=False, layout="constrained"
+        nrows, ncols, figsize=(3.6 * ncols, 3.1 * nrows + 0.4), squeeze=False, layout="constrained"
     )
     for k, (ax, r, lab) in enumerate(zip(axes.flat, results, labels)):
         ax.plot(r.u, r.du, lw=0.3, alpha=0.6, label="trajectory")
         pu, pdu = r.poincare()
-        ax.plot(pu, pdu, ".", ms=2.5, color="C3", label="Poincare points")
-        ax.set_title(lab, fontsize=9)
-        ax.set_xlabel("$u$")
-        ax.set_ylabel(r"$du/d\tau$")
-        if k == 0:
-            ax.legend(loc="upper right", fontsize=7)
+        ax.plot(pu, pdu, ".", ms=2.5, color="C3", label="Poincare points (once per mesh period)")
+        ax.set_title(_wrap_title(ax, str(lab)), fontsize=9)
+        phys = getattr(r, "physical", None)
+        if phys is not None:
+            ax.set_xlabel(f"u = q / l (l = {phys.l * 1e6:g} um)")
+        else:
+            ax.set_xlabel("u (mesh deflection / l, dimensionless)")
+        ax.set_ylabel(r"$du/d\tau$ (dimensionless)")
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
+    fig.legend(*_merged_handles(axes.flat[:1]), loc="outside lower center", ncols=2, fontsize=8,
+               frameon=False)  # fmt: skip
     if title:
         fig.suptitle(title, fontsize=10)
     return fig
@@ -422,12 +441,14 @@ def _merged_handles(axes):
     return handles, labels
 
 
-def plot_waterfall(waterfall, quantity="dte", orders=(), critical=None, title=None, ax=None):
+def plot_waterfall(waterfall, quantity="dte", orders=(), critical=None, title=None, ax=None,
+                   max_frequency=None):
     """Order map of a run-up: amplitude (colour, dB re the largest) over input speed (rpm)
     and frequency (Hz), with the excitation orders drawn as lines.
 
     `waterfall` is a :class:`gearmbs.runup.Waterfall`; `orders` ``(label, factor)`` as for
-    :func:`plot_campbell`; `critical` critical speeds (rpm) marked on the speed axis.
+    :func:`plot_campbell`; `critical` critical speeds (rpm) marked on the speed axis;
+    `max_frequency` (Hz) the top of the map, default 1.25 times the highest order line.
     """
     plt = _plt()
     if ax is None:
@@ -440,6 +461,10 @@ def plot_waterfall(waterfall, quantity="dte", orders=(), critical=None, title=No
     mesh = ax.pcolormesh(waterfall.rpm, waterfall.frequency_hz, db.T, shading="nearest",
                          vmin=-60, vmax=0, cmap="viridis")  # fmt: skip
     fmax = waterfall.frequency_hz[-1]
+    if max_frequency is not None:
+        fmax = min(fmax, max_frequency)
+    elif orders:
+        fmax = min(fmax, 1.25 * max(f for _, f in orders) * waterfall.rpm.max() / 60.0)
     for label, factor in orders:
         f = factor * waterfall.rpm / 60.0
         ax.plot(waterfall.rpm, f, "w--", lw=0.8)
@@ -448,7 +473,9 @@ def plot_waterfall(waterfall, quantity="dte", orders=(), critical=None, title=No
             ax.annotate(label, (waterfall.rpm[i[-1]], f[i[-1]]), color="w", fontsize=7,
                         ha="right", va="bottom")  # fmt: skip
     for rpm in critical or ():
-        ax.axvline(rpm, color="r", lw=0.6, ls=":")
+        if waterfall.rpm.min() <= rpm <= waterfall.rpm.max():
+            ax.axvline(rpm, color="r", lw=0.6, ls=":")
+    ax.set_xlim(waterfall.rpm.min(), waterfall.rpm.max())
     ax.set_ylim(0, fmax)
     ax.set_xlabel("input speed (rpm)")
     ax.set_ylabel("frequency (Hz)")
@@ -480,7 +507,10 @@ def layout_problems(fig):
         if not ax.get_visible():
             continue
         texts += [ax.title, ax._left_title, ax._right_title, ax.xaxis.label, ax.yaxis.label]
-        texts += [t for t in ax.get_xticklabels() + ax.get_yticklabels() if t.get_visible()]
+        for axis, lim in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+            lo, hi = min(lim), max(lim)
+            texts += [t for loc, t in zip(axis.get_majorticklocs(), axis.get_majorticklabels())
+                      if lo <= loc <= hi and t.get_visible()]  # drawn ticks only
         texts += list(ax.texts)
     for t in texts:
         if t.get_visible() and t.get_text().strip():

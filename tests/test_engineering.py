@@ -269,3 +269,89 @@ def test_runup_waterfall_peaks_at_the_critical_speed_and_slow_ramps_approach_ste
         errors.append(abs(amp[k] / steady.max() - 1))
     # passing the resonance twice as slowly brings the peak closer to the steady one
     assert errors[1] < errors[0] < 0.05
+
+
+# ---- figures: nothing clipped, no legend over data ---------------------------------------
+
+
+class _Orbit:
+    """A stand-in result whose Poincare points fill the whole phase plane."""
+
+    def __init__(self, seed):
+        rng = np.random.default_rng(seed)
+        self.tau = np.linspace(0, 200, 4001)
+        self.u = np.cos(self.tau)
+        self.du = -np.sin(self.tau)
+        self._p = rng.uniform(-1, 1, (2, 400))
+        self.steps_per_period = 20
+
+    def poincare(self):
+        return self._p[0], self._p[1]
+
+
+def test_figures_keep_text_inside_and_legends_off_the_data():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from gearmbs import plotting as P
+    from gearmbs.assembly import Campbell
+    from gearmbs.dynamic_factor import SpeedSweep, iso_kv
+    from gearmbs.runup import Waterfall
+
+    figs = {}
+    # Fig. 7 style: the Poincare points cover every part of each panel, so a legend in a
+    # panel would hide some of them
+    figs["phase portraits"] = P.plot_phase_portraits(
+        [_Orbit(k) for k in range(6)], [f"Omega = {w}: a long label, chaotic" for w in range(6)],
+        title="Fig. 7: phase portraits at six frequency ratios\n(two lines of parameters)")
+    class _Bif:
+        name, direction = "Omega", "up"
+        values = np.linspace(0.5, 3.5, 20)
+        points = [np.linspace(-1, 1, 5)] * 20
+
+    fig, axes = plt.subplots(3, 1, figsize=(9, 10), layout="constrained")
+    for ax in axes:
+        P.plot_bifurcation(_Bif(), ax=ax, title="Poincare points over the frequency ratio, up "
+                           "sweep (zeta = 0.05, F0 = 0.1, b = 1, sigma = 0.2, e = 3.45 / 0.26 / "
+                           "0.45 at phases 0, pi, 0, a sentence that is long)")
+    figs["bifurcation"] = fig
+    s = np.linspace(0, 600, 13)
+    f = np.tile(np.linspace(500, 6000, 12) * 2 * np.pi, (13, 1)) + s[:, None]
+    cb = Campbell(s, f, np.zeros_like(f), np.full(f.shape, "forward"))
+    figs["campbell"] = P.plot_campbell(cb, orders=[("1x input", 1.0), ("mesh mesh", 20.0)],
+                                       labels=[f"coupled: input {k} %, output 12 %; mesh 30 %"
+                                               for k in range(12)])[0]
+    rpm = np.linspace(1000, 6000, 11)
+    one = np.linspace(1, 2, 11)
+    sw = SpeedSweep(rpm, rpm / 3, 3000.0, one * 1e-6, one * 3e-7, one, one * 3000, one * 0,
+                    {"input-drive-end": one * 100}, {"input-drive-end": one * 10})
+    kv = iso_kv(rpm / 4000, 14.0, 200.0, 1.6, 5.0, 5.0)
+    kv.details = {"n_E1_input_rpm": 4000.0}
+    figs["speed sweep"] = P.plot_speed_sweep([sw, sw], iso=kv)[0]
+    wf = Waterfall(rpm, np.linspace(0, 5000, 101), {"dte": np.ones((11, 101))}, {"dte": "um"},
+                   500.0, meta={"window": 200})
+    figs["waterfall"] = P.plot_waterfall(wf, orders=[("mesh", 20.0), ("2x mesh", 40.0)],
+                                         critical=[2000.0, 9000.0])[0]
+    for name, fig in figs.items():
+        assert P.layout_problems(fig) == [], name
+        plt.close(fig)
+
+
+def test_layout_check_finds_a_covering_legend_and_a_clipped_title():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from gearmbs.plotting import layout_problems
+
+    fig, ax = plt.subplots(figsize=(3, 2))
+    x = np.random.default_rng(0).uniform(0, 1, (2, 300))
+    ax.plot(x[0], x[1], ".", label="Poincare points")
+    ax.legend(loc="upper right")
+    ax.set_title("a title much too long for a figure three inches wide, it runs off the edge")
+    problems = layout_problems(fig)
+    assert any("covers" in p for p in problems) and any("clipped" in p for p in problems)
+    plt.close(fig)
