@@ -266,9 +266,7 @@ def speed_sweep(config, rpm, periods=20, transient=200, steps_per_period=None, m
                                  "a loaded mesh (the dynamic factor is relative to the static "
                                  "force)")  # fmt: skip
     out = {k: [] for k in ("ptp", "rms", "fmax", "loss")}
-    names = [b.name for b in cfg.bearings]
-    bmax = {b: [] for b in names}
-    bamp = {b: [] for b in names}
+    bmax, bamp = {}, {}  # bearings with forces (rigid ones have none)
     a = assemble(cfg)
     w_max = max_frequency(a) if steps_per_period is None else None
     for i in range(0, rpm.size, int(chunk)):
@@ -289,8 +287,8 @@ def speed_sweep(config, rpm, periods=20, transient=200, steps_per_period=None, m
             out["loss"].append(float(np.mean(F <= 0.0)))
             for b, f in res.bearing_forces.items():
                 r = np.hypot(f[:, 0], f[:, 1])
-                bmax[b].append(r.max())
-                bamp[b].append((r.max() - r.min()) / 2)
+                bmax.setdefault(b, []).append(r.max())
+                bamp.setdefault(b, []).append((r.max() - r.min()) / 2)
     fmax = np.array(out["fmax"])
     ratio = cfg.gear(m.driving).teeth * abs(cfg.speed_ratio(cfg.carrier(m.driving)))
     return SpeedSweep(rpm, ratio * rpm / 60.0, F0, np.array(out["ptp"]), np.array(out["rms"]),

@@ -355,3 +355,76 @@ def test_layout_check_finds_a_covering_legend_and_a_clipped_title():
     problems = layout_problems(fig)
     assert any("covers" in p for p in problems) and any("clipped" in p for p in problems)
     plt.close(fig)
+
+
+# ---- the command line -------------------------------------------------------------------
+
+RIGID_PAIR_TOML = """
+[[gears]]
+name = "pinion"
+teeth = 20
+module = 0.003
+face_width = 0.03
+bore_diameter = 0.02
+[[gears]]
+name = "wheel"
+teeth = 60
+module = 0.003
+face_width = 0.03
+bore_diameter = 0.04
+[[bearings]]
+name = "b1"
+gear = "pinion"
+rigid = true
+kxx = 0
+kyy = 0
+[[bearings]]
+name = "b2"
+gear = "wheel"
+rigid = true
+kxx = 0
+kyy = 0
+[[meshes]]
+name = "mesh"
+driving = "pinion"
+driven = "wheel"
+error = [[2.0e-6, 0.0]]
+phase = "time"
+[operation]
+input_speed_rpm = 3000.0
+input_torque = 100.0
+"""
+
+
+def test_cli_modes_compact_and_sweep_in_engineering_units(tmp_path, capsys):
+    from gearmbs.cli import main
+
+    assert main(["gearbox", str(EXAMPLE), "modes", "--out", str(tmp_path / "m")]) == 0
+    text = capsys.readouterr().out
+    first = text.splitlines()[:2]
+    assert first[0] == "operating point:" and "3000 rpm" in first[1]
+    assert "[geometry]" in text and "[default]" in text
+    assert "more modes up to" in text and "  13 " not in text  # 12 rows by default
+    assert (tmp_path / "m" / "description.txt").read_text().startswith("operating point:")
+    cfg = tmp_path / "pair.toml"
+    cfg.write_text(RIGID_PAIR_TOML)
+    out = tmp_path / "s"
+    assert main(["gearbox", str(cfg), "sweep", "--rpm", "15000:25000:5", "--periods", "5",
+                 "--transient", "150", "--steps-per-period", "64", "--out", str(out),
+                 "--report"]) == 0
+    header = [ln for ln in (out / "sweep.csv").read_text().splitlines() if not ln.startswith("#")][0]
+    for col in ("speed_rpm", "speed_rad_s", "mesh_frequency_hz", "dte_peak_to_peak_um",
+                "dynamic_factor", "dynamic_factor_linear", "iso_Kv", "contact_loss_fraction"):
+        assert col in header.split(",")
+    report = (out / "report.md").read_text()
+    assert "![sweep.png](sweep.png)" in report and "values from geometry or defaults" in report
+    assert gm.io.check_manifest(out) == []
+
+
+def test_disc_inertia_docstring_example_runs():
+    import doctest
+
+    from gearmbs import gearbox
+
+    fails, tried = doctest.testmod(gearbox, optionflags=doctest.NORMALIZE_WHITESPACE)[:2]
+    assert tried > 0 and fails == 0
