@@ -8,7 +8,8 @@ to the folder given (default gearmbs-output/reducer):
 - ``critical_speeds.csv`` and ``campbell.png``: labelled modes, order lines, crossings;
 - ``dynamic_factor.png`` / ``.csv``: the computed dynamic factor (nonlinear and linear
   mesh) against ISO 6336-1 K_v (Method B) across speed, for the reducer and the seed pair;
-- ``waterfall_dte.png``: a run-up through the first mesh-dominated critical speed::
+- ``waterfall_dte_*.png``: run-ups through the first mesh-dominated critical speed, with
+  the linear and the nonlinear mesh::
 
     python examples/reducer_20_60.py [OUT]
 """
@@ -79,15 +80,19 @@ if __name__ == "__main__":
     seed = lumped_pair_config(gm.presets.seed_paper(), ({"kxx": 8e8, "kyy": 5e8},
                                                         {"kxx": 6e8, "kyy": 4e8}))  # fmt: skip
     seed_nE = iso_kv_for_mesh(seed, [1.0]).details["n_E1_input_rpm"]
-    dynamic_factor(seed, "seed_pair", out, np.linspace(0.4, 1.8, 36) * seed_nE)
+    dynamic_factor(seed, "seed_pair", out, np.linspace(0.4, 2.4, 41) * seed_nE)
 
+    # the linear mesh meets the table's critical speed; the nonlinear one (backlash,
+    # contact loss at resonance) softens and peaks lower on a run-up
     lo, hi = 0.8 * first.rpm, 1.2 * first.rpm
-    run = run_up(cfg, lo, hi, 0.2)
-    wf = run.waterfall()
-    fig, _ = wf.plot("dte", orders=orders, critical=[r.rpm for r in cs])
-    save_figure(fig, out / "waterfall_dte.png", close=True)
-    trk = wf.order(first.factor, "dte")
-    k = int(np.argmax(trk))
-    print(f"run-up {lo:.0f} -> {hi:.0f} rpm in 0.2 s: mesh-order DTE peak at {wf.rpm[k]:.6g} rpm "
-          f"(table {first.rpm:.6g} rpm, window {wf.resolution_rpm:.4g} rpm)")
+    for name, c in (("linear_mesh", linear_mesh_config(cfg)), ("nonlinear", cfg)):
+        wf = run_up(c, lo, hi, 0.2).waterfall()
+        fig, _ = wf.plot("dte", orders=orders, critical=[r.rpm for r in cs],
+                         title=f"run-up {lo:.0f} to {hi:.0f} rpm in 0.2 s, {name}: DTE")  # fmt: skip
+        save_figure(fig, out / f"waterfall_dte_{name}.png", close=True)
+        trk = wf.order(first.factor, "mesh_force")
+        k = int(np.argmax(trk))
+        print(f"run-up {lo:.0f} -> {hi:.0f} rpm in 0.2 s, {name}: mesh-order force peak "
+              f"{trk[k]:.5g} N at {wf.rpm[k]:.6g} rpm (table {first.rpm:.6g} rpm, window "
+              f"{wf.resolution_rpm:.4g} rpm)")  # fmt: skip
     print(f"figures and tables in {out}/")

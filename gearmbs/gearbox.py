@@ -608,8 +608,12 @@ def _gear_defaults(entry, index, shafts, sources):
     entry = {_ALIASES.get(k, k): v for k, v in entry.items()}
     name = entry.get("name", f"gear{index + 1}")
     key = f"gears[{name}]"
+    if "pressure_angle" not in entry:
+        sources.append((f"{key}.pressure_angle", "default: 20 deg"))
     missing = [n for n in ("mass", "polar_inertia") if n not in entry]
     if not missing:
+        if "diametral_inertia" not in entry:
+            sources.append((f"{key}.diametral_inertia", "default: half the polar inertia (thin disc)"))
         return entry
     if "diametral_inertia" not in entry:
         missing.append("diametral_inertia")
@@ -713,6 +717,14 @@ class GearboxConfig:
             entries = config.get(t, [])
             if not isinstance(entries, (list, tuple)):
                 raise GearParameterError(t, entries, "an array of tables ([[...]] in TOML)")
+            if t == "shafts":
+                for i, e in enumerate(entries):
+                    if isinstance(e, dict):
+                        left = [k for k in ("E", "density") if k not in e]
+                        if left:
+                            sources.append((f"shafts[{e.get('name', f'shaft{i + 1}')}]."
+                                            + "/".join(left), "default: steel (E 210 GPa, "
+                                            "G = E / 2.6, 7850 kg/m^3)"))  # fmt: skip
             if t == "gears":
                 shafts = {s.name: s for s in tables["shafts"]}
                 entries = [_gear_defaults(e, i, shafts, sources) for i, e in enumerate(entries)]
