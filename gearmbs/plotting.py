@@ -212,7 +212,8 @@ def plot_campbell(campbell, ax=None, orders=(), max_modes=12, title=None, labels
                 if labels is not None and first and j < len(labels):
                     lab = f"{j + 1}: {f[0]:.0f} Hz, {labels[j]}"
                     first = False
-                ax.plot(rpm[sel], f[sel], ls, color=f"C{j % 10}", marker=".", ms=3, label=lab)
+                color = plt.cm.tab20(j % 20) if n > 10 else f"C{j}"  # distinct for 12 modes
+                ax.plot(rpm[sel], f[sel], ls, color=color, marker=".", ms=3, label=lab)
     fmax = campbell.frequencies[:, :n].max() / (2 * np.pi)
     for label, factor in orders:
         ax.plot(rpm, factor * campbell.speeds / (2 * np.pi), "-", color="0.45", lw=0.8)
