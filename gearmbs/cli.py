@@ -427,20 +427,21 @@ def cmd_gearbox(args):
         rows = [f"{'mode':>4s} {'f (Hz)':>11s} {'omega (rad/s)':>13s}  mode shape (kinetic-energy "
                 "shares; mesh strain share)"]  # fmt: skip
         rows += [f"{j + 1:4d} {md.frequency_hz[j]:11.3f} {md.omega[j]:13.1f}  {labels[j]}"
-                 for j in range(n)]  # fmt: skip
+                 for j in range(md.omega.size)]  # fmt: skip
+        _write_text(out / "modes.txt", "\n".join(rows) + "\n")  # every mode
+        rows = rows[:n + 1]
         if n < md.omega.size:
             rows.append(f"... {md.omega.size - n} more modes up to {md.frequency_hz[-1]:.6g} Hz "
-                        "(--all lists them; all are in modes.csv)")  # fmt: skip
+                        "(--all prints them; all are in modes.txt and modes.csv)")  # fmt: skip
         table = "\n".join(rows)
-        _write_text(out / "modes.txt", "\n".join(rows[:1] + rows[1:n + 1]) + "\n")
         save_csv(out / "modes.csv", {"mode": np.arange(1, md.omega.size + 1),
                                      "f_hz": md.frequency_hz, "omega_rad_s": md.omega,
                                      "kinetic_lateral": md.fractions[:, 0],
                                      "kinetic_axial": md.fractions[:, 1],
                                      "kinetic_torsional": md.fractions[:, 2],
                                      "strain_mesh": np.array(mesh_share)},
-                 "kinds: " + " ".join(md.kind) + "\nshares are fractions of 1 (kinetic energy "
-                 "per coordinate group; strain energy in the meshes)")  # fmt: skip
+                 "kinds: " + " ".join(md.kind) + " (shares are fractions of 1: kinetic energy "
+                 "per coordinate group, strain energy in the meshes)")  # fmt: skip
         print(table)
         sections.append(("Natural modes (at rest)", table, []))
     elif args.action == "campbell":
