@@ -72,11 +72,15 @@ def _set(obj, name, value):
     object.__setattr__(obj, name, value)
 
 
-def disc_inertia(diameter, bore_diameter, face_width, density=STEEL_DENSITY):
+def disc_inertia(diameter, bore_diameter, face_width, density=STEEL_DENSITY, rim_thickness=None,
+                 web_thickness=None):  # fmt: skip
     """Mass and inertias of a uniform annular disc (a gear blank to its pitch circle).
 
     ``m = rho pi (d^2 - d_b^2) b / 4``, polar ``I_p = m (d^2 + d_b^2) / 8``, diametral
-    (about a diameter through the centre) ``I_d = I_p / 2 + m b^2 / 12``.
+    (about a diameter through the centre) ``I_d = I_p / 2 + m b^2 / 12``. A webbed blank
+    (`rim_thickness` s_R and `web_thickness` b_s given) is a rim of full width from the
+    pitch diameter down to ``d_r = d - 2 s_R`` and a centred web of width b_s from there
+    to the bore, each annulus by the same formulas.
 
     Parameters
     ----------
@@ -84,6 +88,8 @@ def disc_inertia(diameter, bore_diameter, face_width, density=STEEL_DENSITY):
         Outer (pitch) diameter, bore and axial width (m).
     density : float
         kg/m^3 (steel by default).
+    rim_thickness, web_thickness : float, optional
+        Radial rim thickness and axial web width (m) of a webbed blank.
 
     Returns
     -------
@@ -96,10 +102,17 @@ def disc_inertia(diameter, bore_diameter, face_width, density=STEEL_DENSITY):
     >>> round(m, 5), round(Ip * 1e4, 5)
     (0.66586, 2.99637)
     """
-    d, db, b = diameter, bore_diameter, face_width
-    m = density * math.pi * (d * d - db * db) * b / 4.0
-    Ip = m * (d * d + db * db) / 8.0
-    return m, Ip, Ip / 2.0 + m * b * b / 12.0
+    if rim_thickness is None and web_thickness is None:
+        parts = [(diameter, bore_diameter, face_width)]
+    else:
+        dr = diameter - 2.0 * rim_thickness
+        parts = [(diameter, dr, face_width), (dr, bore_diameter, web_thickness)]
+    m = Ip = Id = 0.0
+    for d, db, b in parts:
+        mi = density * math.pi * (d * d - db * db) * b / 4.0
+        Ipi = mi * (d * d + db * db) / 8.0
+        m, Ip, Id = m + mi, Ip + Ipi, Id + Ipi / 2.0 + mi * b * b / 12.0
+    return m, Ip, Id
 
 
 @dataclass(frozen=True)
@@ -172,6 +185,8 @@ class GearSpec:
         it, otherwise half the polar one (thin disc).
     density : float
         kg/m^3 of the blank for the disc defaults (steel, 7850, by default).
+    rim_thickness, web_thickness : float, optional
+        A webbed blank for the disc defaults (m; :func:`disc_inertia`): both or neither.
     shaft, position : str, float
         Carrying shaft and axial position on it (m from its start); ``shaft=None``: the
         gear is carried directly by the bearings that name it.
@@ -199,6 +214,8 @@ class GearSpec:
     tip_relief: object = None
     bore_diameter: float = None
     density: float = STEEL_DENSITY
+    rim_thickness: float = None
+    web_thickness: float = None
 
     def __post_init__(self):
         key = f"gears[{self.name}]"
@@ -259,7 +276,22 @@ class GearSpec:
             raise GearParameterError(f"{key}.bore_diameter", bore,
                                      f"< the pitch diameter {self.pitch_diameter:g} m for a "
                                      "disc mass (or give mass and polar_inertia)")  # fmt: skip
-        return disc_inertia(self.pitch_diameter, bore, self.face_width, self.density)
+        sR, bs = self.rim_thickness, self.web_thickness
+        if (sR is None) != (bs is None):
+            raise GearParameterError(f"{key}.{'web' if bs is None else 'rim'}_thickness", None,
+                                     "a value (m): a webbed blank needs rim_thickness and "
+                                     "web_thickness")  # fmt: skip
+        if sR is not None:
+            sR = _num(f"{key}.rim_thickness", sR, 0.0, strict=True)
+            bs = _num(f"{key}.web_thickness", bs, 0.0, strict=True)
+            if not self.pitch_diameter - 2 * sR > bore:
+                raise GearParameterError(f"{key}.rim_thickness", sR,
+                                         f"< (pitch diameter - bore) / 2 = "
+                                         f"{(self.pitch_diameter - bore) / 2:g} m")  # fmt: skip
+            if bs > self.face_width:
+                raise GearParameterError(f"{key}.web_thickness", bs,
+                                         f"<= the face width {self.face_width:g} m")  # fmt: skip
+        return disc_inertia(self.pitch_diameter, bore, self.face_width, self.density, sR, bs)
 
     @property
     def pitch_radius(self):
@@ -626,8 +658,9 @@ def _gear_defaults(entry, index, shafts, sources):
         sources.append((f"{key}.bore_diameter", f"default: {where}"))
     if "density" not in entry:
         sources.append((f"{key}.density", "default: steel"))
+    blank = "webbed disc (rim and web)" if "rim_thickness" in entry else "disc"
     for n in missing:
-        sources.append((f"{key}.{n}", f"geometry: disc of the pitch diameter less the bore, "
+        sources.append((f"{key}.{n}", f"geometry: {blank} of the pitch diameter less the bore, "
                                       f"face width, density {rho:g} kg/m^3"))  # fmt: skip
     return entry
 

@@ -428,3 +428,25 @@ def test_disc_inertia_docstring_example_runs():
 
     fails, tried = doctest.testmod(gearbox, optionflags=doctest.NORMALIZE_WHITESPACE)[:2]
     assert tried > 0 and fails == 0
+
+
+def test_webbed_blank_inertias_by_quadrature():
+    from scipy.integrate import quad
+
+    d = reducer()
+    d["gears"][1].update(rim_thickness=0.02, web_thickness=0.01)  # wheel: rim down to 140 mm
+    w = GearboxConfig.from_dict(d).gear("wheel")
+    rho, b, bs = 7850.0, 0.03, 0.01
+
+    def width(r):
+        return b if r >= 0.07 else bs
+
+    m = quad(lambda r: rho * width(r) * 2 * math.pi * r, 0.02, 0.09, points=[0.07])[0]
+    Ip = quad(lambda r: rho * width(r) * 2 * math.pi * r**3, 0.02, 0.09, points=[0.07])[0]
+    Iz2 = quad(lambda r: rho * 2 * math.pi * r * width(r) ** 3 / 12, 0.02, 0.09, points=[0.07])[0]
+    assert (w.mass, w.polar_inertia, w.diametral_inertia) == pytest.approx(
+        (m, Ip, Ip / 2 + Iz2), rel=1e-10)
+    assert w.mass < GearboxConfig.from_dict(reducer()).gear("wheel").mass
+    d["gears"][1].pop("web_thickness")
+    with pytest.raises(gm.GearParameterError, match=r"gears\[wheel\]\.web_thickness"):
+        GearboxConfig.from_dict(d)
