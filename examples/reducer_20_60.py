@@ -38,7 +38,8 @@ def dynamic_factor(cfg, name, out, rpm):
     nl = speed_sweep(cfg, rpm, periods=20, transient=150, label="nonlinear")
     lin = speed_sweep(linear_mesh_config(cfg), rpm, periods=20, transient=150, label="linear mesh")
     iso = iso_kv_for_mesh(cfg, rpm)
-    fig, _ = plot_speed_sweep([nl, lin], iso=iso, title=f"{name}: dynamic factor against ISO 6336-1")
+    fig, _ = plot_speed_sweep([nl, lin], iso=iso,
+                              title=f"{name}: dynamic factor against ISO 6336-1")
     save_figure(fig, out / f"dynamic_factor_{name}.png", close=True)
     cols = {"speed_rpm": rpm, "mesh_frequency_hz": nl.mesh_frequency_hz,
             "iso_resonance_ratio_N": iso.N, "iso_Kv": iso.Kv}  # fmt: skip
@@ -87,8 +88,8 @@ if __name__ == "__main__":
     lo, hi = 0.8 * first.rpm, 1.2 * first.rpm
     for name, c in (("linear_mesh", linear_mesh_config(cfg)), ("nonlinear", cfg)):
         wf = run_up(c, lo, hi, 0.2).waterfall()
-        fig, _ = wf.plot("dte", orders=orders, critical=[r.rpm for r in cs],
-                         title=f"run-up {lo:.0f} to {hi:.0f} rpm in 0.2 s, {name}: DTE")  # fmt: skip
+        title = f"run-up {lo:.0f} to {hi:.0f} rpm in 0.2 s, {name}: DTE"
+        fig, _ = wf.plot("dte", orders=orders, critical=[r.rpm for r in cs], title=title)
         save_figure(fig, out / f"waterfall_dte_{name}.png", close=True)
         trk = wf.order(first.factor, "mesh_force")
         k = int(np.argmax(trk))

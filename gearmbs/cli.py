@@ -559,7 +559,7 @@ def cmd_gearbox(args):
                                          **{f"amplitude_{q.replace(' ', '_')}": v
                                             for q, v in wf.amplitude.items()}},
                  units=wf.units, direction=run.direction, window=wf.meta["window"])  # fmt: skip
-        trk = cols[f"mesh_order_dte_um"]
+        trk = cols["mesh_order_dte_um"]
         k = int(np.nanargmax(trk))
         table = (f"{run.direction} {a0:g} -> {a1:g} rpm in {args.duration:g} s "
                  f"({run.t.size} samples, {run.wall_time:.1f} s of integration); mesh-order DTE "

@@ -76,7 +76,8 @@ def mode_label(kind, parts, mesh, top=2):
     if mesh:
         name, s = max(mesh.items(), key=lambda kv: kv[1])
         if s > 0.1:
-            text += f"; mesh {100 * s:.0f} %" if len(mesh) == 1 else f"; mesh {name} {100 * s:.0f} %"
+            which = "mesh" if len(mesh) == 1 else f"mesh {name}"
+            text += f"; {which} {100 * s:.0f} %"
     return text
 
 
@@ -192,7 +193,8 @@ class CriticalSpeeds:
     def table(self, max_rows=None):
         """Plain-text table: order, mode, speed (rpm, Hz), frequency, kind, parts, mesh share."""
         lines = [f"{'order':18s} {'mode':>4s} {'speed (rpm)':>12s} {'speed (Hz)':>10s} "
-                 f"{'f (Hz)':>10s}  mode shape (kinetic-energy shares; mesh strain share)"]  # fmt: skip
+                 f"{'f (Hz)':>10s}  mode shape (kinetic-energy shares; mesh strain "
+                 "share)"]  # fmt: skip
         rows = self.rows if max_rows is None else self.rows[:max_rows]
         for r in rows:
             lines.append(f"{r.order:18s} {r.mode:4d} {r.rpm:12.1f} {r.speed / (2 * math.pi):10.3f} "
@@ -243,7 +245,8 @@ def critical_speeds(system, speeds, orders=None, refine=0, campbell_data=None):
     a = _assembly(system)
     speeds = np.asarray(speeds, float)
     if speeds.ndim != 1 or speeds.size < 2 or np.any(np.diff(speeds) <= 0) or speeds[0] < 0:
-        raise GearParameterError("speeds", speeds, "at least two ascending input speeds >= 0 (rad/s)")
+        raise GearParameterError("speeds", speeds,
+                                 "at least two ascending input speeds >= 0 (rad/s)")
     orders = default_orders(a.config) if orders is None else list(orders)
     cb = campbell(a, speeds) if campbell_data is None else campbell_data
     if cb.frequencies.shape[0] != speeds.size:

@@ -40,7 +40,8 @@ def iso_coefficients(contact_ratio):
     else:
         c = [0.32, 0.57 / (e - 0.3), 0.096 / (e - 1.56), (0.57 - 0.05 * e) / (e - 1.44), 0.47,
              0.12 / (e - 1.74)]  # fmt: skip
-    c.append(0.75 if e <= 1.5 else 0.125 * math.sin(math.pi * (e - 2.0)) + 0.875 if e <= 2.5 else 1.0)
+    c.append(0.75 if e <= 1.5 else
+             0.125 * math.sin(math.pi * (e - 2.0)) + 0.875 if e <= 2.5 else 1.0)  # fmt: skip
     return tuple(c)
 
 
@@ -121,9 +122,8 @@ def iso_kv(N, c_prime, specific_load, contact_ratio, f_pb_eff, f_f_eff, C_a=0.0)
     K = cv[0] * Bp + cv[1] * Bf + cv[2] * Bk
     main = cv[0] * Bp + cv[1] * Bf + cv[3] * Bk + 1.0
     sup = cv[4] * Bp + cv[5] * Bf + cv[6]
-    Kv = np.where(N <= NS, N * K + 1.0,
-                  np.where(N <= 1.15, main,
-                           np.where(N < 1.5, sup + (main - sup) * (1.5 - N) / 0.35, sup)))  # fmt: skip
+    inter = sup + (main - sup) * (1.5 - N) / 0.35
+    Kv = np.where(N <= NS, N * K + 1.0, np.where(N <= 1.15, main, np.where(N < 1.5, inter, sup)))
     rng = [RANGES[0] if n <= NS else RANGES[1] if n <= 1.15 else RANGES[2] if n < 1.5 else RANGES[3]
            for n in N]  # fmt: skip
     return IsoKv(N, Kv, rng, NS, Bp, Bf, Bk, cv)

@@ -6,8 +6,8 @@ to the reference, with the ramp's acceleration fed forward) acts on the rigid ro
 only, as a torque distributed over the carriers like their inertias: being M-orthogonal to
 every elastic mode, it holds the mean speed without adding stiffness or damping to any of
 them (an idealised test-rig drive; a controller on the input coordinate alone would damp
-the mesh mode through the pinion). The load torque stays as configured. The meshes take their phase from the driving gear's
-angle (``phase = "angle"``) or from the reference (``"time"``), so the excitation
+the mesh mode through the pinion). The load torque stays as configured. The meshes take
+their phase from the driving gear's angle (``phase = "angle"``) or from the reference (``"time"``), so the excitation
 frequency follows the actual speed, as in a test rig. The linear structure (shafts,
 bearings, gyroscopics at the reference speed) comes from :mod:`gearmbs.assembly`, the
 mesh force from the package's single formula (:mod:`gearmbs.mesh`), integrated with
@@ -109,21 +109,24 @@ def run_up(config, start_rpm, stop_rpm, duration, steps_per_period=32, record_ev
             raise GearParameterError(name, v, "a positive number")
     if start_rpm == stop_rpm:
         raise GearParameterError("stop_rpm", stop_rpm, "a speed other than start_rpm")
-    for name, v, lo in (("steps_per_period", steps_per_period, 8), ("record_every", record_every, 1)):
+    for name, v, lo in (("steps_per_period", steps_per_period, 8),
+                        ("record_every", record_every, 1)):  # fmt: skip
         if isinstance(v, bool) or int(v) != v or v < lo:
             raise GearParameterError(name, v, f"an integer >= {lo}")
     if not cfg.meshes:
         raise GearParameterError("config.meshes", [], "at least one mesh")
     if any(b.clearance > 0 for b in cfg.bearings):
-        raise GearParameterError("bearings.clearance", [b.name for b in cfg.bearings if b.clearance > 0],
-                                 "no bearing clearance in a run-up (not modelled here yet)")  # fmt: skip
+        loose = [b.name for b in cfg.bearings if b.clearance > 0]
+        raise GearParameterError("bearings.clearance", loose,
+                                 "no bearing clearance in a run-up (not modelled here yet)")
     a = assemble(cfg)
     free = a.free
     pos = {g: k for k, g in enumerate(free)}
     w0, w1 = start_rpm * RPM, stop_rpm * RPM
     T = float(duration)
     alpha = (w1 - w0) / T
-    z0 = cfg.gear(cfg.meshes[0].driving).teeth * abs(cfg.speed_ratio(cfg.carrier(cfg.meshes[0].driving)))
+    m0 = cfg.meshes[0]
+    z0 = cfg.gear(m0.driving).teeth * abs(cfg.speed_ratio(cfg.carrier(m0.driving)))
     h = min(2 * math.pi / (z0 * max(w0, w1)) / steps_per_period, 2.0 / max_frequency(a))
     n_steps = int(math.ceil(T / h))
     h = T / n_steps
@@ -161,7 +164,8 @@ def run_up(config, start_rpm, stop_rpm, duration, steps_per_period=32, record_ev
     theta0 = float(Mrr @ q) / I_eq
     ref0 = [q[k] for k in phase_k]
     slopes = [derivative_harmonics(m.error, 1.0) for m in meshes]
-    ratio = [mv.teeth * abs(cfg.speed_ratio(cfg.carrier(m.driving))) for mv, m in zip(a.meshes, meshes)]
+    ratio = [mv.teeth * abs(cfg.speed_ratio(cfg.carrier(m.driving)))
+             for mv, m in zip(a.meshes, meshes)]  # fmt: skip
 
     def forces(t, q, v):
         Om = w0 + alpha * t

@@ -109,7 +109,8 @@ def test_speed_in_rpm_full_backlash_and_their_conflicts():
 def test_rpm_typed_as_rad_s_warns_with_the_usual_range():
     d = reducer(stiffness=5e8)
     d["operation"] = dict(input_speed=3000.0, input_torque=100.0)  # meant as rpm
-    with pytest.warns(gm.GearUnitWarning, match=r"pitch-line velocity.*= 90.0 m/s.*input_speed_rpm"):
+    slip = r"pitch-line velocity.*= 90.0 m/s.*input_speed_rpm"
+    with pytest.warns(gm.GearUnitWarning, match=slip):
         GearboxConfig.from_dict(d)
     with warnings.catch_warnings():
         warnings.simplefilter("error", gm.GearUnitWarning)
@@ -194,7 +195,8 @@ def test_linear_dynamic_factor_peaks_at_iso_main_resonance():
     # sampled at 64 points a period the maximum is low by at most amp (1 - cos(pi/64)) = 1.2e-3 amp
     assert np.all(np.abs(sw.dynamic_factor - expected) <= 2e-3 * amp)
     fine = np.linspace(0.7, 1.3, 60001)
-    peak = fine[np.argmax(np.abs(1 + 2j * z * fine) * fine**2 / np.abs(1 - fine**2 + 2j * z * fine))]
+    curve = np.abs(1 + 2j * z * fine) * fine**2 / np.abs(1 - fine**2 + 2j * z * fine)
+    peak = fine[np.argmax(curve)]
     assert abs(peak - 1.0) < 0.01
     assert abs(N[np.argmax(sw.dynamic_factor)] - peak) <= (N[1] - N[0]) / 2
     assert iso_kv_for_mesh(cfg, [N[np.argmax(sw.dynamic_factor)] * nE1]).range == ["main resonance"]
@@ -412,7 +414,8 @@ def test_cli_modes_compact_and_sweep_in_engineering_units(tmp_path, capsys):
     assert main(["gearbox", str(cfg), "sweep", "--rpm", "15000:25000:5", "--periods", "5",
                  "--transient", "150", "--steps-per-period", "64", "--out", str(out),
                  "--report"]) == 0
-    header = [ln for ln in (out / "sweep.csv").read_text().splitlines() if not ln.startswith("#")][0]
+    lines = (out / "sweep.csv").read_text().splitlines()
+    header = [ln for ln in lines if not ln.startswith("#")][0]
     for col in ("speed_rpm", "speed_rad_s", "mesh_frequency_hz", "dte_peak_to_peak_um",
                 "dynamic_factor", "dynamic_factor_linear", "iso_Kv", "contact_loss_fraction"):
         assert col in header.split(",")
