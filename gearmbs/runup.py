@@ -10,8 +10,8 @@ the mesh mode through the pinion). The load torque stays as configured. The mesh
 their phase from the driving gear's angle (``phase = "angle"``) or from the reference
 (``"time"``), so the excitation frequency follows the actual speed, as in a test rig. The
 linear structure (shafts, bearings, gyroscopics at the reference speed) comes from
-:mod:`gearmbs.assembly`, the mesh force from the package's single formula (:mod:`gearmbs.mesh`), integrated with
-fixed-step RK4.
+:mod:`gearmbs.assembly`, the mesh force from the package's single formula
+(:mod:`gearmbs.mesh`), integrated with fixed-step RK4.
 
 The waterfall splits the recorded signals into windows, each at its mean speed, and
 takes their amplitude spectra: the colour map over speed and frequency NVH engineers read
