@@ -81,7 +81,8 @@ def plot_result(result, kind="overview", periods_shown=20, title=None, spectrum=
             ax.set_xlabel(u_label if phys is not None else r"$u$")
             ax.set_ylabel(r"$du/d\tau$")
             ax.set_title("phase portrait")
-            ax.legend(loc="upper right", fontsize=7)
+            # outside the axes: inside, it covered Poincare points of wide orbits
+            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     if title:
         fig.suptitle(title)
     return fig
@@ -98,8 +99,18 @@ def plot_bifurcation(bif, ax=None, title=None):
         ax.plot(np.full(len(pts), v), pts, ",k", alpha=0.5)
     ax.set_xlabel(bif.name)
     ax.set_ylabel(r"Poincaré $u$")
-    ax.set_title(title or f"bifurcation diagram ({bif.direction} sweep)")
+    ax.set_title(_wrap_title(ax, title or f"bifurcation diagram ({bif.direction} sweep)"),
+                 fontsize=9)  # fmt: skip
     return fig
+
+
+def _wrap_title(ax, text, fontsize=9):
+    """Break a title into lines that fit the width of `ax` (long titles were clipped)."""
+    import textwrap
+
+    width_in = ax.figure.get_figwidth() * ax.get_position().width
+    chars = max(20, int(width_in * 72 / (0.55 * fontsize)))  # mean glyph about 0.55 em
+    return "\n".join(textwrap.wrap(text, chars)) if len(text) > chars else text
 
 
 def plot_frequency_response(curves, labels, measure="rms", ax=None, title=None):
@@ -144,39 +155,51 @@ def plot_overlay(tau, reference, other, labels=("SDOF", "exudyn"), title=None):
 
 
 def plot_phase_portraits(results, labels, ncols=3, title=None):
-    """Grid of phase portraits with Poincare points (Figs. 5 and 7)."""
+    """Grid of phase portraits with Poincare points (Figs. 5 and 7).
+
+    One legend below the panels (inside a panel it covered Poincare points); axes in um of
+    mesh deflection when the results carry physical parameters.
+    """
     plt = _plt()
     n = len(results)
     nrows = -(-n // ncols)
     fig, axes = plt.subplots(
-        nrows, ncols, figsize=(3.6 * ncols, 3.1 * nrows), squeeze=False, layout="constrained"
+        nrows, ncols, figsize=(3.6 * ncols, 3.1 * nrows + 0.4), squeeze=False, layout="constrained"
     )
     for k, (ax, r, lab) in enumerate(zip(axes.flat, results, labels)):
         ax.plot(r.u, r.du, lw=0.3, alpha=0.6, label="trajectory")
         pu, pdu = r.poincare()
-        ax.plot(pu, pdu, ".", ms=2.5, color="C3", label="Poincare points")
-        ax.set_title(lab, fontsize=9)
-        ax.set_xlabel("$u$")
-        ax.set_ylabel(r"$du/d\tau$")
-        if k == 0:
-            ax.legend(loc="upper right", fontsize=7)
+        ax.plot(pu, pdu, ".", ms=2.5, color="C3", label="Poincare points (once per mesh period)")
+        ax.set_title(_wrap_title(ax, str(lab)), fontsize=9)
+        phys = getattr(r, "physical", None)
+        if phys is not None:
+            ax.set_xlabel(f"u = q / l (l = {phys.l * 1e6:g} um)")
+        else:
+            ax.set_xlabel("u (mesh deflection / l, dimensionless)")
+        ax.set_ylabel(r"$du/d\tau$ (dimensionless)")
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
+    fig.legend(*_merged_handles(axes.flat[:1]), loc="outside lower center", ncols=2, fontsize=8,
+               frameon=False)  # fmt: skip
     if title:
         fig.suptitle(title, fontsize=10)
     return fig
 
 
-def plot_campbell(campbell, ax=None, orders=(), max_modes=12, title=None):
+def plot_campbell(campbell, ax=None, orders=(), max_modes=12, title=None, labels=None,
+                  critical=None):
     """Campbell diagram: damped natural frequencies (Hz) against input speed (rpm).
 
     Forward whirl solid, backward dashed, no lateral motion dotted. `orders` is a
     sequence of ``(label, factor)``: excitation lines ``f = factor * speed`` (e.g. the
-    mesh frequency, ``factor = z1``, or the 1x running speed).
+    mesh frequency, ``factor = z1``, or the 1x running speed), drawn in grey and named at
+    their ends. `labels` names the modes (one per mode, lowest first, e.g.
+    :func:`gearmbs.analysis.critical_speeds.mode_labels`) in a legend outside the axes;
+    `critical` (a :class:`gearmbs.analysis.critical_speeds.CriticalSpeeds`) marks the crossings.
     """
     plt = _plt()
     if ax is None:
-        fig, ax = plt.subplots(figsize=(7, 5))
+        fig, ax = plt.subplots(figsize=(10 if labels else 7, 5), layout="constrained")
     else:
         fig = ax.figure
     rpm = campbell.speeds * 60 / (2 * np.pi)
@@ -185,19 +208,38 @@ def plot_campbell(campbell, ax=None, orders=(), max_modes=12, title=None):
     for j in range(n):
         f = campbell.frequencies[:, j] / (2 * np.pi)
         w = campbell.whirl[:, j]
+        first = True
         for kind, ls in styles.items():
             sel = w == kind
             if np.any(sel):
-                ax.plot(rpm[sel], f[sel], ls, color=f"C{j % 10}", marker=".", ms=3)
+                lab = None
+                if labels is not None and first and j < len(labels):
+                    lab = f"{j + 1}: {f[0]:.0f} Hz, {labels[j]}"
+                    first = False
+                color = plt.cm.tab20(j % 20) if n > 10 else f"C{j}"  # distinct for 12 modes
+                ax.plot(rpm[sel], f[sel], ls, color=color, marker=".", ms=3, label=lab)
     fmax = campbell.frequencies[:, :n].max() / (2 * np.pi)
     for label, factor in orders:
-        ax.plot(rpm, factor * campbell.speeds / (2 * np.pi), "k-", lw=0.8, alpha=0.6)
-        ax.annotate(label, (rpm[-1], min(factor * campbell.speeds[-1] / (2 * np.pi), fmax)),
-                    fontsize=8, ha="right", va="bottom")  # fmt: skip
+        ax.plot(rpm, factor * campbell.speeds / (2 * np.pi), "-", color="0.45", lw=0.8)
+        f_end = factor * campbell.speeds[-1] / (2 * np.pi)
+        if f_end <= 1.05 * fmax:
+            ax.annotate(label, (rpm[-1], f_end), fontsize=7, ha="right", va="bottom")
+        else:  # the line leaves through the top: name it there
+            ax.annotate(label, (1.05 * fmax / factor * 60, 1.05 * fmax), fontsize=7,
+                        ha="right", va="top", rotation=0)  # fmt: skip
+    if critical is not None:
+        rows = [r for r in critical if r.frequency_hz <= 1.05 * fmax]
+        if rows:
+            ax.plot([r.rpm for r in rows], [r.frequency_hz for r in rows], "o", mfc="none",
+                    mec="k", ms=6, label="critical speeds")  # fmt: skip
+    ax.set_xlim(rpm[0], rpm[-1])
     ax.set_ylim(0, 1.05 * fmax)
     ax.set_xlabel("input speed (rpm)")
     ax.set_ylabel("natural frequency (Hz)")
     ax.set_title(title or "Campbell diagram (solid: forward, dashed: backward whirl)")
+    if labels is not None:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, title="modes at rest",
+                  title_fontsize=7, frameon=False)  # fmt: skip
     return fig, ax
 
 
@@ -405,3 +447,170 @@ def plot_modes(modes, max_modes=30, title=None):
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     ax.set_title(title or f"{len(f)} lowest modes", fontsize=10)
     return fig, ax
+
+
+def plot_speed_sweep(sweeps, iso=None, critical=None, title=None):
+    """Response across input speed in engineering units: DTE, dynamic factor, bearing
+    forces and contact loss against rpm (mesh frequency on the top axis).
+
+    Parameters
+    ----------
+    sweeps : sequence of :class:`gearmbs.analysis.dynamic_factor.SpeedSweep`
+        Overlaid (e.g. the nonlinear and the linear model), each named by its ``label``.
+    iso : IsoKv, optional
+        ISO 6336-1 K_v at the same speeds, drawn on the dynamic-factor panel.
+    critical : sequence of float, optional
+        Critical speeds (rpm) marked as vertical lines.
+    """
+    plt = _plt()
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True, layout="constrained")
+    a_dte, a_kv, a_brg, a_loss = axes.flat
+    for j, sw in enumerate(sweeps):
+        ls = "-" if j == 0 else "--"
+        a_dte.plot(sw.rpm, sw.dte_ptp * 1e6, ls, color=f"C{j}", lw=1.2,
+                   label=f"{sw.label}: peak-to-peak")  # fmt: skip
+        a_dte.plot(sw.rpm, sw.dte_rms * 1e6, ls, color=f"C{j}", lw=0.7, alpha=0.7,
+                   label=f"{sw.label}: RMS")  # fmt: skip
+        a_kv.plot(sw.rpm, sw.dynamic_factor, ls, color=f"C{j}", label=f"{sw.label}: max F / F_static")
+        for k, (b, amp) in enumerate(sw.bearing_force_amplitude.items()):
+            a_brg.plot(sw.rpm, amp, ls, color=f"C{(k + 2) % 10}", lw=1.0,
+                       label=f"{b}" if j == 0 else None)  # fmt: skip
+        a_loss.plot(sw.rpm, 100 * sw.contact_loss, ls, color=f"C{j}", label=sw.label)
+    if iso is not None:
+        a_kv.plot(sweeps[0].rpm, iso.Kv, "k:", lw=1.5, label="ISO 6336-1 K_v (Method B)")
+        nE = iso.details.get("n_E1_input_rpm")
+        lo, hi = sweeps[0].rpm.min(), sweeps[0].rpm.max()
+        if nE:
+            for n in (iso.N_S, 1.15, 1.5):
+                if lo <= n * nE <= hi:
+                    a_kv.axvline(n * nE, color="0.6", lw=0.6, ls="-.")
+            if lo <= nE <= hi:
+                a_kv.axvline(nE, color="k", lw=0.8, ls="-.", label=f"ISO N = 1 ({nE:.0f} rpm)")
+    for rpm in critical or ():
+        for ax in axes.flat:
+            ax.axvline(rpm, color="0.75", lw=0.6, zorder=0)
+    a_dte.set_xlim(sweeps[0].rpm.min(), sweeps[0].rpm.max())
+    a_dte.set_ylabel("dynamic transmission error (um)")
+    a_kv.set_ylabel("dynamic factor (1)")
+    a_brg.set_ylabel("bearing force amplitude (N)\n(half peak-to-peak of |F|)")
+    a_loss.set_ylabel("contact loss (% of the time)")
+    for ax in axes[1]:
+        ax.set_xlabel("input speed (rpm)")
+    sw = sweeps[0]
+    z = sw.mesh_frequency_hz[0] / sw.rpm[0]  # Hz per rpm
+    for ax in axes[0]:
+        top = ax.secondary_xaxis("top", functions=(lambda r, z=z: r * z, lambda f, z=z: f / z))
+        top.set_xlabel("mesh frequency (Hz)")
+    fig.legend(*_merged_handles(axes.flat), loc="outside lower center", ncols=4, fontsize=7,
+               frameon=False)  # fmt: skip
+    fig.suptitle(title or "response across speed")
+    return fig, axes
+
+
+def _merged_handles(axes):
+    handles, labels = [], []
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    return handles, labels
+
+
+def plot_waterfall(waterfall, quantity="dte", orders=(), critical=None, title=None, ax=None,
+                   max_frequency=None):
+    """Order map of a run-up: amplitude (colour, dB re the largest) over input speed (rpm)
+    and frequency (Hz), with the excitation orders drawn as lines.
+
+    `waterfall` is a :class:`gearmbs.gearbox.runup.Waterfall`; `orders` ``(label, factor)`` as for
+    :func:`plot_campbell`; `critical` critical speeds (rpm) marked on the speed axis;
+    `max_frequency` (Hz) the top of the map, default 1.25 times the highest order line.
+    """
+    plt = _plt()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(8, 5), layout="constrained")
+    else:
+        fig = ax.figure
+    A = waterfall.amplitude[quantity]
+    ref = A.max() if A.max() > 0 else 1.0
+    db = 20 * np.log10(np.maximum(A / ref, 1e-6))
+    mesh = ax.pcolormesh(waterfall.rpm, waterfall.frequency_hz, db.T, shading="nearest",
+                         vmin=-60, vmax=0, cmap="viridis")  # fmt: skip
+    fmax = waterfall.frequency_hz[-1]
+    if max_frequency is not None:
+        fmax = min(fmax, max_frequency)
+    elif orders:
+        fmax = min(fmax, 1.25 * max(f for _, f in orders) * waterfall.rpm.max() / 60.0)
+    for label, factor in orders:
+        f = factor * waterfall.rpm / 60.0
+        ax.plot(waterfall.rpm, f, "w--", lw=0.8)
+        i = np.flatnonzero(f <= fmax)
+        if i.size:
+            ax.annotate(label, (waterfall.rpm[i[-1]], f[i[-1]]), color="w", fontsize=7,
+                        ha="right", va="bottom")  # fmt: skip
+    for rpm in critical or ():
+        if waterfall.rpm.min() <= rpm <= waterfall.rpm.max():
+            ax.axvline(rpm, color="r", lw=0.6, ls=":")
+    ax.set_xlim(waterfall.rpm.min(), waterfall.rpm.max())
+    ax.set_ylim(0, fmax)
+    ax.set_xlabel("input speed (rpm)")
+    ax.set_ylabel("frequency (Hz)")
+    unit = waterfall.units.get(quantity, "")
+    fig.colorbar(mesh, ax=ax, label=f"{quantity} amplitude (dB re {ref:.3g} {unit})")
+    ax.set_title(title or f"order map of the {waterfall.direction} ({quantity})")
+    return fig, ax
+
+
+def layout_problems(fig):
+    """Texts that stick out of the figure and legends that cover plotted points.
+
+    Returns a list of plain-language problems (empty when the figure is clean): any title,
+    axis label, tick label or legend whose bounding box leaves the figure, and any legend
+    inside an axes that covers a data point of that axes.
+    """
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    box = fig.bbox
+    problems = []
+
+    def inside(bb):
+        tol = 1.0  # pixel
+        return (bb.x0 >= box.x0 - tol and bb.y0 >= box.y0 - tol and bb.x1 <= box.x1 + tol
+                and bb.y1 <= box.y1 + tol)  # fmt: skip
+
+    texts = list(fig.texts) + ([fig._suptitle] if fig._suptitle is not None else [])
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        texts += [ax.title, ax._left_title, ax._right_title, ax.xaxis.label, ax.yaxis.label]
+        for axis, lim in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+            lo, hi = min(lim), max(lim)
+            texts += [t for loc, t in zip(axis.get_majorticklocs(), axis.get_majorticklabels())
+                      if lo <= loc <= hi and t.get_visible()]  # drawn ticks only
+        texts += list(ax.texts)
+    for t in texts:
+        if t.get_visible() and t.get_text().strip():
+            bb = t.get_window_extent(r)
+            if not inside(bb):
+                problems.append(f"text {t.get_text()!r} is clipped by the figure edge")
+    legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend()]
+    for lg in legends:
+        bb = lg.get_window_extent(r)
+        if not inside(bb):
+            problems.append("a legend sticks out of the figure")
+    for ax in fig.axes:
+        lg = ax.get_legend()
+        if lg is None:
+            continue
+        bb = lg.get_window_extent(r)
+        for line in ax.get_lines():
+            xy = line.get_xydata()
+            if xy.size == 0:
+                continue
+            pts = ax.transData.transform(xy)
+            hit = ((pts[:, 0] > bb.x0) & (pts[:, 0] < bb.x1) & (pts[:, 1] > bb.y0)
+                   & (pts[:, 1] < bb.y1))  # fmt: skip
+            if np.any(hit) and line.get_marker() not in (None, "None", "", " "):
+                problems.append(f"the legend of {ax.get_title()!r} covers {int(hit.sum())} points "
+                                f"of {line.get_label()!r}")  # fmt: skip
+    return problems

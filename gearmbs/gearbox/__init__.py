@@ -11,8 +11,13 @@ The exudyn builder of the same description is :mod:`gearmbs.mbs.gearbox`.
 
 from .description import (  # noqa: F401
     FLANKS,
+    STEEL_DENSITY,
+    DEFAULT_MESH_DAMPING_RATIO,
+    PITCH_LINE_VELOCITY_RANGE,
+    RPM,
     PHASES,
     DRIVES,
+    disc_inertia,
     Shaft,
     GearSpec,
     BearingSpec,
@@ -82,6 +87,12 @@ from .helical import (  # noqa: F401
     slice_vectors,
     LumpedHelicalPair,
 )
+from .runup import (  # noqa: F401
+    RunUp,
+    run_up,
+    Waterfall,
+    waterfall,
+)
 
 __all__ = [
     "Assembly",
@@ -89,6 +100,7 @@ __all__ = [
     "BearingSpec",
     "COORDINATES",
     "Campbell",
+    "DEFAULT_MESH_DAMPING_RATIO",
     "DOF_NAMES",
     "DRIVES",
     "FLANKS",
@@ -106,16 +118,22 @@ __all__ = [
     "Node",
     "Operation",
     "PHASES",
+    "PITCH_LINE_VELOCITY_RANGE",
+    "RPM",
+    "RunUp",
     "SPEED_PARAMETERS",
+    "STEEL_DENSITY",
     "Shaft",
     "SoftModeWarning",
     "TABLE_POINTS",
+    "Waterfall",
     "assemble",
     "campbell",
     "check_rk4_step",
     "controller_gains",
     "cowper_shear_coefficient",
     "dimensionless_start",
+    "disc_inertia",
     "disc_matrices",
     "disc_on_shaft_config",
     "excitation_tables",
@@ -133,6 +151,7 @@ __all__ = [
     "modes",
     "modes_from_matrices",
     "pinned_shaft_frequencies",
+    "run_up",
     "section",
     "secular_equation",
     "secular_roots",
@@ -144,5 +163,6 @@ __all__ = [
     "stage_tables",
     "state_space_modes",
     "timoshenko_element",
+    "waterfall",
     "whirl_direction",
 ]
