@@ -32,6 +32,10 @@ from .mesh import make_contact_force
 from .sdof import (_as_dimensionless, _count as _int, excitation_tables, forcing, physical_bound,
                    static_deflection, stiffness)
 
+class HBStartError(RuntimeError):
+    """No periodic orbit to start a branch from (Newton failed from every start tried)."""
+
+
 _force_gap = make_contact_force(dead_zone)
 _force_contact = make_contact_force(dead_zone, dead_zone_slope)
 
@@ -329,6 +333,11 @@ class Branch:
     ``mean``, ``u_min``, ``u_max``, ``dynamic_factor`` (peak mesh force over F0),
     ``contact_loss`` (the drive flank separates somewhere on the orbit), ``back_impact``,
     ``multipliers`` (2 per point), ``stable``; ``special`` the detected points.
+    ``u_min``/``u_max`` are the extremes of the Fourier series (:func:`fourier_extremes`),
+    not of samples. ``defect``: the periodicity defect of the RK4 flow started on each
+    point, ``|phi_T(x0) - x0|`` over the peak-to-peak (NaN without stability); ``verified``:
+    defect below :data:`ORBIT_DEFECT` (the point is an orbit of the flow, not an artefact of
+    the truncation). ``stop_reason``: why the branch ended.
     """
 
     name: str
@@ -351,6 +360,13 @@ class Branch:
     wall_time: float = 0.0
     children: list = field(default_factory=list)
     samples: int = None
+    stop_reason: str = ""
+    defect: np.ndarray = None
+
+    @property
+    def verified(self):
+        d = np.full(len(self.values), np.nan) if self.defect is None else self.defect
+        return d < ORBIT_DEFECT
 
     def orbit(self, i):
         """The :class:`PeriodicOrbit` at branch point `i`."""
@@ -393,6 +409,59 @@ class Branch:
         return plot_branch(self, sweep=sweep, measure=measure, ax=ax, title=title)
 
 
+def fourier_extremes(coefficients):
+    """Minimum and maximum over theta of ``a_0 + sum_h a_h cos(h theta) + b_h sin(h theta)``.
+
+    The extremes of the series itself, not of samples: the largest and smallest of a dense
+    grid (16 points per harmonic) are refined by safeguarded Newton on ``u'(theta) = 0``
+    to rounding, so a single harmonic of amplitude A gives ``u_max - u_min = 2 A``.
+
+    Parameters
+    ----------
+    coefficients : array_like
+        ``[a_0, a_1, b_1, a_2, b_2, ...]``.
+
+    Returns
+    -------
+    (float, float)
+    """
+    X = np.asarray(coefficients, dtype=float)
+    H = (len(X) - 1) // 2
+    if H == 0:
+        return float(X[0]), float(X[0])
+    h = np.arange(1, H + 1)
+    a, b = X[1 : 2 * H : 2], X[2 : 2 * H + 1 : 2]
+    n = max(64, 16 * H)
+    th = 2 * np.pi * np.arange(n) / n
+    u = X[0] + np.cos(np.outer(th, h)) @ a + np.sin(np.outer(th, h)) @ b
+    dth = 2 * np.pi / n
+    out = []
+    for i, sign in ((int(np.argmin(u)), -1.0), (int(np.argmax(u)), 1.0)):
+        t, best = th[i], u[i]
+        lo, hi = t - dth, t + dth
+        for _ in range(50):
+            c, s = np.cos(h * t), np.sin(h * t)
+            d1 = h @ (b * c - a * s)
+            d2 = -(h * h) @ (a * c + b * s)
+            if d2 * sign >= 0:  # not locally concave toward the extremum: bisect the bracket
+                t_new = 0.5 * (lo + hi)
+            else:
+                t_new = t - d1 / d2
+                if not lo <= t_new <= hi:
+                    t_new = 0.5 * (lo + hi)
+            if (d1 > 0) == (sign > 0):
+                lo = t
+            else:
+                hi = t
+            if abs(t_new - t) < 1e-15 * (1 + abs(t)):
+                t = t_new
+                break
+            t = t_new
+        val = float(X[0] + np.cos(h * t) @ a + np.sin(h * t) @ b)
+        out.append(min(val, best) if sign < 0 else max(val, best))
+    return out[0], out[1]
+
+
 def _measures(p, X, basis, nu):
     w = p.Omega / nu
     u = basis.E @ X
@@ -400,14 +469,15 @@ def _measures(p, X, basis, nu):
     k = stiffness(p, basis.theta / w)
     force = (_force_gap if p.gap_damping else _force_contact)(k, 0.0, 0.0, u, v, 2 * p.zeta, p.b)
     F0 = abs(p.F0) if p.F0 != 0 else 1.0
-    return (float(np.ptp(u)), float(np.std(u)), float(np.mean(u)), float(u.min()), float(u.max()),
+    umin, umax = fourier_extremes(X)
+    return (umax - umin, float(np.std(u)), float(X[0]), umin, umax,
             float(np.max(np.abs(force)) / F0))  # fmt: skip
 
 
 def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, samples=None,
                           subharmonic=1, step=0.01, min_step=1e-5, max_step=None,
                           max_points=5000, tol=1e-10, stability=True, steps_per_period=512,
-                          initial=None, progress=False, switch=1):  # fmt: skip
+                          initial=None, progress=False, switch=1, max_amplitude=None):  # fmt: skip
     """Branch of periodic orbits from `start` to `stop` of parameter `name` (arc length).
 
     Parameters
@@ -418,8 +488,10 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
     name : str
         ``Omega``, ``sigma``, ``F0``, ``b``, ``zeta``, ``k_<n>``, ``e_<j>``.
     start, stop : float
-        The branch is followed from `start` (solved by Newton there) until the parameter
-        passes `stop` (or leaves [min, max] of the two), turning around folds on the way.
+        The branch is followed from `start` until the parameter passes `stop` (or leaves
+        [min, max] of the two), turning around folds on the way. The orbit at `start` is
+        solved by Newton from `initial`, or from the linear response, or else from a time
+        integration at `start` (:func:`start_orbit`); :class:`HBStartError` if none converges.
     harmonics, samples, subharmonic : int
         As :func:`harmonic_balance`.
     step, min_step, max_step : float
@@ -430,6 +502,11 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
         At each period doubling, follow the emerging branch of twice the period (with
         twice the harmonics) into :attr:`Branch.children`, down to `switch` levels
         (0: none). Needs `stability`.
+    max_amplitude : float, optional
+        The branch ends where the peak-to-peak passes it (default :func:`amplitude_bound`).
+
+    The branch says why it ended in :attr:`Branch.stop_reason` (passed `stop`, turned
+    back past `start`, the amplitude bound, a collapsed step and its cause, max_points).
 
     Returns
     -------
@@ -453,11 +530,13 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
     def R(X, lam, jac=True):
         return _residual(p.with_value(name, lam), X, basis, nu, jac)
 
-    X = _initial(p.with_value(name, start), H, nu, initial)
+    X, _ = start_orbit(p.with_value(name, start), H, nu, basis.N, initial, tol)
+    info = {}
     Y = continuation(R, X, start, stop, name=name, step=step, min_step=min_step,
                      max_step=max_step, max_points=max_points, tol=tol, progress=progress,
-                     until=_unbounded(p, name))  # fmt: skip
+                     until=_unbounded(p, name, basis, max_amplitude), info=info)  # fmt: skip
     br = _make_branch(p, name, nu, H, basis, Y, stability, steps_per_period, time.perf_counter() - t0)
+    br.stop_reason = info["stop_reason"]
     levels = _int("switch", switch, 0)
     if levels and stability:
         for sp in br.special:
@@ -465,7 +544,7 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
                 child = branch_at_period_doubling(br, sp, step=step, min_step=min_step,
                                                   max_step=max_step, max_points=min(max_points, 1000), tol=tol,
                                                   steps_per_period=steps_per_period,
-                                                  switch=levels - 1)  # fmt: skip
+                                                  switch=levels - 1, max_amplitude=max_amplitude)  # fmt: skip
                 if child is not None:
                     br.children.append(child)
     return br
@@ -486,23 +565,96 @@ def _merge_folds(folds, values):
     return out
 
 
-def _unbounded(p, name):
-    """Stop a branch whose orbit grows past any physical range (:func:`gearmbs.sdof.physical_bound`)."""
+ORBIT_DEFECT = 1e-2
+"""Largest periodicity defect (over the peak-to-peak) of a verified branch point."""
+
+
+def amplitude_bound(p):
+    """Largest peak-to-peak of u a branch follows: 100 times ``|F0| + b + sum e_j``.
+
+    That is a dynamic mesh force about a hundred times the static load plus the backlash
+    and error scale, far outside the elastic range of any gear tooth: an orbit past it is
+    an artefact of the piecewise-linear model (which never breaks a tooth), not a gear's
+    response. Without load, backlash or error (a pure Mathieu problem) the bound is
+    :func:`gearmbs.sdof.physical_bound`.
+    """
+    scale = abs(p.F0) + p.b + sum(abs(a) for a, _ in p.error)
+    return 100.0 * scale if scale > 0 else physical_bound(p)
+
+
+def _unbounded(p, name, basis, max_amplitude=None):
+    """End a branch whose orbit grows past `max_amplitude` (default :func:`amplitude_bound`)."""
     def until(X, lam):
-        return float(np.sum(np.abs(X))) > physical_bound(p.with_value(name, lam))
+        q = p.with_value(name, lam)
+        bound = amplitude_bound(q) if max_amplitude is None else float(max_amplitude)
+        pp = float(np.ptp(basis.E @ X))
+        if pp > bound or not np.isfinite(pp):
+            return (f"the peak-to-peak {pp:.4g} passed the amplitude bound {bound:.4g} "
+                    f"at {name} = {lam:.6g} (`max_amplitude`)")
+        return False
 
     return until
 
 
+def start_orbit(p, harmonics, nu=1, samples=None, initial=None, tol=1e-11, steps_per_period=256):
+    """Fourier coefficients of a periodic orbit at `p` to start a branch from.
+
+    Newton on the harmonic balance from `initial`, else from the linear response about
+    the static deflection, else from a time integration (the transient decays to 1e-6 of
+    its start, at least 300 and at most 5000 mesh periods) expanded in `harmonics`
+    harmonics of ``Omega / nu``. Returns ``(coefficients, source)`` with `source` in
+    ``"initial"``, ``"linear"``, ``"time-integration"``; raises :class:`HBStartError`.
+    """
+    from .errors import DivergenceError
+    from .sdof import simulate
+
+    H = _int("harmonics", harmonics, 0)
+    basis = _Basis(H, _samples(samples, H))
+
+    def f(Y):
+        return _residual(p, Y, basis, nu)
+
+    X, ok, _ = _newton(f, _initial(p, H, nu, initial), tol, 60)
+    if ok:
+        return X, "initial" if initial is not None else "linear"
+    T = 2 * math.pi / p.Omega
+    transient = 5000 if p.zeta <= 0 else int(min(5000, max(300, math.ceil(14 / (p.zeta * T)))))
+    N = steps_per_period
+    why = ""
+    try:
+        r = simulate(p, periods=nu + 1, transient=transient, steps_per_period=N)
+        u = np.asarray(r.u)[: nu * N]
+        c = np.fft.rfft(u) / len(u)
+        X0 = np.zeros(2 * H + 1)
+        hm = min(H, len(c) - 1)
+        X0[0] = c[0].real
+        X0[1 : 2 * hm + 1 : 2], X0[2 : 2 * hm + 1 : 2] = 2 * c[1 : hm + 1].real, -2 * c[1 : hm + 1].imag
+        X, ok, _ = _newton(f, X0, tol, 60)
+        if ok:
+            return X, "time-integration"
+        drift = abs(float(np.asarray(r.u)[nu * N]) - u[0]) / max(float(np.ptp(u)), 1e-300)
+        why = (f"; the time integration after {transient} periods repeats to {drift:.2g} of its "
+               f"peak-to-peak over {nu} period(s)")
+    except DivergenceError as exc:
+        why = f"; the time integration diverged ({exc})"
+    raise HBStartError(f"no periodic orbit of period {nu} found at Omega = {p.Omega:g} to start "
+                       f"the branch (Newton failed from the linear response and from a time "
+                       f"integration{why}); start elsewhere, raise `harmonics`, or give `initial`")
+
+
 def branch_at_period_doubling(branch, point, step=0.01, min_step=1e-5, max_step=None,
-                              max_points=1000, tol=1e-10, steps_per_period=512, switch=0):  # fmt: skip
+                              max_points=1000, tol=1e-10, steps_per_period=512, switch=0,
+                              max_amplitude=None):  # fmt: skip
     """The branch of period ``2 nu`` that emerges at a period-doubling `point` of `branch`.
 
     At the doubling the orbit, written in harmonics of ``Omega / (2 nu)``, is a branch
     point: the Jacobian there is singular along odd harmonics. The new branch leaves it
     along that null vector (the smallest singular vector of the odd-harmonic block) and is
-    followed until it rejoins the period-``nu`` orbit (its odd harmonics vanish) or leaves
-    the parent's parameter range. Returns a :class:`Branch` (None if no branch leaves).
+    followed until it rejoins the period-``nu`` orbit (its odd harmonics vanish), leaves
+    the parent's parameter range, or passes the amplitude bound (`max_amplitude`, default
+    :func:`amplitude_bound`); it is cut before its first point that is not an orbit of the
+    flow (:attr:`Branch.verified`). :attr:`Branch.stop_reason` says which. Returns a
+    :class:`Branch` (None if no branch leaves).
     """
     t0 = time.perf_counter()
     p, name, nu, H = branch.params, branch.name, branch.nu, branch.harmonics
@@ -537,19 +689,34 @@ def branch_at_period_doubling(branch, point, step=0.01, min_step=1e-5, max_step=
         return None
     tan = _tangent(R2(yc[:-1], yc[-1])[1], R2_lam(yc[:-1], yc[-1]), np.append(phi, 0.0))
     grown = [False]
-    unbounded = _unbounded(p, name)
+    unbounded = _unbounded(p, name, basis2, max_amplitude)
 
     def rejoined(X, lm):
         a = np.linalg.norm(X[odd])
         grown[0] = grown[0] or a > 5 * eps
-        return (grown[0] and a < 0.5 * eps) or unbounded(X, lm)
+        if grown[0] and a < 0.5 * eps:
+            return f"rejoined the period-{nu} branch at {name} = {lm:.6g}"
+        return unbounded(X, lm)
 
     lo, hi = float(np.min(branch.values)), float(np.max(branch.values))
+    info = {}
     Y = continuation(R2, yc[:-1], yc[-1], hi if tan[-1] >= 0 else lo, name=name, step=step,
                      min_step=min_step, max_step=max_step, max_points=max_points, tol=tol,
-                     tangent=tan, until=rejoined)  # fmt: skip
+                     tangent=tan, until=rejoined, window=(lo, hi), info=info)  # fmt: skip
     child = _make_branch(p, name, nu2, H2, basis2, Y, True, steps_per_period,
                          time.perf_counter() - t0)  # fmt: skip
+    child.stop_reason = info["stop_reason"]
+    bad = np.flatnonzero(~child.verified)
+    if len(bad):
+        i = int(bad[0])
+        if i == 0:
+            return None
+        reason = (f"cut before point {i} ({name} = {child.values[i]:.6g}): not an orbit of "
+                  f"the flow (periodicity defect {child.defect[i]:.2g} of the peak-to-peak; "
+                  "raise `harmonics`)")  # fmt: skip
+        child = _make_branch(p, name, nu2, H2, basis2, Y[:i], True, steps_per_period,
+                             time.perf_counter() - t0)  # fmt: skip
+        child.stop_reason = reason
     if switch:
         for sp in child.special:
             if sp.kind == "period-doubling" and sp.index > 1:
@@ -561,7 +728,8 @@ def branch_at_period_doubling(branch, point, step=0.01, min_step=1e-5, max_step=
 
 
 def continuation(R, X, start, stop, name="parameter", step=0.01, min_step=1e-5, max_step=None,
-                 max_points=5000, tol=1e-10, progress=False, tangent=None, until=None):  # fmt: skip
+                 max_points=5000, tol=1e-10, progress=False, tangent=None, until=None,
+                 window=None, info=None):  # fmt: skip
     """Pseudo-arc-length continuation of ``R(X, lam) = 0`` from `start` until `stop` is passed.
 
     The branch ends where it leaves the interval between `start` and `stop` (past `stop`,
@@ -572,17 +740,28 @@ def continuation(R, X, start, stop, name="parameter", step=0.01, min_step=1e-5, 
     turning of the tangent, so folds are turned around. Returns the points ``[X, lam]`` as
     rows.
 
+    A corrector that leaves the parameter's domain (R raises
+    :class:`~gearmbs.GearParameterError`, e.g. ``Omega <= 0``), does not converge, or
+    lands farther from its predictor than the step (it jumped to another branch) counts as
+    a failed step: the step is halved, and the branch ends when it falls below `min_step`.
+
     With `tangent` (a unit vector ``[dX, dlam]``) the branch leaves ``(X, start)`` along it,
     as at a branch point, instead of starting with Newton there and the tangent toward
-    `stop`; it is followed while its parameter stays within the range of `start` and `stop`
-    widened by half its width. `until(X, lam)` returning True ends it early.
+    `stop`; it is followed while its parameter stays within `window` (``(lo, hi)``; default
+    the range of `start` and `stop` widened by half its width). `until(X, lam)` returning
+    True or a non-empty string (the reason) ends it early.
+
+    `info`, a dict, receives ``stop_reason``: why the branch ended, in words.
     """
     start, stop = float(start), float(stop)
     if start == stop:
         raise GearParameterError("stop", stop, "a value other than `start`")
     lo, hi = min(start, stop), max(start, stop)
+    if window is None:
+        window = (lo - 0.5 * (hi - lo), hi + 0.5 * (hi - lo))
     max_step = max_step if max_step is not None else 5 * step
     direction = 1.0 if stop > start else -1.0  # the first tangent points toward `stop`
+    info = {} if info is None else info
 
     def R_lam(X, lam):
         d = 1e-7 * max(1.0, abs(lam))
@@ -591,7 +770,7 @@ def continuation(R, X, start, stop, name="parameter", step=0.01, min_step=1e-5, 
     if tangent is None:
         X, ok, _ = _newton(lambda Y: R(Y, start), X, tol, 60)
         if not ok:
-            raise RuntimeError(f"harmonic balance found no solution at {name} = {start:g} to "
+            raise HBStartError(f"harmonic balance found no solution at {name} = {start:g} to "
                                "start the branch; start elsewhere or give `initial`")  # fmt: skip
         y = np.append(X, start)
         # tangent at the start, pointing toward stop
@@ -602,16 +781,31 @@ def continuation(R, X, start, stop, name="parameter", step=0.01, min_step=1e-5, 
         y, tan = np.append(X, start), np.asarray(tangent, float)
     pts = [y.copy()]
     ds = step
+    reason = f"max_points = {max_points} reached at {name} = {y[-1]:.6g}"
+    why_failed = ""
     while len(pts) < max_points:
         pred = y + ds * tan
-        yc, ok, it = _corrector(R, R_lam, pred, tan, tol)
+        try:
+            yc, ok, it = _corrector(R, R_lam, pred, tan, tol)
+            if ok and np.linalg.norm(yc - pred) > max(ds, 10 * min_step):
+                ok, why_failed = False, "the corrector jumped away from the predictor"
+            elif not ok:
+                why_failed = "the corrector did not converge"
+            if ok:
+                J, Rl = R(yc[:-1], yc[-1])[1], R_lam(yc[:-1], yc[-1])
+                new_tan = _tangent(J, Rl, tan)
+        except GearParameterError as exc:  # the corrector left the parameter's domain
+            ok, why_failed = False, f"the corrector left the domain ({exc})"
+        except np.linalg.LinAlgError:
+            ok, why_failed = False, "a singular Jacobian"
         if not ok:
             ds *= 0.5
             if ds < min_step:
+                reason = (f"the step fell below min_step = {min_step:g} at {name} = {y[-1]:.6g}: "
+                          f"{why_failed} (a non-smooth point the harmonics do not resolve: "
+                          "raise `harmonics`, or lower `min_step`)")  # fmt: skip
                 break
             continue
-        J, Rl = R(yc[:-1], yc[-1])[1], R_lam(yc[:-1], yc[-1])
-        new_tan = _tangent(J, Rl, tan)
         if new_tan @ tan < 0.98 and ds > min_step:  # turned more than ~11 degrees: refine
             ds *= 0.5
             continue
@@ -620,12 +814,19 @@ def continuation(R, X, start, stop, name="parameter", step=0.01, min_step=1e-5, 
         if progress and len(pts) % 50 == 0:
             print(f"  {len(pts)} points, {name} = {y[-1]:.5g}", flush=True)
         ds = min(ds * (1.5 if it <= 3 else 1.0 if it <= 6 else 0.7), max_step)
-        if until is not None and until(y[:-1], y[-1]):
+        stop_now = until(y[:-1], y[-1]) if until is not None else False
+        if stop_now:
+            reason = stop_now if isinstance(stop_now, str) else f"`until` at {name} = {y[-1]:.6g}"
             break
         if tangent is None and not lo - 1e-12 <= y[-1] <= hi + 1e-12:
-            break  # the branch left the window: past `stop`, or turned back past `start`
-        if not lo - 0.5 * (hi - lo) <= y[-1] <= hi + 0.5 * (hi - lo):
+            # the branch left the window: past `stop`, or turned back past `start`
+            end = "passed `stop`" if (y[-1] - stop) * direction > 0 else "turned back past `start`"
+            reason = f"{end} ({name} = {y[-1]:.6g})"
             break
+        if not window[0] <= y[-1] <= window[1]:
+            reason = f"left the window [{window[0]:.6g}, {window[1]:.6g}] at {name} = {y[-1]:.6g}"
+            break
+    info["stop_reason"] = reason
     return np.array(pts)
 
 
@@ -670,19 +871,23 @@ def _make_branch(p, name, nu, H, basis, Y, stability, steps_per_period, wall):
     meas = np.array([_measures(p.with_value(name, lam), X, basis, nu) for X, lam in zip(C, values)])
     pp, rms, mean, umin, umax, dyn = meas.T
     mu = np.full((len(values), 2), np.nan + 0j)
+    defect = np.full(len(values), np.nan)
     if stability:
         for i, (X, lam) in enumerate(zip(C, values)):
             q = p.with_value(name, lam)
             u0 = X[0] + np.sum(X[1::2])
-            du0 = (q.Omega / nu) * np.sum(np.arange(1, H + 1) * X[2::2])
-            mu[i] = floquet_multipliers(q, (u0, du0), nu, steps_per_period)
+            w = q.Omega / nu
+            du0 = w * np.sum(np.arange(1, H + 1) * X[2::2])
+            uT, duT, M = _monodromy(q, nu, u0, du0, steps_per_period)
+            mu[i] = np.linalg.eigvals(M)
+            defect[i] = math.hypot(uT - u0, (duT - du0) / w) / max(pp[i], 1e-12 * (1 + abs(u0)))
     stable = np.max(np.abs(mu), axis=1) < 1.0
     b = p.b if name != "b" else values
     loss = umin < b
     back = umin < -np.asarray(b)
     special = special_points(values, Y, pp, mu if stability else None, umin, b)
     return Branch(name, p, nu, H, values, C, pp, rms, mean, umin, umax, dyn, loss, back, mu,
-                  stable, special, wall, samples=basis.N)  # fmt: skip
+                  stable, special, wall, samples=basis.N, defect=defect)  # fmt: skip
 
 
 def special_points(values, Y, pp, mu, umin, b):
