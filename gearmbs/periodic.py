@@ -535,6 +535,28 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
     Y = continuation(R, X, start, stop, name=name, step=step, min_step=min_step,
                      max_step=max_step, max_points=max_points, tol=tol, progress=progress,
                      until=_unbounded(p, name, basis, max_amplitude), info=info)  # fmt: skip
+    # A step that collapses where the orbit grazes a contact is most often the sampling:
+    # each time sample that crosses the contact puts a corner into the AFT residual, a
+    # spurious non-smooth turn of the discrete branch. Go on from the last point with
+    # twice the samples, up to 8 times the first.
+    N0 = basis.N
+    while info["stop_reason"].startswith("the step fell") and basis.N < 8 * N0 and len(Y) > 1 \
+            and len(Y) < max_points:  # fmt: skip
+        basis = _Basis(H, 2 * basis.N)
+        k = len(Y) - min(5, len(Y) - 1)  # a few points back, off the corner
+        lam_k = float(Y[k - 1, -1])
+        Xk, ok, _ = _newton(lambda Z: R(Z, lam_k), Y[k - 1, :-1], tol, 60)
+        if not ok:
+            break
+        Y = np.vstack([Y[: k - 1], np.append(Xk, lam_k)])
+        sec = Y[-1] - Y[-2]
+        info = {}
+        more = continuation(R, Y[-1, :-1], Y[-1, -1], stop, name=name, step=step,
+                            min_step=min_step, max_step=max_step, max_points=max_points - len(Y) + 1,
+                            tol=tol, progress=progress, tangent=sec / np.linalg.norm(sec),
+                            until=_unbounded(p, name, basis, max_amplitude),
+                            window=(min(start, stop), max(start, stop)), info=info)  # fmt: skip
+        Y = np.vstack([Y, more[1:]])
     br = _make_branch(p, name, nu, H, basis, Y, stability, steps_per_period, time.perf_counter() - t0)
     br.stop_reason = info["stop_reason"]
     levels = _int("switch", switch, 0)
@@ -802,8 +824,8 @@ def continuation(R, X, start, stop, name="parameter", step=0.01, min_step=1e-5, 
             ds *= 0.5
             if ds < min_step:
                 reason = (f"the step fell below min_step = {min_step:g} at {name} = {y[-1]:.6g}: "
-                          f"{why_failed} (a non-smooth point the harmonics do not resolve: "
-                          "raise `harmonics`, or lower `min_step`)")  # fmt: skip
+                          f"{why_failed} (a non-smooth point the harmonics or samples do not resolve: "
+                          "raise `harmonics` or `samples`, or lower `min_step`)")  # fmt: skip
                 break
             continue
         if new_tan @ tan < 0.98 and ds > min_step:  # turned more than ~11 degrees: refine
@@ -846,8 +868,19 @@ def _tangent(J, Rl, previous):
 
 
 def _corrector(R, R_lam, pred, tan, tol, max_iter=12):
+    """Newton on ``[R(X, lam); tan . (y - pred)] = 0``, damped by halving a step that raises
+    the residual or leaves the parameter's domain: where a time sample crosses a contact
+    the AFT Jacobian jumps, and a full step from the predictor can throw the iterate far
+    off the branch."""
     y = pred.copy()
     n = len(y) - 1
+
+    def norm_at(z):
+        try:
+            return math.hypot(float(np.linalg.norm(R(z[:-1], z[-1], False))), float(tan @ (z - pred)))
+        except GearParameterError:
+            return math.inf
+
     for it in range(1, max_iter + 1):
         r, J = R(y[:-1], y[-1])
         A = np.empty((n + 1, n + 1))
@@ -858,11 +891,16 @@ def _corrector(R, R_lam, pred, tan, tol, max_iter=12):
             dy = np.linalg.solve(A, rhs)
         except np.linalg.LinAlgError:
             return y, False, it
+        if not np.all(np.isfinite(dy)):
+            return y, False, it
+        r0 = float(np.linalg.norm(rhs))
+        for _ in range(6):
+            if norm_at(y + dy) <= max(r0, 1e-300) * (1 + 1e-6) or np.linalg.norm(dy) <= tol:
+                break
+            dy = 0.5 * dy
         y = y + dy
         if np.linalg.norm(dy) <= tol * (1 + np.linalg.norm(y)):
             return y, True, it
-        if not np.all(np.isfinite(y)):
-            return y, False, it
     return y, False, max_iter
 
 

@@ -220,7 +220,13 @@ def test_cli_gearbox_response(tmp_path, capsys):
 
 
 def test_branch_switching_at_period_doubling():
-    """The nu = 2 branch leaving a period doubling, checked by simulation from its orbits."""
+    """The nu = 2 branch leaving a period doubling, checked by simulation at a fixed Omega.
+
+    No stability flag is read at a position along the branch: the child must end inside
+    the parent's window (or rejoin it), and the claim checked is physical: at Omega = 2.0,
+    inside the child's range, the child carries a stable period-2 orbit that a time
+    integration started off it (by 5 % of its peak-to-peak) converges to.
+    """
     p = gm.DimensionlessParams(zeta=0.02, Omega=1.9, F0=0.5, b=0.2, stiffness=[(0.3, 0.0)],
                                error=[(0.02, 0.0)])  # fmt: skip
     br = gm.frequency_response_hb(p, "Omega", 1.9, 2.3, harmonics=15, step=0.005)
@@ -228,18 +234,32 @@ def test_branch_switching_at_period_doubling():
     assert len(pd) == 1 and len(br.children) == 1
     child = br.children[0]
     assert child.nu == 2 and child.harmonics == 30
-    # it leaves at the doubling point, on the unstable side of the nu = 1 branch
+    # it leaves at the doubling point, and ends where it leaves the parent's window or rejoins
     assert child.values[0] == pytest.approx(pd[0].value, abs=2e-3)
-    for i in (len(child.values) // 3, len(child.values) - 1):
-        o = child.orbit(i)
-        assert child.stable[i]
-        r = gm.simulate(o.params, periods=100, transient=100, steps_per_period=512,
-                        initial_state=o.state0)  # fmt: skip
-        u = np.asarray(r.u)
-        assert np.ptp(u) == pytest.approx(np.ptp(o.samples(4096)[1]), rel=1e-3)
-        section = u[::512]
-        assert abs(section[0] - section[1]) > 1e-3 * np.ptp(u)  # two Poincare points
-        assert section[0] == pytest.approx(section[2], abs=1e-6 * np.ptp(u))
+    lo, hi = br.values.min(), br.values.max()
+    assert np.all((child.values >= lo - 0.05) & (child.values <= hi + 0.05))
+    assert "left the window" in child.stop_reason or "rejoined" in child.stop_reason
+    assert len(child.values) < 1000 and child.verified.all()
+    # at Omega = 2.0, from the nearest child point on the stable side
+    W = 2.0
+    assert child.values.min() < W < child.values.max()
+    cand = np.flatnonzero(child.stable)
+    i = cand[np.argmin(np.abs(child.values[cand] - W))]
+    o = gm.harmonic_balance(p, Omega=W, harmonics=30, subharmonic=2, initial=child.orbit(i))
+    assert o.stable
+    tau, u_hb, _ = o.samples(1024)
+    pp = np.ptp(u_hb)
+    assert pp > 3 * np.ptp(gm.harmonic_balance(p, Omega=W, harmonics=15).samples(512)[1])
+    start = (o.state0[0] + 0.05 * pp, o.state0[1])
+    r = gm.simulate(o.params, periods=2, transient=400, steps_per_period=512, initial_state=start)
+    u = np.asarray(r.u)[:1024]
+    # RK4 at 512 steps and 30 harmonics on an impacting orbit: ~1e-4 of the p-p; the
+    # transient from 5 % decays as |mu|^200 (|mu| < 0.9); the orbit shifted by one mesh
+    # period is the same orbit, and the perturbed start may settle on either phase
+    err = min(np.max(np.abs(u - u_hb)), np.max(np.abs(u - np.roll(u_hb, 512))))
+    assert err < 1e-3 * pp
+    section = u[::512]
+    assert abs(section[0] - section[1]) > 0.01 * pp  # two Poincare points: period 2
 
 
 def test_gearbox_hb_on_flexible_shafts_against_time_integration():
