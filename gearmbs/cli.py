@@ -298,6 +298,7 @@ def cmd_response(args):
     import numpy as np
 
     import gearmbs as gm
+    from gearmbs.periodic import HBStartError
 
     p, _ = build_params(args)
     out = Path(args.out)
@@ -305,8 +306,12 @@ def cmd_response(args):
         raise CLIError("--method: only 'hb' (harmonic balance) is available; time-domain "
                        "sweeps are `gearmbs sweep`")  # fmt: skip
     p = p.with_value(args.param, args.start)
-    br = gm.frequency_response_hb(p, args.param, args.start, args.stop, harmonics=args.harmonics,
-                                  subharmonic=args.nu, step=args.step, progress=True)  # fmt: skip
+    try:
+        br = gm.frequency_response_hb(p, args.param, args.start, args.stop,
+                                      harmonics=args.harmonics, subharmonic=args.nu,
+                                      step=args.step, progress=True)  # fmt: skip
+    except HBStartError as exc:
+        raise CLIError(f"--start {args.start:g}: {exc}") from None
     sweeps = []
     if args.sweep:
         values = np.linspace(args.start, args.stop, args.sweep)
@@ -320,7 +325,7 @@ def cmd_response(args):
     br.to_csv(out / f"{stem}.csv")
     br.to_npz(out / f"{stem}.npz")
     print(f"{len(br.values)} orbits in {br.wall_time:.2f} s; "
-          f"{int(np.sum(~br.stable))} unstable")  # fmt: skip
+          f"{int(np.sum(~br.stable))} unstable; the branch ended: {br.stop_reason}")  # fmt: skip
     for sp in br.special:
         print(f"  {sp.kind} at {args.param} = {sp.value:.6g} (peak-to-peak {sp.amplitude:.4g})")
     print(f"wrote {out}/{stem}.png, {stem}.csv, {stem}.npz")

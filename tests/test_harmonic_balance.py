@@ -301,3 +301,87 @@ def test_a_strongly_impacting_branch_ends_in_its_window_with_one_fold():
     lin = gm.DimensionlessParams(zeta=0.05, Omega=1, F0=1.0, b=0.0, error=[(0.1, 0.0)])
     kinds = {s.kind for s in gm.frequency_response_hb(lin, "Omega", 0.7, 1.3).special}
     assert kinds == {"back-impact"}
+
+
+def test_extremes_are_those_of_the_fourier_series():
+    """A linear branch (b = 0, no stiffness variation): u = F0 + A cos(Omega tau - phi) with
+    A = Omega^2 e / |1 - Omega^2 + 2 i zeta Omega|, so p-p = 2A to rounding (samples were off
+    by up to (pi / N)^2 A / 2)."""
+    zeta, F0, e = 0.05, 0.5, 0.1
+    lin = gm.DimensionlessParams(zeta=zeta, Omega=0.7, F0=F0, b=0.0, error=[(e, 0.3)])
+    br = gm.frequency_response_hb(lin, "Omega", 0.7, 1.3, harmonics=3, stability=False)
+    W = br.values
+    A = e * W**2 / np.abs(1 - W**2 + 2j * zeta * W)
+    assert np.allclose(br.peak_to_peak, 2 * A, rtol=1e-12, atol=0)
+    assert np.allclose(br.u_max, F0 + A, rtol=1e-12) and np.allclose(br.u_min, F0 - A, rtol=1e-12)
+    # a general series against a fine grid (its error (pi / 2e5)^2 * 25 / 2 ~ 3e-9)
+    rng = np.random.default_rng(7)
+    X = rng.normal(size=21) / np.repeat(np.arange(1, 12), 2)[:21]
+    th = np.linspace(0, 2 * np.pi, 200001)
+    h = np.arange(1, 11)
+    u = X[0] + np.cos(np.outer(th, h)) @ X[1::2] + np.sin(np.outer(th, h)) @ X[2::2]
+    lo, hi = hb.fourier_extremes(X)
+    assert lo <= u.min() + 1e-12 and hi >= u.max() - 1e-12
+    assert lo == pytest.approx(u.min(), abs=1e-8) and hi == pytest.approx(u.max(), abs=1e-8)
+
+
+def test_branch_ends_with_a_reason_instead_of_crashing():
+    """Issue 18: a corrector that left Omega > 0 raised GearParameterError after 0.0 s; now
+    a failed step is halved and the branch reaches its window's end. Each point is checked
+    as an orbit of the RK4 flow (the periodicity defect), independently of the HB."""
+    p = gm.DimensionlessParams(zeta=0.05, Omega=0.5, F0=0.1, b=2.0, stiffness=[(0.15, 0.0)],
+                               error=[(0.06, 0.0)])  # fmt: skip
+    br = gm.frequency_response_hb(p, "Omega", 0.5, 1.5, harmonics=15, switch=0)
+    assert br.values[-1] >= 1.5 and "passed `stop`" in br.stop_reason
+    assert br.verified.all() and np.all(br.values > 0)
+
+
+def test_lightly_damped_branch_reaches_its_window_end():
+    """zeta = 0.005, impacting: the unstable back-bent branch grazes contacts that the
+    default 128 samples turn into corners (the step used to collapse at Omega 0.668 and the
+    branch end silently); with the samples doubled there it goes on to the window's start.
+    Every point is an orbit of the RK4 flow (defect below 1 % of the p-p)."""
+    p = gm.DimensionlessParams(zeta=0.005, Omega=0.65, F0=0.1, b=0.5, error=[(0.01, 0.0)])
+    br = gm.frequency_response_hb(p, "Omega", 0.65, 1.0, harmonics=15, switch=0)
+    assert br.values[-1] < 0.65 and "left the window" in br.stop_reason, br.stop_reason
+    assert [s.kind for s in br.special if s.kind == "fold"] == ["fold"]
+    assert br.verified.all()
+    # the upper part is unstable (a multiplier outside the unit circle) by shooting too
+    i = int(np.argmax(br.peak_to_peak))
+    s = gm.periodic_orbit(br.orbit(i).params, method="shooting", initial=br.orbit(i))
+    assert np.max(np.abs(s.multipliers)) > 1 and not br.stable[i]
+
+
+def test_amplitude_bound_ends_a_branch():
+    """The branch ends where its p-p passes `max_amplitude` (closed-form linear p-p 2A)."""
+    zeta, e = 0.02, 0.1
+    lin = gm.DimensionlessParams(zeta=zeta, Omega=0.7, F0=0.5, b=0.0, error=[(e, 0.0)])
+    br = gm.frequency_response_hb(lin, "Omega", 0.7, 1.3, harmonics=3, stability=False,
+                                  max_amplitude=1.0)  # fmt: skip
+    W = br.values
+    two_a = 2 * e * W**2 / np.abs(1 - W**2 + 2j * zeta * W)
+    assert two_a[-1] > 1.0 and np.all(two_a[:-1] <= 1.0) and "amplitude bound" in br.stop_reason
+    assert W[-1] < 1.0  # below the resonance, whose p-p is 2 e / (2 zeta) = 5
+    assert hb.amplitude_bound(lin) == pytest.approx(100 * (0.5 + 0.1))
+
+
+def test_cli_response_starts_from_a_time_integration(tmp_path, capsys):
+    """The README's `gearmbs response` with the default parameters: at Omega 0.5 the linear
+    start does not converge, the branch starts from a time integration (whose p-p it
+    matches); where no period-1 orbit is found (Omega 0.9, the response is not periodic)
+    one line and exit code 2."""
+    from gearmbs.cli import build_params, main, make_parser
+
+    assert main(["response", "--start", "0.5", "--stop", "0.55", "--out", str(tmp_path)]) == 0
+    data = np.loadtxt(tmp_path / "response_Omega_hb.csv", delimiter=",", skiprows=2)
+    p, _ = build_params(make_parser().parse_args(["response"]))
+    r = gm.simulate(p.with_value("Omega", 0.5), periods=20, transient=400, steps_per_period=512)
+    assert data[0, 0] == pytest.approx(0.5) and data[-1, 0] >= 0.55
+    # 15 harmonics on a strongly impacting orbit: 2e-4 of the p-p (1.2e-4 measured)
+    assert data[0, 1] == pytest.approx(np.ptp(r.u), rel=5e-4)
+    capsys.readouterr()
+    assert main(["response", "--start", "0.9", "--stop", "1.0", "--out", str(tmp_path / "b")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--start 0.9" in err and "Traceback" not in err
+    sec = np.asarray(gm.simulate(p.with_value("Omega", 0.9), periods=8, transient=400).u)[::256]
+    assert np.ptp(sec) > 1e-3 * np.ptp(r.u)  # indeed not period 1
