@@ -106,11 +106,24 @@ def test_largest_lyapunov_signs():
     linear = DP(zeta=0.03, Omega=0.7, F0=1.0, error=[(0.2, 0.0)])
     assert largest_lyapunov(linear, periods=300) == pytest.approx(-0.03, abs=1e-3)
     mathieu = DP(zeta=0.05, Omega=2.0, F0=0.0, stiffness=[(0.5, 0.0)])
-    # unstable Mathieu case: positive, and equal to the Floquet rate
+    # unstable Mathieu case: positive, and equal to the Floquet rate ln|mu_max| / T of a
+    # monodromy integrated independently (DOP853, rtol 1e-12)
     lam = largest_lyapunov(
-        mathieu, periods=40, transient=5, steps_per_period=128, initial_state=(1e-6, 0.0)
+        mathieu, periods=40, transient=5, steps_per_period=128, initial_state=(1e-9, 0.0)
     )
-    assert lam > 0.05
+    from scipy.integrate import solve_ivp
+
+    T = 2 * math.pi / mathieu.Omega
+
+    def rhs(t, y):
+        k = 1 + 0.5 * math.cos(2.0 * t)
+        return [y[1], -0.1 * y[1] - k * y[0], y[3], -0.1 * y[3] - k * y[2]]
+
+    y = solve_ivp(rhs, (0, T), [1, 0, 0, 1], method="DOP853", rtol=1e-12, atol=1e-14).y[:, -1]
+    rate = math.log(np.abs(np.linalg.eigvals([[y[0], y[2]], [y[1], y[3]]])).max()) / T
+    # finite-time bias ln(c) / (40 T), c the start's share of the growing Floquet vector,
+    # O(1) here: ~1e-4 at most (5e-6 measured); a sign error would be off by 2 * rate
+    assert rate > 0.05 and lam == pytest.approx(rate, abs=1e-4)
 
 
 def test_energy_balance_holds_and_converges():

@@ -108,12 +108,51 @@ def test_principal_parametric_resonance(sigma, unstable):
     assert rate == pytest.approx(math.log(rho), abs=0.02 * abs(math.log(rho)) + 1e-4)
 
 
-def test_stability_boundary_brackets_four_zeta():
-    zeta = 0.05
-    rho = [
-        np.abs(_floquet_multipliers(zeta, s, 2.0)).max() for s in (0.9 * 4 * zeta, 1.1 * 4 * zeta)
-    ]
-    assert rho[0] < 1 < rho[1]
+def _hill_determinant(zeta, sigma, K=10):
+    """Hill's determinant of u'' + 2 zeta u' + (1 + sigma cos 2 tau) u = 0 on the period-2pi
+    (period-doubled) solutions ``sum_{m odd} a_m cos m tau + b_m sin m tau``, m < 2K.
+
+    Balancing cos m tau and sin m tau: ``(1 - m^2) a_m + 2 zeta m b_m + sigma/2 (a_{m-2} +
+    a_{m+2}) = 0`` and ``(1 - m^2) b_m - 2 zeta m a_m + sigma/2 (b_{m-2} + b_{m+2}) = 0``,
+    where for m = 1 the term from cos(-tau) adds +sigma/2 a_1 and sin(-tau) adds -sigma/2 b_1.
+    It vanishes on the boundary of the tongue at Omega = 2 (K = 1 gives sigma = 4 zeta).
+    """
+    m = np.arange(1, 2 * K, 2)
+    n = len(m)
+    A = np.zeros((2 * n, 2 * n))
+    for i, mi in enumerate(m):
+        A[i, i] = A[n + i, n + i] = 1 - mi**2
+        A[i, n + i], A[n + i, i] = 2 * zeta * mi, -2 * zeta * mi
+        for j, mj in enumerate(m):
+            if abs(mj - mi) == 2:
+                A[i, j] = A[n + i, n + j] = sigma / 2
+    A[0, 0] += sigma / 2
+    A[n, n] -= sigma / 2
+    return np.linalg.det(A)
+
+
+@pytest.mark.parametrize("zeta", [0.02, 0.05])
+def test_stability_boundary_brackets_four_zeta(zeta):
+    """The package's Floquet multipliers (compiled RK4 monodromy) put the edge of the
+    principal tongue where Hill's determinant does (frequency domain, independent), and
+    both within the O(zeta^2) error of the first-order sigma = 4 zeta."""
+    from scipy.optimize import brentq
+
+    from gearmbs.periodic import floquet_multipliers
+
+    def mu_max(sigma):
+        p = DP(zeta=zeta, Omega=2.0, F0=0.0, b=0.0, stiffness=[(sigma, 0.0)])
+        return np.abs(floquet_multipliers(p, (0.0, 0.0))).max() - 1.0
+
+    hill = brentq(lambda s: _hill_determinant(zeta, s), 2 * zeta, 8 * zeta, xtol=1e-14)
+    hill5 = brentq(lambda s: _hill_determinant(zeta, s, K=5), 2 * zeta, 8 * zeta, xtol=1e-14)
+    assert hill5 == pytest.approx(hill, rel=1e-12)  # converged in the truncation K
+    package = brentq(mu_max, 2 * zeta, 8 * zeta, xtol=1e-14)
+    # RK4 at 512 steps per period: the monodromy to ~1e-11 (measured 1e-11 relative)
+    assert package == pytest.approx(hill, rel=1e-8)
+    assert abs(hill / (4 * zeta) - 1) < zeta**2
+    rho = [np.abs(_floquet_multipliers(zeta, s, 2.0)).max() for s in (0.99 * hill, 1.01 * hill)]
+    assert rho[0] < 1 < rho[1]  # and the DOP853 monodromy agrees on either side
 
 
 def test_batch_matches_single_runs():
