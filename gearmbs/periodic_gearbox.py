@@ -171,46 +171,72 @@ class GearboxHB:
                 float(rel.max()), float(np.max(np.abs(F)) / Fm))  # fmt: skip
 
     def multipliers(self, X, Omega, steps_per_period=512):
-        """Floquet multipliers of the full linearised system along the orbit X (RK4)."""
+        """Floquet multipliers of the full linearised system along the orbit X (RK4).
+
+        The variational equation is ``z' = (L + g r(t)) z``: the linear structure L (mean
+        mesh stiffness included) and a rank-one mesh term, ``r(t) z = a(t) v.y + b(t) v.y'``
+        (:meth:`_tangent_coefficients`). RK4 commutes with a change of variables, so it is
+        run in the eigenvector basis of L (``L = diag(lam)``), where one RK4 step is exactly
+
+            ``z+ = p(h lam) z + sum_i g_i s_i``,   ``p(x) = 1 + x + x^2/2 + x^3/6 + x^4/24``,
+
+        with the four stage values ``s_i = r(t_i) y_i`` of the mesh term (a 4 x 4 triangular
+        recursion) and fixed vectors ``g_i`` (polynomials in h lam times g). A step costs
+        O(n^2) instead of the dense RK4's O(n^3), and the monodromy is the dense one's
+        (similar to it: the same multipliers to rounding).
+        """
         _, _, C = self._receptance(Omega)
-        m, l, H = self.mesh, self.l, self.H
         n = self.M.shape[0]
         Minv = np.linalg.inv(self.M)
-        MK, MC, mv = Minv @ self.K, Minv @ C, Minv @ self.v
+        L = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ self.K, -Minv @ C]])
+        lam, V = np.linalg.eig(L)
+        g = np.linalg.solve(V, np.concatenate([np.zeros(n), -(Minv @ self.v)]))
+        ry, rd = self.v @ V[:n], self.v @ V[n:]
+        w = Omega * self.omega0 / self.nu
+        steps = self.nu * steps_per_period
+        h = 2 * math.pi / w / steps
+        a_t, b_t = self._tangent_coefficients(X, Omega, h * np.arange(2 * steps + 1) / 2)
+        x = h * lam
+        p = 1 + x + x**2 / 2 + x**3 / 6 + x**4 / 24
+        c = [np.ones_like(x), 1 + x / 2, 1 + x / 2 + x**2 / 4, 1 + x + x**2 / 2 + x**3 / 4]
+        G = (h / 6) * np.column_stack([(1 + x + x**2 / 2 + x**3 / 4) * g,
+                                       (2 + x + x**2 / 2) * g, (2 + x) * g, g])  # fmt: skip
+        rows = np.vstack([ry * ci for ci in c] + [rd * ci for ci in c])  # 8 x 2n
+        # r.g, r.(lam g), r.(lam^2 g) for r = ry, rd: the stages' own mesh feedback
+        fy = [ry @ (lam**k * g) for k in range(3)]
+        fd = [rd @ (lam**k * g) for k in range(3)]
+        Y = np.eye(2 * n, dtype=complex)
+        S = np.empty((4, 2 * n), dtype=complex)
+        for j in range(steps):
+            a1, a2, a4 = a_t[2 * j], a_t[2 * j + 1], a_t[2 * j + 2]
+            b1, b2, b4 = b_t[2 * j], b_t[2 * j + 1], b_t[2 * j + 2]
+            Q = rows @ Y
+            f2 = [a2 * fy[k] + b2 * fd[k] for k in range(2)]
+            f4 = [a4 * fy[k] + b4 * fd[k] for k in range(3)]
+            S[0] = a1 * Q[0] + b1 * Q[4]
+            S[1] = a2 * Q[1] + b2 * Q[5] + (h / 2) * f2[0] * S[0]
+            S[2] = a2 * Q[2] + b2 * Q[6] + (h * h / 4) * f2[1] * S[0] + (h / 2) * f2[0] * S[1]
+            S[3] = (a4 * Q[3] + b4 * Q[7] + (h**3 / 4) * f4[2] * S[0] + (h * h / 2) * f4[1] * S[1]
+                    + h * f4[0] * S[2])  # fmt: skip
+            Y = p[:, None] * Y + G @ S
+        return np.linalg.eigvals(Y)
+
+    def _tangent_coefficients(self, X, Omega, t):
+        """``a(t) = k(t) f'(q) - km`` and ``b(t) = c (gate - 1)`` of the variational equation
+        along the orbit X at times `t` (s): the mesh's departure from its mean linear part."""
+        m, l, H = self.mesh, self.l, self.H
         w = Omega * self.omega0 / self.nu
         omega_e = Omega * self.omega0
-        steps = self.nu * steps_per_period
-        period = 2 * math.pi / w
-        h = period / steps
+        th = w * np.asarray(t, dtype=float)
         hh = np.arange(1, H + 1)
-        de = derivative_harmonics(m.error, omega_e)
-
-        def coeffs(t):
-            th = w * t
-            c, s = np.cos(hh * th), np.sin(hh * th)
-            u = X[0] + c @ X[1::2] + s @ X[2::2]
-            k, e, _ = mesh_excitation(np.array([omega_e * t]), self.km, m.stiffness_harmonics,
-                                      m.error_mean, m.error, de, np.cos)  # fmt: skip
-            q = l * u - e[0]
-            gate = 1.0 if m.gap_damping else float(dead_zone_slope(q, m.backlash))
-            return k[0] * float(dead_zone_slope(q, m.backlash)) - self.km, self.c * (gate - 1.0)
-
-        def rhs(z, ab):
-            a_t, b_t = ab
-            y, yd = z[:n], z[n:]
-            mesh = a_t * (self.v @ y) + b_t * (self.v @ yd)
-            return np.vstack([yd, -MK @ y - MC @ yd - np.outer(mv, mesh)])
-
-        Z = np.eye(2 * n)
-        for j in range(steps):
-            t = j * h
-            c0, c1, c2 = coeffs(t), coeffs(t + h / 2), coeffs(t + h)
-            k1 = rhs(Z, c0)
-            k2 = rhs(Z + h / 2 * k1, c1)
-            k3 = rhs(Z + h / 2 * k2, c1)
-            k4 = rhs(Z + h * k3, c2)
-            Z = Z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        return np.linalg.eigvals(Z)
+        u = X[0] + np.cos(np.outer(th, hh)) @ X[1::2] + np.sin(np.outer(th, hh)) @ X[2::2]
+        k, e, _ = mesh_excitation(omega_e * np.asarray(t, dtype=float), self.km,
+                                  m.stiffness_harmonics, m.error_mean, m.error,
+                                  derivative_harmonics(m.error, omega_e), np.cos)  # fmt: skip
+        q = l * u - e
+        slope = dead_zone_slope(q, m.backlash)
+        gate = np.ones_like(q) if m.gap_damping else slope
+        return k * slope - self.km, self.c * (gate - 1.0)
 
     def initial(self, Omega):
         """Start of Newton: the static deflection in drive contact (error mean and backlash
