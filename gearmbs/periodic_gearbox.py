@@ -27,12 +27,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .assembly import _complement, assemble
-from .backlash import dead_zone, dead_zone_slope
+from .backlash import dead_zone, dead_zone_slope, make_flank_contact
 from .errors import GearParameterError
 from .excitation import derivative_harmonics
 from .lateral import _controller, mesh_frequency_at
-from .mesh import make_contact_force, mesh_excitation
-from .periodic import Branch, _Basis, _newton, _samples, continuation, special_points
+from .mesh import make_contact_force, make_two_flank_forces, mesh_excitation, step_numpy
+from .periodic import (Branch, _Basis, _newton, _samples, continuation, fourier_extremes,
+                       special_points)
 from .sdof import _count
 
 
@@ -42,12 +43,24 @@ class GearboxHB:
     Parameters
     ----------
     config : dict, GearboxConfig or Assembly
-        One mesh with ``flanks = "single"`` and ``phase = "time"``, linear bearings (no
-        clearance); torque or speed drive.
+        One mesh, linear bearings (no clearance); torque or speed drive. One flank
+        (``flanks = "single"``: the unknowns are the harmonics of ``u = delta / l``) or
+        two (``"two"``: those of the drive and the coast deflections ``delta`` and
+        ``delta_c``, 2 (2H + 1) unknowns). ``phase = "angle"`` is taken at steady speed
+        (see :attr:`phase_approximation`).
     harmonics, samples, subharmonic : int
         As :func:`gearmbs.harmonic_balance`.
     l : float
         Length unit of u (m).
+
+    Attributes
+    ----------
+    phase_approximation : str or None
+        With ``phase = "angle"`` the mesh phase is ``z1 theta1``, which carries the gear's
+        own vibration; a periodic orbit at the mesh frequency needs a phase that advances
+        at ``omega_e t``, so the harmonic balance evaluates k and e at ``omega_e t``: the
+        steady-speed approximation (the difference is ``z1`` times the torsional
+        vibration angle, of the order of its ratio to the base pitch). None for time phase.
     """
 
     def __init__(self, config, harmonics=15, samples=None, subharmonic=1, l=1e-6):
@@ -59,13 +72,15 @@ class GearboxHB:
                                      "have incommensurate mesh frequencies in general)")  # fmt: skip
         m, mv = cfg.meshes[0], a.meshes[0]
         key = f"meshes[{m.name}]"
-        if m.flanks != "single":
-            raise GearParameterError(f"{key}.flanks", m.flanks, "'single' for the harmonic balance")
-        if m.phase != "time":
-            raise GearParameterError(f"{key}.phase", m.phase,
-                                     "'time' for the harmonic balance (the mesh is evaluated at "
-                                     "omega_e t; with 'angle' its phase also carries the gear's "
-                                     "vibration)")  # fmt: skip
+        if m.flanks not in ("single", "two"):
+            raise GearParameterError(f"{key}.flanks", m.flanks, "'single' or 'two'")
+        self.phase_approximation = None
+        if m.phase == "angle":
+            self.phase_approximation = (
+                f"{key}.phase = 'angle' taken at steady speed: k and e evaluated at omega_e t, "
+                "the gear's vibration angle in the mesh phase neglected")  # fmt: skip
+        elif m.phase != "time":
+            raise GearParameterError(f"{key}.phase", m.phase, "'time' or 'angle'")
         for b, _ in a.bearings:
             if b.clearance > 0:
                 raise GearParameterError(f"bearings[{b.name}].clearance", b.clearance,
@@ -75,6 +90,7 @@ class GearboxHB:
         self.nu = _count("subharmonic", subharmonic, 1)
         self.basis = _Basis(self.H, _samples(samples, self.H))
         self.l = float(l)
+        self.lines = 2 if m.flanks == "two" else 1
         free = a.free
         Mr, Kr, Cr = a.reduced(a.M), a.reduced(a.K), a.reduced(a.C)
         kc, cc, dof = _controller(a)
@@ -89,36 +105,55 @@ class GearboxHB:
         self.M, self.K, self.C0 = T.T @ Mr @ T, T.T @ Kr @ T, T.T @ Cr @ T
         self.f = T.T @ a.reduced(a.f)
         self.v = T.T @ mv.v[free]
+        self.vc = T.T @ mv.vc[free]
+        self.V = np.column_stack([self.v, self.vc][: self.lines])  # the lines of action
         self.km, self.c = mv.km, mv.c
         self.omega0 = math.sqrt(mv.km / mv.me)
         self.mesh_per_speed = mesh_frequency_at(cfg, m, 1.0)  # omega_e per unit input speed
-        self._force = make_contact_force(dead_zone, None if m.gap_damping else dead_zone_slope)
+        gate = None if m.gap_damping else dead_zone_slope
+        self._force = make_contact_force(dead_zone, gate)
+        self._two = make_two_flank_forces(make_flank_contact(np.maximum), step_numpy, gate)
         self._cache = {}
+
+    @property
+    def size(self):
+        """Number of HB unknowns: ``lines (2H + 1)``."""
+        return self.lines * (2 * self.H + 1)
 
     def input_speed(self, Omega):
         """Input speed (rad/s) at the mesh frequency ratio `Omega`."""
         return Omega * self.omega0 / self.mesh_per_speed
 
     def _receptance(self, Omega):
-        """``(Gmat, D, C)``: the real receptance blocks km G_h, the static part and the damping."""
+        """``(Gmat, D, C)``: the real receptance blocks km G_h (lines x lines per harmonic),
+        the static part and the damping."""
         hit = self._cache.get(Omega)
         if hit is not None:
             return hit
         a = self.assembly
         C = self.C0 + self.T.T @ a.reduced(a.gyroscopic(self.input_speed(Omega))) @ self.T
         w = Omega * self.omega0 / self.nu
-        H = self.H
-        Gmat = np.zeros((2 * H + 1, 2 * H + 1))
-        D = np.zeros(2 * H + 1)
-        rhs = np.column_stack([self.v, self.f])
-        x = np.linalg.solve(self.K, rhs)
-        Gmat[0, 0] = self.km * (self.v @ x[:, 0])
-        D[0] = (self.v @ x[:, 1]) / self.l
+        H, L, V = self.H, self.lines, self.V
+        n1 = 2 * H + 1
+        Gmat = np.zeros((L * n1, L * n1))
+        D = np.zeros(L * n1)
+        x = np.linalg.solve(self.K, np.column_stack([V, self.f]))
+        G0 = self.km * (V.T @ x[:, :L])
+        D0 = (V.T @ x[:, L]) / self.l
+        for r in range(L):
+            D[r * n1] = D0[r]
+            for c_ in range(L):
+                Gmat[r * n1, c_ * n1] = G0[r, c_]
+        Vc = V.astype(complex)
         for h in range(1, H + 1):
             Z = self.K - (h * w) ** 2 * self.M + 1j * h * w * C
-            g = self.km * (self.v @ np.linalg.solve(Z, self.v.astype(complex)))
+            g = self.km * (V.T @ np.linalg.solve(Z, Vc))
             i = 2 * h - 1
-            Gmat[i : i + 2, i : i + 2] = [[g.real, g.imag], [-g.imag, g.real]]
+            for r in range(L):
+                for c_ in range(L):
+                    z = g[r, c_]
+                    Gmat[r * n1 + i : r * n1 + i + 2, c_ * n1 + i : c_ * n1 + i + 2] = \
+                        [[z.real, z.imag], [-z.imag, z.real]]  # fmt: skip
         out = (Gmat, D, C)
         if len(self._cache) > 64:
             self._cache.clear()
@@ -126,72 +161,116 @@ class GearboxHB:
         return out
 
     def _series(self, X, Omega):
-        """u, u_theta on the samples, and the mesh excitation there."""
+        """u, u_theta of the drive line on the samples, and the mesh excitation there."""
         B, m = self.basis, self.mesh
         w = Omega * self.omega0 / self.nu
         omega_e = Omega * self.omega0
-        u, ut = B.E @ X, B.dE @ X
+        Xd = X[: 2 * self.H + 1]
+        u, ut = B.E @ Xd, B.dE @ Xd
         k, e, e_t = mesh_excitation(self.nu * B.theta, self.km, m.stiffness_harmonics,
                                     m.error_mean, m.error, derivative_harmonics(m.error, omega_e),
                                     np.cos)  # fmt: skip
         return u, ut, w, k, e, e_t
 
-    def residual(self, X, Omega, jac=True):
-        """HB residual on the coefficients X of u = delta / l, and its Jacobian."""
-        Gmat, D, _ = self._receptance(Omega)
-        B, m, l = self.basis, self.mesh, self.l
+    def _forces(self, X, Omega):
+        """Samples ``(u, ut, w, k, e, e_t, F_line, Fnet)``: the force on each line (N,
+        ``lines x samples``) and the net mesh force along the drive line."""
         u, ut, w, k, e, e_t = self._series(X, Omega)
-        F = self._force(k, e, e_t, l * u, l * w * ut, self.c, m.backlash)
-        N = F / (self.km * l) - u - (self.c * w / self.km) * ut
-        R = X - D + Gmat @ (B.P @ N)
+        m, l, B = self.mesh, self.l, self.basis
+        if self.lines == 1:
+            F = self._force(k, e, e_t, l * u, l * w * ut, self.c, m.backlash)
+            return u, ut, w, k, e, e_t, F[None, :], F
+        Xc = X[2 * self.H + 1 :]
+        uc, uct = B.E @ Xc, B.dE @ Xc
+        fd, fc = self._two(k, e, e_t, l * u, l * w * ut, l * uc, l * w * uct, self.c, m.backlash)
+        return u, ut, w, k, e, e_t, np.vstack([fd, fc]), fd - fc
+
+    def residual(self, X, Omega, jac=True):
+        """HB residual on the coefficients X (of u = delta / l, then of delta_c / l with two
+        flanks), and its Jacobian."""
+        Gmat, D, _ = self._receptance(Omega)
+        B, m, l, n1 = self.basis, self.mesh, self.l, 2 * self.H + 1
+        u, ut, w, k, e, e_t, F, _ = self._forces(X, Omega)
+        N = F / (self.km * l)
+        N[0] -= u + (self.c * w / self.km) * ut  # the drive line's linear part is in K, C
+        R = X - D + Gmat @ np.concatenate([B.P @ Ni for Ni in N])
         if not jac:
             return R
+        b = m.backlash
         q = l * u - e
-        gate = 1.0 if m.gap_damping else dead_zone_slope(q, m.backlash)
-        dN_du = k * dead_zone_slope(q, m.backlash) / self.km - 1.0
-        dN_dut = (self.c * w / self.km) * (gate - 1.0)
-        J = np.eye(len(X)) + Gmat @ (B.P @ (dN_du[:, None] * B.E + np.broadcast_to(dN_dut, u.shape)[:, None] * B.dE))
-        return R, J
+        lines = [(q, 1.0)]
+        if self.lines == 2:
+            lines.append((l * (B.E @ X[n1:]) + e, -1.0))
+        PJ = np.zeros((len(X), len(X)))
+        for r, (qr, _) in enumerate(lines):
+            slope = dead_zone_slope(qr, b) if self.lines == 1 else step_numpy(qr - b)
+            if self.lines == 1:
+                gate = 1.0 if m.gap_damping else slope
+            elif m.gap_damping:  # the damper sits on the drive side of the gap (w), else the coast
+                wd = step_numpy(q - lines[1][0])
+                gate = wd if r == 0 else 1.0 - wd
+            else:
+                gate = slope
+            dN_du = k * slope / self.km
+            dN_dut = (self.c * w / self.km) * np.broadcast_to(gate, u.shape)
+            if r == 0:
+                dN_du, dN_dut = dN_du - 1.0, dN_dut - self.c * w / self.km
+            PJ[r * n1 : (r + 1) * n1, r * n1 : (r + 1) * n1] = B.P @ (dN_du[:, None] * B.E + dN_dut[:, None] * B.dE)
+        return R, np.eye(len(X)) + Gmat @ PJ
 
     def delta(self, X, Omega, t):
         """The mesh deflection (m) of the orbit X at times `t` (s), from its harmonics."""
         th = (Omega * self.omega0 / self.nu) * np.asarray(t, dtype=float)
         h = np.arange(1, self.H + 1)
-        u = X[0] + np.cos(np.multiply.outer(th, h)) @ X[1::2] + np.sin(np.multiply.outer(th, h)) @ X[2::2]
+        u = X[0] + np.cos(np.multiply.outer(th, h)) @ X[1 : 2 * self.H + 1 : 2] \
+            + np.sin(np.multiply.outer(th, h)) @ X[2 : 2 * self.H + 1 : 2]  # fmt: skip
         return self.l * u
 
     def measures(self, X, Omega):
-        """Peak-to-peak, RMS, mean, min and max of ``(delta - e) / l`` and the dynamic factor."""
-        B, m, l = self.basis, self.mesh, self.l
-        u, ut, w, k, e, e_t = self._series(X, Omega)
-        rel = u - e / l
-        F = self._force(k, e, e_t, l * u, l * w * ut, self.c, m.backlash)
+        """Peak-to-peak, RMS, mean, min and max of ``(delta - e) / l`` and the dynamic factor.
+
+        The extremes are those of the series (:func:`gearmbs.periodic.fourier_extremes`):
+        ``(delta - e) / l`` has harmonics of the orbit's fundamental and of the mesh
+        frequency, so its coefficients follow exactly from the samples (their number
+        exceeds twice the highest harmonic).
+        """
+        u, ut, w, k, e, e_t, _, F = self._forces(X, Omega)
+        rel = u - e / self.l
         Fm = abs(np.mean(F)) or 1.0
-        return (float(np.ptp(rel)), float(np.std(rel)), float(np.mean(rel)), float(rel.min()),
-                float(rel.max()), float(np.max(np.abs(F)) / Fm))  # fmt: skip
+        N = len(rel)
+        c = np.fft.rfft(rel) / N
+        Hr = max(self.H, self.nu * max((len(self.mesh.error), 1)))
+        Hr = min(Hr, (N - 1) // 2)
+        coef = np.zeros(2 * Hr + 1)
+        coef[0] = c[0].real
+        coef[1::2], coef[2::2] = 2 * c[1 : Hr + 1].real, -2 * c[1 : Hr + 1].imag
+        lo, hi = fourier_extremes(coef)
+        return (hi - lo, float(np.std(rel)), float(coef[0]), lo, hi, float(np.max(np.abs(F)) / Fm))
 
     def multipliers(self, X, Omega, steps_per_period=512):
         """Floquet multipliers of the full linearised system along the orbit X (RK4).
 
-        The variational equation is ``z' = (L + g r(t)) z``: the linear structure L (mean
-        mesh stiffness included) and a rank-one mesh term, ``r(t) z = a(t) v.y + b(t) v.y'``
-        (:meth:`_tangent_coefficients`). RK4 commutes with a change of variables, so it is
-        run in the eigenvector basis of L (``L = diag(lam)``), where one RK4 step is exactly
+        The variational equation is ``z' = (L + sum_f g_f r_f(t)) z``: the linear
+        structure L (mean drive-line mesh stiffness included) and one rank-one term per line
+        of action f, ``r_f(t) z = a_f(t) v_f.y + b_f(t) v_f.y'``
+        (:meth:`_tangent_coefficients`), ``g_f = -M^-1 v_f``. RK4 commutes with a change of
+        variables, so it is run in the eigenvector basis of L (``L = diag(lam)``), where one
+        RK4 step is exactly
 
-            ``z+ = p(h lam) z + sum_i g_i s_i``,   ``p(x) = 1 + x + x^2/2 + x^3/6 + x^4/24``,
+            ``z+ = p(h lam) z + sum_i G_i s_i``,   ``p(x) = 1 + x + x^2/2 + x^3/6 + x^4/24``,
 
-        with the four stage values ``s_i = r(t_i) y_i`` of the mesh term (a 4 x 4 triangular
-        recursion) and fixed vectors ``g_i`` (polynomials in h lam times g). A step costs
+        with the stage values ``s_i = r(t_i) y_i`` of the mesh terms (a triangular recursion
+        over the four stages) and fixed ``G_i`` (polynomials in h lam times g). A step costs
         O(n^2) instead of the dense RK4's O(n^3), and the monodromy is the dense one's
-        (similar to it: the same multipliers to rounding).
+        (similar to it: the same multipliers to rounding, 2e-13 on the example gearbox).
         """
         _, _, C = self._receptance(Omega)
-        n = self.M.shape[0]
+        n, m = self.M.shape[0], self.lines
         Minv = np.linalg.inv(self.M)
         L = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ self.K, -Minv @ C]])
-        lam, V = np.linalg.eig(L)
-        g = np.linalg.solve(V, np.concatenate([np.zeros(n), -(Minv @ self.v)]))
-        ry, rd = self.v @ V[:n], self.v @ V[n:]
+        lam, Vm = np.linalg.eig(L)
+        g = np.linalg.solve(Vm, np.vstack([np.zeros((n, m)), -(Minv @ self.V)]))  # 2n x m
+        ry, rd = self.V.T @ Vm[:n], self.V.T @ Vm[n:]  # m x 2n
         w = Omega * self.omega0 / self.nu
         steps = self.nu * steps_per_period
         h = 2 * math.pi / w / steps
@@ -199,51 +278,73 @@ class GearboxHB:
         x = h * lam
         p = 1 + x + x**2 / 2 + x**3 / 6 + x**4 / 24
         c = [np.ones_like(x), 1 + x / 2, 1 + x / 2 + x**2 / 4, 1 + x + x**2 / 2 + x**3 / 4]
-        G = (h / 6) * np.column_stack([(1 + x + x**2 / 2 + x**3 / 4) * g,
-                                       (2 + x + x**2 / 2) * g, (2 + x) * g, g])  # fmt: skip
-        rows = np.vstack([ry * ci for ci in c] + [rd * ci for ci in c])  # 8 x 2n
-        # r.g, r.(lam g), r.(lam^2 g) for r = ry, rd: the stages' own mesh feedback
-        fy = [ry @ (lam**k * g) for k in range(3)]
-        fd = [rd @ (lam**k * g) for k in range(3)]
+        G = (h / 6) * np.hstack([((1 + x + x**2 / 2 + x**3 / 4) * g.T).T, ((2 + x + x**2 / 2) * g.T).T,
+                                 ((2 + x) * g.T).T, g])  # fmt: skip
+        rows = np.vstack([ry * ci for ci in c] + [rd * ci for ci in c])  # 8m x 2n
+        # R.(lam^k g) for R = ry, rd (m x m): the stages' own mesh feedback
+        fy = [ry @ (lam[:, None] ** k * g) for k in range(3)]
+        fd = [rd @ (lam[:, None] ** k * g) for k in range(3)]
         Y = np.eye(2 * n, dtype=complex)
-        S = np.empty((4, 2 * n), dtype=complex)
+        S = np.empty((4 * m, 2 * n), dtype=complex)
+        sl = [slice(i * m, (i + 1) * m) for i in range(8)]
         for j in range(steps):
-            a1, a2, a4 = a_t[2 * j], a_t[2 * j + 1], a_t[2 * j + 2]
-            b1, b2, b4 = b_t[2 * j], b_t[2 * j + 1], b_t[2 * j + 2]
+            A1, A2, A4 = (a_t[:, 2 * j, None], a_t[:, 2 * j + 1, None], a_t[:, 2 * j + 2, None])
+            B1, B2, B4 = (b_t[:, 2 * j, None], b_t[:, 2 * j + 1, None], b_t[:, 2 * j + 2, None])
             Q = rows @ Y
-            f2 = [a2 * fy[k] + b2 * fd[k] for k in range(2)]
-            f4 = [a4 * fy[k] + b4 * fd[k] for k in range(3)]
-            S[0] = a1 * Q[0] + b1 * Q[4]
-            S[1] = a2 * Q[1] + b2 * Q[5] + (h / 2) * f2[0] * S[0]
-            S[2] = a2 * Q[2] + b2 * Q[6] + (h * h / 4) * f2[1] * S[0] + (h / 2) * f2[0] * S[1]
-            S[3] = (a4 * Q[3] + b4 * Q[7] + (h**3 / 4) * f4[2] * S[0] + (h * h / 2) * f4[1] * S[1]
-                    + h * f4[0] * S[2])  # fmt: skip
+            F2 = [A2 * fy[k] + B2 * fd[k] for k in range(2)]
+            F4 = [A4 * fy[k] + B4 * fd[k] for k in range(3)]
+            s1 = A1 * Q[sl[0]] + B1 * Q[sl[4]]
+            s2 = A2 * Q[sl[1]] + B2 * Q[sl[5]] + (h / 2) * (F2[0] @ s1)
+            s3 = A2 * Q[sl[2]] + B2 * Q[sl[6]] + (h * h / 4) * (F2[1] @ s1) + (h / 2) * (F2[0] @ s2)
+            s4 = (A4 * Q[sl[3]] + B4 * Q[sl[7]] + (h**3 / 4) * (F4[2] @ s1)
+                  + (h * h / 2) * (F4[1] @ s2) + h * (F4[0] @ s3))  # fmt: skip
+            S[sl[0]], S[sl[1]], S[sl[2]], S[sl[3]] = s1, s2, s3, s4
             Y = p[:, None] * Y + G @ S
         return np.linalg.eigvals(Y)
 
     def _tangent_coefficients(self, X, Omega, t):
-        """``a(t) = k(t) f'(q) - km`` and ``b(t) = c (gate - 1)`` of the variational equation
-        along the orbit X at times `t` (s): the mesh's departure from its mean linear part."""
-        m, l, H = self.mesh, self.l, self.H
+        """``a_f(t)``, ``b_f(t)`` (lines x times) of the variational equation along the orbit
+        X at times `t` (s): each line's mesh stiffness and damping less the linear part in
+        K and C (the drive line's km and c)."""
+        m, l, H, n1 = self.mesh, self.l, self.H, 2 * self.H + 1
         w = Omega * self.omega0 / self.nu
         omega_e = Omega * self.omega0
-        th = w * np.asarray(t, dtype=float)
+        t = np.asarray(t, dtype=float)
+        th = w * t
         hh = np.arange(1, H + 1)
-        u = X[0] + np.cos(np.outer(th, hh)) @ X[1::2] + np.sin(np.outer(th, hh)) @ X[2::2]
-        k, e, _ = mesh_excitation(omega_e * np.asarray(t, dtype=float), self.km,
-                                  m.stiffness_harmonics, m.error_mean, m.error,
-                                  derivative_harmonics(m.error, omega_e), np.cos)  # fmt: skip
-        q = l * u - e
-        slope = dead_zone_slope(q, m.backlash)
-        gate = np.ones_like(q) if m.gap_damping else slope
-        return k * slope - self.km, self.c * (gate - 1.0)
+        cs, sn = np.cos(np.outer(th, hh)), np.sin(np.outer(th, hh))
+
+        def series(Z):
+            return Z[0] + cs @ Z[1::2] + sn @ Z[2::2]
+
+        k, e, _ = mesh_excitation(omega_e * t, self.km, m.stiffness_harmonics, m.error_mean,
+                                  m.error, derivative_harmonics(m.error, omega_e), np.cos)  # fmt: skip
+        b = m.backlash
+        q = l * series(X[:n1]) - e
+        if self.lines == 1:
+            slope = dead_zone_slope(q, b)
+            gate = np.ones_like(q) if m.gap_damping else slope
+            return (k * slope - self.km)[None, :], (self.c * (gate - 1.0))[None, :]
+        qc = l * series(X[n1:]) + e
+        sd, sc = step_numpy(q - b), step_numpy(qc - b)
+        if m.gap_damping:
+            wd = step_numpy(q - qc)
+            gd, gc = wd, 1.0 - wd
+        else:
+            gd, gc = sd, sc
+        return (np.vstack([k * sd - self.km, k * sc]),
+                np.vstack([self.c * (gd - 1.0), self.c * gc]))  # fmt: skip
 
     def initial(self, Omega):
         """Start of Newton: the static deflection in drive contact (error mean and backlash
-        added to the linear mesh's), no vibration."""
-        X = np.zeros(2 * self.H + 1)
-        d0 = self._receptance(Omega)[1][0]
+        added to the linear mesh's), no vibration; the coast line at its linear static
+        deflection."""
+        X = np.zeros(self.size)
+        D = self._receptance(Omega)[1]
+        d0 = D[0]
         X[0] = d0 + (self.mesh.error_mean + math.copysign(self.mesh.backlash, d0)) / self.l
+        if self.lines == 2:
+            X[2 * self.H + 1] = D[2 * self.H + 1]
         return X
 
 
