@@ -376,7 +376,7 @@ class Branch:
 
     def to_dict(self):
         return {"name": self.name, "nu": self.nu, "harmonics": self.harmonics,
-                "params": self.params.to_dict(),
+                "params": self.params.to_dict(), "stop_reason": self.stop_reason,
                 "special": [vars(s) for s in self.special]}  # fmt: skip
 
     def _columns(self):
@@ -392,7 +392,8 @@ class Branch:
 
         specials = "; ".join(f"{s.kind} at {self.name} = {s.value:.6g}" for s in self.special)
         return save_csv(path, self._columns(), f"gearmbs harmonic-balance branch (nu = {self.nu}, "
-                        f"H = {self.harmonics}); special points: {specials or 'none'}")  # fmt: skip
+                        f"H = {self.harmonics}); special points: {specials or 'none'}; "
+                        f"ended: {self.stop_reason or 'unknown'}")  # fmt: skip
 
     def to_npz(self, path):
         from .io import save_npz
@@ -476,7 +477,7 @@ def _measures(p, X, basis, nu):
 
 def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, samples=None,
                           subharmonic=1, step=0.01, min_step=1e-5, max_step=None,
-                          max_points=5000, tol=1e-10, stability=True, steps_per_period=512,
+                          max_points=5000, tol=1e-10, stability=True, steps_per_period=None,
                           initial=None, progress=False, switch=1, max_amplitude=None):  # fmt: skip
     """Branch of periodic orbits from `start` to `stop` of parameter `name` (arc length).
 
@@ -498,10 +499,18 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
         Initial, smallest and largest arc-length step (in the scaled variables).
     stability : bool
         Floquet multipliers at every point (compiled monodromy, milliseconds each).
+    steps_per_period : int, optional
+        RK4 steps per mesh period of the monodromy (default 512 for the pair, 256 for a
+        gearbox).
+    initial : PeriodicOrbit or array, optional
+        Start of Newton at `start` (for a gearbox: its coefficient vector).
     switch : int
         At each period doubling, follow the emerging branch of twice the period (with
         twice the harmonics) into :attr:`Branch.children`, down to `switch` levels
         (0: none). Needs `stability`.
+    progress : bool
+        Print the point count every 50 points (and the multipliers' progress for a
+        gearbox). Ctrl-C raises :class:`BranchInterrupted` with the branch so far.
     max_amplitude : float, optional
         The branch ends where the peak-to-peak passes it (default :func:`amplitude_bound`).
 
@@ -520,8 +529,12 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
         return gearbox_frequency_response_hb(p, start, stop, harmonics=harmonics, samples=samples,
                                              subharmonic=subharmonic, step=step, min_step=min_step,
                                              max_step=max_step, max_points=max_points, tol=tol,
-                                             stability=stability, progress=progress)  # fmt: skip
+                                             stability=stability, progress=progress,
+                                             steps_per_period=steps_per_period or 256,
+                                             initial=initial, switch=switch,
+                                             max_amplitude=max_amplitude)  # fmt: skip
     p, _ = _as_dimensionless(p)
+    steps_per_period = _int("steps_per_period", steps_per_period or 512, 4)
     t0 = time.perf_counter()
     H = _int("harmonics", harmonics, 0)
     nu = _int("subharmonic", subharmonic, 1)
@@ -559,6 +572,8 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
         Y = np.vstack([Y, more[1:]])
     br = _make_branch(p, name, nu, H, basis, Y, stability, steps_per_period, time.perf_counter() - t0)
     br.stop_reason = info["stop_reason"]
+    if info.get("interrupted"):
+        raise BranchInterrupted(br)
     levels = _int("switch", switch, 0)
     if levels and stability:
         for sp in br.special:
@@ -693,23 +708,12 @@ def branch_at_period_doubling(branch, point, step=0.01, min_step=1e-5, max_step=
     def R2(X, lm, jac=True):
         return _residual(p.with_value(name, lm), X, basis2, nu2, jac)
 
-    odd = np.array([i for h in range(1, H2 + 1, 2) for i in (2 * h - 1, 2 * h)])
-    J = R2(X2, lam)[1]
-    phi = np.zeros(2 * H2 + 1)
-    phi[odd] = np.linalg.svd(J[np.ix_(odd, odd)])[2][-1]
-    tan = np.append(phi, 0.0)
+    odd = odd_harmonics(H2)
     scale = max(1.0, float(np.ptp(basis1.E @ X1)))
-    eps = 1e-3 * scale
-
-    def R2_lam(X, lm):
-        d = 1e-7 * max(1.0, abs(lm))
-        return (R2(X, lm + d, False) - R2(X, lm - d, False)) / (2 * d)
-
-    yc, ok, _ = _corrector(R2, R2_lam, np.append(X2 + eps * phi, lam), tan, tol)
-    odd_amp = float(np.linalg.norm(yc[odd])) if ok else 0.0
-    if not ok or odd_amp < 0.1 * eps:
+    left = leave_period_doubling(R2, X2, lam, odd, scale, tol)
+    if left is None:
         return None
-    tan = _tangent(R2(yc[:-1], yc[-1])[1], R2_lam(yc[:-1], yc[-1]), np.append(phi, 0.0))
+    yc, tan, eps = left
     grown = [False]
     unbounded = _unbounded(p, name, basis2, max_amplitude)
 
@@ -749,9 +753,52 @@ def branch_at_period_doubling(branch, point, step=0.01, min_step=1e-5, max_step=
     return child
 
 
+def odd_harmonics(H, lines=1):
+    """Indices of the odd harmonics' coefficients in ``lines`` stacked blocks of 2H + 1."""
+    one = [i for h in range(1, H + 1, 2) for i in (2 * h - 1, 2 * h)]
+    return np.array([r * (2 * H + 1) + i for r in range(lines) for i in one], dtype=int)
+
+
+def leave_period_doubling(R2, X2, lam, odd, scale, tol=1e-10):
+    """First point and tangent of the period-doubled branch at a period doubling.
+
+    `X2` is the period-nu orbit written in harmonics of ``Omega / (2 nu)`` (its odd
+    harmonics zero) and `R2` the residual of period 2 nu; at the doubling its Jacobian is
+    singular along the odd harmonics (`odd`). The branch leaves along that null vector
+    (the smallest singular vector of the odd block): a corrector from ``X2 + eps phi``
+    with ``eps = 1e-3 scale``. Returns ``(point [X, lam], unit tangent, eps)`` or None when
+    no branch with odd harmonics leaves.
+    """
+    J = R2(X2, lam)[1]
+    phi = np.zeros(len(X2))
+    phi[odd] = np.linalg.svd(J[np.ix_(odd, odd)])[2][-1]
+    tan = np.append(phi, 0.0)
+    eps = 1e-3 * scale
+
+    def R2_lam(X, lm):
+        d = 1e-7 * max(1.0, abs(lm))
+        return (R2(X, lm + d, False) - R2(X, lm - d, False)) / (2 * d)
+
+    yc, ok, _ = _corrector(R2, R2_lam, np.append(X2 + eps * phi, lam), tan, tol)
+    odd_amp = float(np.linalg.norm(yc[odd])) if ok else 0.0
+    if not ok or odd_amp < 0.1 * eps:
+        return None
+    tan = _tangent(R2(yc[:-1], yc[-1])[1], R2_lam(yc[:-1], yc[-1]), np.append(phi, 0.0))
+    return yc, tan, eps
+
+
+class BranchInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a branch: `partial` holds the :class:`Branch` up to there (its
+    ``stop_reason`` says so; points whose stability was not reached have NaN multipliers)."""
+
+    def __init__(self, partial):
+        super().__init__(partial.stop_reason)
+        self.partial = partial
+
+
 def continuation(R, X, start, stop, name="parameter", step=0.01, min_step=1e-5, max_step=None,
                  max_points=5000, tol=1e-10, progress=False, tangent=None, until=None,
-                 window=None, info=None):  # fmt: skip
+                 window=None, info=None, R_lam=None):  # fmt: skip
     """Pseudo-arc-length continuation of ``R(X, lam) = 0`` from `start` until `stop` is passed.
 
     The branch ends where it leaves the interval between `start` and `stop` (past `stop`,
@@ -773,7 +820,8 @@ def continuation(R, X, start, stop, name="parameter", step=0.01, min_step=1e-5, 
     the range of `start` and `stop` widened by half its width). `until(X, lam)` returning
     True or a non-empty string (the reason) ends it early.
 
-    `info`, a dict, receives ``stop_reason``: why the branch ended, in words.
+    `info`, a dict, receives ``stop_reason``: why the branch ended, in words. `R_lam(X,
+    lam)`, if given, is the derivative in lam (instead of central differences).
     """
     start, stop = float(start), float(stop)
     if start == stop:
@@ -785,10 +833,11 @@ def continuation(R, X, start, stop, name="parameter", step=0.01, min_step=1e-5, 
     direction = 1.0 if stop > start else -1.0  # the first tangent points toward `stop`
     info = {} if info is None else info
 
-    def R_lam(X, lam):
+    def fd_lam(X, lam):
         d = 1e-7 * max(1.0, abs(lam))
         return (R(X, lam + d, False) - R(X, lam - d, False)) / (2 * d)
 
+    R_lam = R_lam or fd_lam
     if tangent is None:
         X, ok, _ = _newton(lambda Y: R(Y, start), X, tol, 60)
         if not ok:
@@ -820,6 +869,10 @@ def continuation(R, X, start, stop, name="parameter", step=0.01, min_step=1e-5, 
             ok, why_failed = False, f"the corrector left the domain ({exc})"
         except np.linalg.LinAlgError:
             ok, why_failed = False, "a singular Jacobian"
+        except KeyboardInterrupt:
+            reason = f"interrupted (Ctrl-C) at {name} = {y[-1]:.6g} after {len(pts)} points"
+            info["interrupted"] = True
+            break
         if not ok:
             ds *= 0.5
             if ds < min_step:
@@ -848,6 +901,8 @@ def continuation(R, X, start, stop, name="parameter", step=0.01, min_step=1e-5, 
         if not window[0] <= y[-1] <= window[1]:
             reason = f"left the window [{window[0]:.6g}, {window[1]:.6g}] at {name} = {y[-1]:.6g}"
             break
+    if len(pts) >= max_points:
+        reason = f"max_points = {max_points} reached at {name} = {y[-1]:.6g}"
     info["stop_reason"] = reason
     return np.array(pts)
 

@@ -25,6 +25,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import get_lapack_funcs
 
 from .assembly import _complement, assemble
 from .backlash import dead_zone, dead_zone_slope, make_flank_contact
@@ -32,9 +33,12 @@ from .errors import GearParameterError
 from .excitation import derivative_harmonics
 from .lateral import _controller, mesh_frequency_at
 from .mesh import make_contact_force, make_two_flank_forces, mesh_excitation, step_numpy
-from .periodic import (Branch, _Basis, _newton, _samples, continuation, fourier_extremes,
+from .periodic import (Branch, BranchInterrupted, _Basis, _newton, _resample, _samples,
+                       continuation, fourier_extremes, leave_period_doubling, odd_harmonics,
                        special_points)
 from .sdof import _count
+
+_getrf, _getrs = get_lapack_funcs(("getrf", "getrs"), (np.zeros(1, complex),))
 
 
 class GearboxHB:
@@ -103,6 +107,8 @@ class GearboxHB:
             T = _complement(Mr, a.rigid_rotation())
         self.T, self.free = T, free
         self.M, self.K, self.C0 = T.T @ Mr @ T, T.T @ Kr @ T, T.T @ Cr @ T
+        # the gyroscopic matrix per unit Omega (it grows with the input speed)
+        self.Gy1 = T.T @ a.reduced(a.gyroscopic(self.input_speed_per_Omega())) @ T
         self.f = T.T @ a.reduced(a.f)
         self.v = T.T @ mv.v[free]
         self.vc = T.T @ mv.vc[free]
@@ -124,18 +130,27 @@ class GearboxHB:
         """Input speed (rad/s) at the mesh frequency ratio `Omega`."""
         return Omega * self.omega0 / self.mesh_per_speed
 
+    def input_speed_per_Omega(self):
+        return math.sqrt(self.vectors.km / self.vectors.me) / mesh_frequency_at(self.config, self.mesh, 1.0)
+
     def _receptance(self, Omega):
         """``(Gmat, D, C)``: the real receptance blocks km G_h (lines x lines per harmonic),
         the static part and the damping."""
+        return self._receptance_and_slope(Omega)[:3]
+
+    def _receptance_and_slope(self, Omega):
+        """``(Gmat, D, C, dGmat)``: :meth:`_receptance` and the derivative of Gmat in Omega,
+        ``dG = -km (Z^-T V)^T (dZ/dOmega) (Z^-1 V)`` from the same LU factors."""
         hit = self._cache.get(Omega)
         if hit is not None:
             return hit
-        a = self.assembly
-        C = self.C0 + self.T.T @ a.reduced(a.gyroscopic(self.input_speed(Omega))) @ self.T
-        w = Omega * self.omega0 / self.nu
+        C = self.C0 + Omega * self.Gy1
+        w1 = self.omega0 / self.nu  # dw / dOmega
+        w = Omega * w1
         H, L, V = self.H, self.lines, self.V
         n1 = 2 * H + 1
         Gmat = np.zeros((L * n1, L * n1))
+        dGmat = np.zeros_like(Gmat)
         D = np.zeros(L * n1)
         x = np.linalg.solve(self.K, np.column_stack([V, self.f]))
         G0 = self.km * (V.T @ x[:, :L])
@@ -144,21 +159,65 @@ class GearboxHB:
             D[r * n1] = D0[r]
             for c_ in range(L):
                 Gmat[r * n1, c_ * n1] = G0[r, c_]
-        Vc = V.astype(complex)
+        Vc = np.asfortranarray(V.astype(complex))
+        C = C.astype(complex)
+        Kc, Mc = self.K.astype(complex), self.M.astype(complex)
         for h in range(1, H + 1):
-            Z = self.K - (h * w) ** 2 * self.M + 1j * h * w * C
-            g = self.km * (V.T @ np.linalg.solve(Z, Vc))
+            hw = h * w
+            lu, piv, _ = _getrf(Kc - hw**2 * Mc + (1j * hw) * C, overwrite_a=True)
+            right = _getrs(lu, piv, Vc)[0]
+            left = _getrs(lu, piv, Vc, trans=1)[0]
+            # dZ / dOmega = (-2 h^2 w M + i h C) w1 + i h w Gy1
+            dZr = (-2 * h * hw * w1) * (self.M @ right) + (1j * h * w1) * (C @ right) \
+                + (1j * hw) * (self.Gy1 @ right)  # fmt: skip
+            g = self.km * (V.T @ right)
+            dg = -self.km * (left.T @ dZr)
             i = 2 * h - 1
             for r in range(L):
                 for c_ in range(L):
-                    z = g[r, c_]
-                    Gmat[r * n1 + i : r * n1 + i + 2, c_ * n1 + i : c_ * n1 + i + 2] = \
-                        [[z.real, z.imag], [-z.imag, z.real]]  # fmt: skip
-        out = (Gmat, D, C)
+                    for M_, z in ((Gmat, g[r, c_]), (dGmat, dg[r, c_])):
+                        M_[r * n1 + i : r * n1 + i + 2, c_ * n1 + i : c_ * n1 + i + 2] = \
+                            [[z.real, z.imag], [-z.imag, z.real]]  # fmt: skip
+        out = (Gmat, D, C, dGmat)
         if len(self._cache) > 64:
             self._cache.clear()
         self._cache[Omega] = out
         return out
+
+    def residual_lam(self, X, Omega):
+        """``dR / dOmega`` of :meth:`residual` at fixed X (analytic: the receptance's slope
+        and the velocities' and error rate's proportionality to Omega)."""
+        Gmat, _, _, dGmat = self._receptance_and_slope(Omega)
+        B, m, l, n1 = self.basis, self.mesh, self.l, 2 * self.H + 1
+        u, ut, w, k, e, e_t, F, _ = self._forces(X, Omega)
+        N = F / (self.km * l)
+        N[0] -= u + (self.c * w / self.km) * ut
+        w1 = self.omega0 / self.nu
+        gates = self._gates(X, u, e)
+        dN = []
+        for r, gate in enumerate(gates):
+            Xr = X[r * n1 : (r + 1) * n1]
+            urt = ut if r == 0 else B.dE @ Xr
+            sign = 1.0 if r == 0 else -1.0  # q_d' = l w u' - e', q_c' = l w u_c' + e'
+            dq_t = l * w1 * urt - sign * e_t / Omega
+            d = gate * self.c * dq_t / (self.km * l)
+            if r == 0:
+                d = d - (self.c * w1 / self.km) * ut
+            dN.append(B.P @ d)
+        PN = np.concatenate([B.P @ Ni for Ni in N])
+        return dGmat @ PN + Gmat @ np.concatenate(dN)
+
+    def _gates(self, X, u, e):
+        """The damper's share on each line at the samples (as the forces apply it)."""
+        m, l, b, n1 = self.mesh, self.l, self.mesh.backlash, 2 * self.H + 1
+        q = l * u - e
+        if self.lines == 1:
+            return [np.ones_like(q) if m.gap_damping else dead_zone_slope(q, b)]
+        qc = l * (self.basis.E @ X[n1:]) + e
+        if m.gap_damping:
+            wd = step_numpy(q - qc)
+            return [wd, 1.0 - wd]
+        return [step_numpy(q - b), step_numpy(qc - b)]
 
     def _series(self, X, Omega):
         """u, u_theta of the drive line on the samples, and the mesh excitation there."""
@@ -350,7 +409,11 @@ class GearboxHB:
 
 @dataclass
 class GearboxBranch(Branch):
-    """A :class:`~gearmbs.Branch` of a gearbox: also the input speeds (rad/s)."""
+    """A :class:`~gearmbs.Branch` of a gearbox: also the input speeds (rad/s).
+
+    ``coefficients`` rows hold the drive line's 2H + 1 harmonics of ``u = delta / l``,
+    then (two flanks) the coast line's.
+    """
 
     input_speed: np.ndarray = None
 
@@ -362,47 +425,151 @@ class GearboxBranch(Branch):
 
     def to_dict(self):
         return {"name": self.name, "nu": self.nu, "harmonics": self.harmonics,
-                "config": self.params.config.to_dict(),
+                "config": self.params.config.to_dict(), "stop_reason": self.stop_reason,
+                "phase_approximation": self.params.phase_approximation or "",
                 "special": [vars(s) for s in self.special]}  # fmt: skip
+
+
+def gearbox_amplitude_bound(sys_):
+    """Largest peak-to-peak of ``(delta - e) / l`` a gearbox branch follows: 100 times the
+    static mesh deflection plus the backlash and the error amplitudes (as
+    :func:`gearmbs.periodic.amplitude_bound` for the pair)."""
+    m = sys_.mesh
+    scale = abs(sys_._receptance(1.0)[1][0]) + (m.backlash + sum(abs(a) for a, _ in m.error)) / sys_.l
+    return 100.0 * scale if scale > 0 else math.inf
+
+
+def _branch(sys_, Y, stability, steps_per_period, t0, reason, progress=False):
+    """A :class:`GearboxBranch` from continuation points; Ctrl-C during the multipliers
+    leaves the rest NaN and says so in the reason."""
+    values, C = Y[:, -1], Y[:, :-1]
+    meas = np.array([sys_.measures(X, W) for X, W in zip(C, values)])
+    pp, rms, mean, umin, umax, dyn = meas.T
+    mu = np.full((len(values), 2 * sys_.M.shape[0]), np.nan + 0j)
+    interrupted = False
+    if stability:
+        try:
+            for i, (X, W) in enumerate(zip(C, values)):
+                mu[i] = sys_.multipliers(X, W, steps_per_period)
+                if progress and (i + 1) % 25 == 0:
+                    print(f"  Floquet multipliers: {i + 1} of {len(values)}", flush=True)
+        except KeyboardInterrupt:
+            interrupted = True
+            reason = f"{reason}; interrupted (Ctrl-C) in the multipliers after {i} points"
+    stable = np.max(np.abs(mu), axis=1) < 1.0
+    b = sys_.mesh.backlash / sys_.l
+    special = special_points(values, Y, pp, mu if stability else None, umin, b)
+    br = GearboxBranch("Omega", sys_, sys_.nu, sys_.H, values, C, pp, rms, mean, umin, umax, dyn,
+                       umin < b, umin < -b, mu, stable, special, time.perf_counter() - t0,
+                       samples=sys_.basis.N, stop_reason=reason,
+                       input_speed=np.array([sys_.input_speed(W) for W in values]))  # fmt: skip
+    return br, interrupted
+
+
+def _unbounded(sys_, max_amplitude):
+    bound = gearbox_amplitude_bound(sys_) if max_amplitude is None else float(max_amplitude)
+    E, n1 = sys_.basis.E, 2 * sys_.H + 1
+
+    def until(X, W):
+        pp = float(np.ptp(E @ X[:n1]))
+        if pp > bound or not np.isfinite(pp):
+            return (f"the peak-to-peak {pp:.4g} passed the amplitude bound {bound:.4g} at "
+                    f"Omega = {W:.6g} (`max_amplitude`)")
+        return False
+
+    return until
 
 
 def gearbox_frequency_response_hb(config, start, stop, harmonics=15, samples=None, subharmonic=1,
                                   step=0.01, min_step=1e-5, max_step=None, max_points=5000,
                                   tol=1e-10, stability=True, steps_per_period=256,
-                                  progress=False):  # fmt: skip
+                                  progress=False, initial=None, switch=1,
+                                  max_amplitude=None):  # fmt: skip
     """Branch of periodic orbits of a one-mesh gearbox over the mesh frequency ratio Omega.
 
     Parameters as :func:`gearmbs.frequency_response_hb`; `start` and `stop` are values
     of ``Omega = omega_e / sqrt(km / me)`` (the input speed follows,
     :attr:`GearboxBranch.input_speed`). Stability from the monodromy of all coordinates,
-    `steps_per_period` RK4 steps per mesh period.
+    `steps_per_period` RK4 steps per mesh period. `initial`: the coefficients to start
+    Newton from at `start` (:attr:`GearboxBranch.coefficients` rows), default the static
+    deflection. `switch`: follow the period-doubled branch at each period doubling into
+    :attr:`Branch.children`, down to `switch` levels. Ctrl-C raises
+    :class:`gearmbs.periodic.BranchInterrupted` carrying the branch so far.
     """
     t0 = time.perf_counter()
     sys_ = GearboxHB(config, harmonics, samples, subharmonic)
-    X = sys_.initial(float(start))
+    X = sys_.initial(float(start)) if initial is None else np.asarray(initial, dtype=float)
+    if X.shape != (sys_.size,):
+        raise GearParameterError("initial", f"an array of shape {X.shape}",
+                                 f"{sys_.size} coefficients (lines x (2H + 1))")  # fmt: skip
+    info = {}
     Y = continuation(sys_.residual, X, start, stop, name="Omega", step=step, min_step=min_step,
-                     max_step=max_step, max_points=max_points, tol=tol, progress=progress)  # fmt: skip
-    values, C = Y[:, -1], Y[:, :-1]
-    meas = np.array([sys_.measures(X, W) for X, W in zip(C, values)])
-    pp, rms, mean, umin, umax, dyn = meas.T
-    n_mu = 2 * sys_.M.shape[0]
-    mu = np.full((len(values), n_mu), np.nan + 0j)
-    if stability:
-        for i, (X, W) in enumerate(zip(C, values)):
-            mu[i] = sys_.multipliers(X, W, steps_per_period)
-    stable = np.max(np.abs(mu), axis=1) < 1.0
-    b = sys_.mesh.backlash / sys_.l
-    special = special_points(values, Y, pp, mu if stability else None, umin, b)
-    return GearboxBranch("Omega", sys_, sys_.nu, sys_.H, values, C, pp, rms, mean, umin, umax, dyn,
-                         umin < b, umin < -b, mu, stable, special, time.perf_counter() - t0,
-                         input_speed=np.array([sys_.input_speed(W) for W in values]))  # fmt: skip
+                     max_step=max_step, max_points=max_points, tol=tol, progress=progress,
+                     until=_unbounded(sys_, max_amplitude), info=info,
+                     R_lam=sys_.residual_lam)  # fmt: skip
+    br, stopped = _branch(sys_, Y, stability, steps_per_period, t0, info["stop_reason"], progress)
+    if info.get("interrupted") or stopped:
+        raise BranchInterrupted(br)
+    levels = _count("switch", switch, 0)
+    if levels and stability:
+        for sp in br.special:
+            if sp.kind == "period-doubling":
+                child = _gearbox_doubling(br, sp, step, min_step, max_step, min(max_points, 1000),
+                                          tol, steps_per_period, levels - 1, max_amplitude)  # fmt: skip
+                if child is not None:
+                    br.children.append(child)
+    return br
+
+
+def _gearbox_doubling(branch, point, step, min_step, max_step, max_points, tol, steps_per_period,
+                      switch, max_amplitude):  # fmt: skip
+    """The period-2nu branch of a gearbox at a period doubling (as
+    :func:`gearmbs.periodic.branch_at_period_doubling`): followed inside the parent's window
+    until it rejoins, passes the amplitude bound or ends; cut before its first point that
+    is not an orbit of the flow (its multipliers are then unreliable too)."""
+    t0 = time.perf_counter()
+    sys1 = branch.params
+    lam = float(point.value)
+    X1, ok, _ = _newton(lambda Z: sys1.residual(Z, lam), branch.coefficients[point.index - 1], tol, 60)
+    if not ok:
+        return None
+    H, nu, L, n1 = sys1.H, sys1.nu, sys1.lines, 2 * sys1.H + 1
+    sys2 = GearboxHB(sys1.assembly, 2 * H, 2 * sys1.basis.N, 2 * nu, sys1.l)
+    X2 = np.concatenate([_resample(X1[r * n1 : (r + 1) * n1], nu, 2 * nu, 2 * H) for r in range(L)])
+    odd = odd_harmonics(2 * H, L)
+    scale = max(1.0, float(np.ptp(sys1.basis.E @ X1[:n1])))
+    left = leave_period_doubling(sys2.residual, X2, lam, odd, scale, tol)
+    if left is None:
+        return None
+    yc, tan, eps = left
+    grown = [False]
+    unbounded = _unbounded(sys2, max_amplitude)
+
+    def rejoined(X, W):
+        a = np.linalg.norm(X[odd])
+        grown[0] = grown[0] or a > 5 * eps
+        if grown[0] and a < 0.5 * eps:
+            return f"rejoined the period-{nu} branch at Omega = {W:.6g}"
+        return unbounded(X, W)
+
+    lo, hi = float(np.min(branch.values)), float(np.max(branch.values))
+    info = {}
+    Y = continuation(sys2.residual, yc[:-1], yc[-1], hi if tan[-1] >= 0 else lo, name="Omega",
+                     step=step, min_step=min_step, max_step=max_step, max_points=max_points,
+                     tol=tol, tangent=tan, until=rejoined, window=(lo, hi), info=info,
+                     R_lam=sys2.residual_lam)  # fmt: skip
+    child, stopped = _branch(sys2, Y, True, steps_per_period, t0, info["stop_reason"])
+    if info.get("interrupted") or stopped:
+        raise BranchInterrupted(child)
+    return child
 
 
 def gearbox_harmonic_balance(config, Omega, harmonics=15, samples=None, subharmonic=1,
                              initial=None, tol=1e-11, stability=True, steps_per_period=256):  # fmt: skip
     """One periodic orbit of a one-mesh gearbox at the mesh frequency ratio `Omega`.
 
-    Returns ``(coefficients of u = delta / l, multipliers or None, GearboxHB)``.
+    Returns ``(coefficients, multipliers or None, GearboxHB)``: the coefficients of
+    ``u = delta / l`` (and, with two flanks, then of ``delta_c / l``).
     """
     sys_ = GearboxHB(config, harmonics, samples, subharmonic)
     X = sys_.initial(Omega) if initial is None else np.asarray(initial, float)
