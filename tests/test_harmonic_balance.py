@@ -199,9 +199,19 @@ def test_gearbox_branch_and_its_limits():
     assert np.all(np.diff(br.input_speed) > 0)
     with pytest.raises(gm.GearParameterError, match="Omega"):
         gm.frequency_response_hb(cfg, "sigma", 0.1, 0.2)
-    angle = lumped_pair_config(gm.presets.seed_paper(Omega=2.5), DAMPED, phase="angle")
-    with pytest.raises(gm.GearParameterError, match="phase"):
-        gm.frequency_response_hb(angle, "Omega", 2.4, 2.8)
+    with pytest.raises(gm.GearParameterError, match="initial"):
+        gm.frequency_response_hb(cfg, "Omega", 2.4, 2.8, initial=np.zeros(3))
+    # `initial` and `steps_per_period` reach the gearbox path: a branch started from its own
+    # last orbit at 2.8 begins there, and the multipliers follow the RK4 steps given
+    # (|mu| of an RK4 monodromy changes with the step; identical steps give identical mu)
+    back = gm.frequency_response_hb(cfg, "Omega", br.values[-1], 2.7, harmonics=15, max_points=3,
+                                    initial=br.coefficients[-1], steps_per_period=64)  # fmt: skip
+    assert np.array_equal(back.coefficients[0], br.coefficients[-1]) or np.allclose(
+        back.coefficients[0], br.coefficients[-1], rtol=1e-9, atol=1e-12)
+    mu64 = back.params.multipliers(back.coefficients[0], back.values[0], 64)
+    assert np.array_equal(np.sort(np.abs(back.multipliers[0])), np.sort(np.abs(mu64)))
+    mu256 = back.params.multipliers(back.coefficients[0], back.values[0], 256)
+    assert not np.allclose(np.abs(mu64), np.abs(mu256), rtol=1e-9, atol=0)
 
 
 def test_cli_gearbox_response(tmp_path, capsys):
@@ -262,9 +272,39 @@ def test_branch_switching_at_period_doubling():
     assert abs(section[0] - section[1]) > 0.01 * pp  # two Poincare points: period 2
 
 
+def test_gearbox_hb_with_two_flanks_against_the_time_integration():
+    """Two flanks, condensed on the drive and coast deflections: both deflections match
+    the compiled two-flank integration as closely as the one-flank HB matches its own
+    (1.1e-4 of the p-p). On this orbit the coast flank is in its gap and acts through the
+    gap damper's share only (no back-side contact: the seed pair's load keeps it apart)."""
+    import dataclasses
+
+    from gearmbs.gearbox import lumped_pair_config
+    from gearmbs.lateral import simulate_lateral
+    from gearmbs.periodic_gearbox import GearboxHB, gearbox_harmonic_balance
+
+    Om = 2.5
+    cfg = lumped_pair_config(gm.presets.seed_paper(Omega=Om), DAMPED, flanks="two")
+    speed = GearboxHB(cfg).input_speed(Om)
+    cfg = dataclasses.replace(cfg, operation=dataclasses.replace(cfg.operation, input_speed=speed))
+    X, mu, sys_ = gearbox_harmonic_balance(cfg, Om, harmonics=30, steps_per_period=512)
+    assert sys_.lines == 2 and len(X) == 2 * 61
+    F = sys_._forces(X, Om)[6]
+    assert F[1].max() > 0.01 * F[0].max()  # the coast line's damper works in the gap
+    r = simulate_lateral(cfg, periods=2, transient=600, steps_per_period=512)
+    d = np.atleast_2d(r.delta)[0][:512]
+    assert np.max(np.abs(sys_.delta(X, Om, r.t[:512]) - d)) < 5e-4 * np.ptp(d)
+    dc = (r.coordinates @ sys_.assembly.meshes[0].vc)[:512]
+    assert np.max(np.abs(sys_.delta(X[61:], Om, r.t[:512]) - dc)) < 5e-4 * np.ptp(dc)
+    assert np.max(np.abs(mu)) < 1
+
+
 def test_gearbox_hb_on_flexible_shafts_against_time_integration():
-    """The example gearbox (two FE shafts, four bearings, 105 coordinates after the rigid
-    rotation), one flank, time phase: the condensed HB against the compiled integration."""
+    """The example gearbox as written (two FE shafts, four bearings, 105 coordinates after
+    the rigid rotation, two flanks, angle phase): the condensed HB against the compiled
+    integration. The HB takes the angle phase at steady speed; the integration does not,
+    and the difference (1.1e-3 of the p-p here, against 1.1e-4 with time phase) is that
+    approximation."""
     import dataclasses
     import tomllib
     from pathlib import Path
@@ -275,18 +315,18 @@ def test_gearbox_hb_on_flexible_shafts_against_time_integration():
 
     path = Path(__file__).resolve().parents[1] / "examples" / "gearbox_two_shafts.toml"
     d = tomllib.loads(path.read_text())
-    d["meshes"][0].update(flanks="single", phase="time")
+    assert d["meshes"][0]["flanks"] == "two" and d["meshes"][0]["phase"] == "angle"
     cfg = GearboxConfig.from_dict(d)
     Om = 0.6
     speed = GearboxHB(cfg).input_speed(Om)
     cfg = dataclasses.replace(cfg, operation=dataclasses.replace(cfg.operation, input_speed=speed))
     X, mu, sys_ = gearbox_harmonic_balance(cfg, Om, harmonics=20, stability=False)
-    assert sys_.M.shape == (105, 105)
-    # lightly damped shaft modes settle slowly: the difference is 2.2e-4 of the p-p after
-    # 300 periods, 1.1e-4 after 600, 2.2e-5 after 1500 (the transient, not the HB)
+    assert sys_.M.shape == (105, 105) and "steady speed" in sys_.phase_approximation
+    # lightly damped shaft modes settle slowly: with time phase the difference is 2.2e-4
+    # of the p-p after 300 periods, 1.1e-4 after 600 (the transient, not the HB)
     r = simulate_lateral(cfg, periods=2, transient=600, steps_per_period=256)
     d = np.atleast_2d(r.delta)[0][:256]
-    assert np.max(np.abs(sys_.delta(X, Om, r.t[:256]) - d)) < 2e-4 * np.ptp(d)
+    assert np.max(np.abs(sys_.delta(X, Om, r.t[:256]) - d)) < 3e-3 * np.ptp(d)
 
 
 def test_a_strongly_impacting_branch_ends_in_its_window_with_one_fold():
