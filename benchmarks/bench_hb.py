@@ -7,6 +7,13 @@ brackets the folds to 1e-3. Prints both wall times (median of repeats, the varia
 turns) and their ratio, and checks that the sweeps' jumps bracket the HB folds.
 
     python benchmarks/bench_hb.py [--repeats 3] [--step 1e-3]
+
+With ``--gearbox``: a branch of ``--points`` (100) orbits with Floquet multipliers on
+``examples/gearbox_two_shafts.toml`` as written (105 coordinates, two flanks, angle phase
+at steady speed), from Omega 0.5 upwards: wall times of the continuation and of the
+multipliers, per point.
+
+    python benchmarks/bench_hb.py --gearbox [--points 100]
 """
 
 import argparse
@@ -35,13 +42,41 @@ def run_sweeps(step, periods, transient):
     return time.perf_counter() - t, up, down
 
 
+def run_gearbox(points):
+    from pathlib import Path
+
+    from gearmbs.gearbox import GearboxConfig
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "gearbox_two_shafts.toml"
+    cfg = GearboxConfig.from_toml(path)
+    t = time.perf_counter()
+    br = gm.frequency_response_hb(cfg, "Omega", 0.5, 1.5, harmonics=15, max_points=points,
+                                  stability=False)  # fmt: skip
+    t_cont = time.perf_counter() - t
+    t = time.perf_counter()
+    mu = [br.params.multipliers(X, W, 256) for X, W in zip(br.coefficients, br.values)]
+    t_mu = time.perf_counter() - t
+    n = len(br.values)
+    print(f"gearbox_two_shafts.toml: {n} orbits, Omega {br.values[0]:.4f} to {br.values[-1]:.4f}, "
+          f"H = 15, {br.params.M.shape[0]} coordinates, {br.params.lines} lines of action")
+    print(f"   continuation {t_cont:.2f} s ({1e3 * t_cont / n:.0f} ms per orbit), Floquet "
+          f"multipliers ({2 * br.params.M.shape[0]} per orbit, 256 RK4 steps per period) "
+          f"{t_mu:.2f} s ({1e3 * t_mu / n:.0f} ms per orbit), total {t_cont + t_mu:.2f} s")
+    print(f"   max |mu| {max(np.max(np.abs(m)) for m in mu):.9f}; the branch ended: {br.stop_reason}")
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--gearbox", action="store_true", help="the example gearbox's branch")
+    ap.add_argument("--points", type=int, default=100, help="--gearbox: orbits on the branch")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--step", type=float, default=1e-3)
     ap.add_argument("--periods", type=int, default=50, help="recorded periods per sweep value")
     ap.add_argument("--transient", type=int, default=400, help="settling periods per sweep value")
     args = ap.parse_args(argv)
+    if args.gearbox:
+        return run_gearbox(args.points)
     run_hb()  # compile and warm up both paths
     run_sweeps(0.05, 10, 10)
     t_hb, t_sw = [], []

@@ -298,7 +298,7 @@ def cmd_response(args):
     import numpy as np
 
     import gearmbs as gm
-    from gearmbs.periodic import HBStartError
+    from gearmbs.periodic import BranchInterrupted, HBStartError
 
     p, _ = build_params(args)
     out = Path(args.out)
@@ -306,12 +306,15 @@ def cmd_response(args):
         raise CLIError("--method: only 'hb' (harmonic balance) is available; time-domain "
                        "sweeps are `gearmbs sweep`")  # fmt: skip
     p = p.with_value(args.param, args.start)
+    stem = f"response_{args.param}_hb"
     try:
         br = gm.frequency_response_hb(p, args.param, args.start, args.stop,
                                       harmonics=args.harmonics, subharmonic=args.nu,
                                       step=args.step, progress=True)  # fmt: skip
     except HBStartError as exc:
         raise CLIError(f"--start {args.start:g}: {exc}") from None
+    except BranchInterrupted as exc:
+        return _save_partial_branch(exc.partial, out, stem)
     sweeps = []
     if args.sweep:
         values = np.linspace(args.start, args.stop, args.sweep)
@@ -319,7 +322,6 @@ def cmd_response(args):
             sweeps.append(gm.frequency_response(p, v, name=args.param, direction=d,
                                                 periods=args.periods, transient=args.transient,
                                                 steps_per_period=args.steps))  # fmt: skip
-    stem = f"response_{args.param}_hb"
     fig, _ = br.plot(sweep=sweeps or None)
     save_figure(fig, out / f"{stem}.png")
     br.to_csv(out / f"{stem}.csv")
@@ -330,6 +332,16 @@ def cmd_response(args):
         print(f"  {sp.kind} at {args.param} = {sp.value:.6g} (peak-to-peak {sp.amplitude:.4g})")
     print(f"wrote {out}/{stem}.png, {stem}.csv, {stem}.npz")
     return 0
+
+
+def _save_partial_branch(br, out, stem):
+    """Ctrl-C during a branch: its points so far to `stem`.csv/.npz (the header says
+    where it stopped), exit code 130."""
+    br.to_csv(out / f"{stem}.csv")
+    br.to_npz(out / f"{stem}.npz")
+    print(f"gearmbs: {br.stop_reason}; the {len(br.values)} orbits so far are in "
+          f"{out}/{stem}.csv and .npz (partial)", file=sys.stderr)
+    return 130
 
 
 def cmd_validate(args):
@@ -389,14 +401,23 @@ def cmd_gearbox(args):
     elif args.action == "response":
         if args.start is None or args.stop is None:
             raise CLIError("gearbox response: give --start and --stop (mesh frequency ratio Omega)")
-        br = gm.frequency_response_hb(cfg, "Omega", args.start, args.stop, harmonics=args.harmonics,
-                                      progress=True)  # fmt: skip
+        from gearmbs.periodic import BranchInterrupted
+
+        try:
+            br = gm.frequency_response_hb(cfg, "Omega", args.start, args.stop,
+                                          harmonics=args.harmonics, progress=True)  # fmt: skip
+        except BranchInterrupted as exc:
+            return _save_partial_branch(exc.partial, out, "response")
+        except RuntimeError as exc:  # no orbit to start from
+            raise CLIError(f"gearbox response --start {args.start:g}: {exc}") from None
         fig, _ = br.plot(title=f"{Path(args.config).name}: periodic orbits by harmonic balance")
         save_figure(fig, out / "response.png")
         br.to_csv(out / "response.csv")
         print(f"{len(br.values)} orbits in {br.wall_time:.2f} s (input speed "
               f"{br.input_speed.min():.5g} to {br.input_speed.max():.5g} rad/s), "
-              f"{int(np.sum(~br.stable))} unstable")  # fmt: skip
+              f"{int(np.sum(~br.stable))} unstable; the branch ended: {br.stop_reason}")  # fmt: skip
+        if br.params.phase_approximation:
+            print(f"  approximation: {br.params.phase_approximation}")
         for sp in br.special:
             print(f"  {sp.kind} at Omega = {sp.value:.6g}")
         print(f"response.png and response.csv in {out}/")

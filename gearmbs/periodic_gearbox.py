@@ -498,10 +498,7 @@ def gearbox_frequency_response_hb(config, start, stop, harmonics=15, samples=Non
     """
     t0 = time.perf_counter()
     sys_ = GearboxHB(config, harmonics, samples, subharmonic)
-    X = sys_.initial(float(start)) if initial is None else np.asarray(initial, dtype=float)
-    if X.shape != (sys_.size,):
-        raise GearParameterError("initial", f"an array of shape {X.shape}",
-                                 f"{sys_.size} coefficients (lines x (2H + 1))")  # fmt: skip
+    X = gearbox_start_orbit(sys_, float(start), initial, tol)
     info = {}
     Y = continuation(sys_.residual, X, start, stop, name="Omega", step=step, min_step=min_step,
                      max_step=max_step, max_points=max_points, tol=tol, progress=progress,
@@ -562,6 +559,51 @@ def _gearbox_doubling(branch, point, step, min_step, max_step, max_points, tol, 
     if info.get("interrupted") or stopped:
         raise BranchInterrupted(child)
     return child
+
+
+def gearbox_start_orbit(sys_, Omega, initial=None, tol=1e-10, transient=300):
+    """Coefficients of a periodic orbit of `sys_` (a :class:`GearboxHB`) at `Omega` to start
+    a branch: Newton from `initial`, else from the static deflection, else from a time
+    integration of the gearbox at that speed (`transient` mesh periods, the compiled
+    lateral solver), expanded in the HB's harmonics. Raises
+    :class:`gearmbs.periodic.HBStartError`."""
+    import dataclasses
+
+    from .lateral import simulate_lateral
+    from .periodic import HBStartError
+
+    X = sys_.initial(Omega) if initial is None else np.asarray(initial, dtype=float)
+    if X.shape != (sys_.size,):
+        raise GearParameterError("initial", f"an array of shape {X.shape}",
+                                 f"{sys_.size} coefficients (lines x (2H + 1))")  # fmt: skip
+    X1, ok, _ = _newton(lambda Z: sys_.residual(Z, Omega), X, tol, 60)
+    if ok:
+        return X1
+    cfg = sys_.config
+    cfg = dataclasses.replace(cfg, operation=dataclasses.replace(
+        cfg.operation, input_speed=sys_.input_speed(Omega)))  # fmt: skip
+    N = 256
+    r = simulate_lateral(cfg, periods=sys_.nu + 1, transient=transient, steps_per_period=N)
+    q = r.coordinates[: sys_.nu * N]
+    series = [q @ sys_.vectors.v, q @ sys_.vectors.vc][: sys_.lines]
+    H = sys_.H
+    X0 = []
+    for y in series:
+        c = np.fft.rfft(y / sys_.l) / len(y)
+        Z = np.zeros(2 * H + 1)
+        hm = min(H, len(c) - 1)
+        Z[0] = c[0].real
+        Z[1 : 2 * hm + 1 : 2], Z[2 : 2 * hm + 1 : 2] = 2 * c[1 : hm + 1].real, -2 * c[1 : hm + 1].imag
+        X0.append(Z)
+    X1, ok, _ = _newton(lambda Z: sys_.residual(Z, Omega), np.concatenate(X0), tol, 60)
+    if ok:
+        return X1
+    d = series[0]
+    drift = abs(float(r.coordinates[sys_.nu * N] @ sys_.vectors.v) - d[0]) / max(float(np.ptp(d)), 1e-300)
+    raise HBStartError(f"no periodic orbit of period {sys_.nu} found at Omega = {Omega:g} to start "
+                       f"the branch (Newton failed from the static deflection and from a time "
+                       f"integration, which repeats to {drift:.2g} of its peak-to-peak after "
+                       f"{transient} periods); start elsewhere, raise `harmonics`, or give `initial`")
 
 
 def gearbox_harmonic_balance(config, Omega, harmonics=15, samples=None, subharmonic=1,

@@ -425,3 +425,35 @@ def test_cli_response_starts_from_a_time_integration(tmp_path, capsys):
     assert len(err.splitlines()) == 1 and "--start 0.9" in err and "Traceback" not in err
     sec = np.asarray(gm.simulate(p.with_value("Omega", 0.9), periods=8, transient=400).u)[::256]
     assert np.ptp(sec) > 1e-3 * np.ptp(r.u)  # indeed not period 1
+
+
+def test_ctrl_c_keeps_the_branch_so_far(monkeypatch, tmp_path, capsys):
+    """Ctrl-C in the middle of a branch: BranchInterrupted carries the points so far, the
+    same as the first points of the uninterrupted branch; the CLI saves them and exits 130."""
+    from gearmbs.cli import main
+
+    full = gm.frequency_response_hb(SOFT, "Omega", 0.5, 1.5, harmonics=10, switch=0)
+    real = hb._corrector
+    calls = [0]
+
+    def interrupted(*a, **k):
+        calls[0] += 1
+        if calls[0] > 12:
+            raise KeyboardInterrupt
+        return real(*a, **k)
+
+    monkeypatch.setattr(hb, "_corrector", interrupted)
+    with pytest.raises(hb.BranchInterrupted) as exc:
+        gm.frequency_response_hb(SOFT, "Omega", 0.5, 1.5, harmonics=10, switch=0)
+    part = exc.value.partial
+    n = len(part.values)
+    assert 2 <= n < len(full.values) and "interrupted" in part.stop_reason
+    assert np.array_equal(part.values, full.values[:n])
+    assert np.array_equal(part.peak_to_peak, full.peak_to_peak[:n])
+    calls[0] = 0
+    argv = ["response", "--F0", "0.1", "--b", "1", "--sigma", "0", "--error", "0.02:0",
+            "--zeta", "0.05", "--harmonics", "10", "--out", str(tmp_path)]  # fmt: skip
+    assert main(argv) == 130
+    csv = tmp_path / "response_Omega_hb.csv"
+    assert "interrupted" in csv.read_text().splitlines()[0]
+    assert "partial" in capsys.readouterr().err
