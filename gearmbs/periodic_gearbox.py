@@ -328,6 +328,18 @@ class GearboxHB:
         Minv = np.linalg.inv(self.M)
         L = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ self.K, -Minv @ C]])
         lam, Vm = np.linalg.eig(L)
+        # L is real: its eigenpairs come in conjugate pairs; written as [A, R, conj A] (A the
+        # ones with Im > 0, R the real ones), Y = V^-1 M V has Y[conj i, j] = conj(Y[i,
+        # conj j]): the rows of conj A follow from those of A, and only A and R are integrated.
+        A, R = np.flatnonzero(lam.imag > 0), np.flatnonzero(lam.imag == 0)
+        nA, nR = len(A), len(R)
+        if 2 * nA + nR != 2 * n:
+            raise RuntimeError("the linear structure's eigenvalues are not in conjugate pairs")
+        lam = np.concatenate([lam[A], lam[R].real, np.conj(lam[A])])
+        Vm = np.hstack([Vm[:, A], Vm[:, R].real, np.conj(Vm[:, A])])
+        partner = np.concatenate([np.arange(nA) + nA + nR, np.arange(nR) + nA, np.arange(nA)])
+        keep = np.arange(nA + nR)
+        pair = np.arange(nA)
         g = np.linalg.solve(Vm, np.vstack([np.zeros((n, m)), -(Minv @ self.V)]))  # 2n x m
         ry, rd = self.V.T @ Vm[:n], self.V.T @ Vm[n:]  # m x 2n
         w = Omega * self.omega0 / self.nu
@@ -340,16 +352,19 @@ class GearboxHB:
         G = (h / 6) * np.hstack([((1 + x + x**2 / 2 + x**3 / 4) * g.T).T, ((2 + x + x**2 / 2) * g.T).T,
                                  ((2 + x) * g.T).T, g])  # fmt: skip
         rows = np.vstack([ry * ci for ci in c] + [rd * ci for ci in c])  # 8m x 2n
-        # R.(lam^k g) for R = ry, rd (m x m): the stages' own mesh feedback
-        fy = [ry @ (lam[:, None] ** k * g) for k in range(3)]
-        fd = [rd @ (lam[:, None] ** k * g) for k in range(3)]
-        Y = np.eye(2 * n, dtype=complex)
+        # R.(lam^k g) for R = ry, rd (m x m): the stages' own mesh feedback (real)
+        fy = [(ry @ (lam[:, None] ** k * g)).real for k in range(3)]
+        fd = [(rd @ (lam[:, None] ** k * g)).real for k in range(3)]
+        rows_k, rows_p = rows[:, keep], rows[:, pair]
+        Gk, pk = G[keep], p[keep][:, None]
+        Y = np.eye(2 * n, dtype=complex)[keep]
         S = np.empty((4 * m, 2 * n), dtype=complex)
         sl = [slice(i * m, (i + 1) * m) for i in range(8)]
         for j in range(steps):
             A1, A2, A4 = (a_t[:, 2 * j, None], a_t[:, 2 * j + 1, None], a_t[:, 2 * j + 2, None])
             B1, B2, B4 = (b_t[:, 2 * j, None], b_t[:, 2 * j + 1, None], b_t[:, 2 * j + 2, None])
-            Q = rows @ Y
+            half = rows_p @ Y[:nA]
+            Q = rows_k @ Y + np.conj(half[:, partner])
             F2 = [A2 * fy[k] + B2 * fd[k] for k in range(2)]
             F4 = [A4 * fy[k] + B4 * fd[k] for k in range(3)]
             s1 = A1 * Q[sl[0]] + B1 * Q[sl[4]]
@@ -358,7 +373,9 @@ class GearboxHB:
             s4 = (A4 * Q[sl[3]] + B4 * Q[sl[7]] + (h**3 / 4) * (F4[2] @ s1)
                   + (h * h / 2) * (F4[1] @ s2) + h * (F4[0] @ s3))  # fmt: skip
             S[sl[0]], S[sl[1]], S[sl[2]], S[sl[3]] = s1, s2, s3, s4
-            Y = p[:, None] * Y + G @ S
+            Y *= pk
+            Y += Gk @ S
+        Y = np.vstack([Y, np.conj(Y[:nA][:, partner])])
         return np.linalg.eigvals(Y)
 
     def _tangent_coefficients(self, X, Omega, t):
