@@ -49,19 +49,20 @@ def run_gearbox(points):
 
     path = Path(__file__).resolve().parents[1] / "examples" / "gearbox_two_shafts.toml"
     cfg = GearboxConfig.from_toml(path)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     br = gm.frequency_response_hb(cfg, "Omega", 0.5, 1.5, harmonics=15, max_points=points,
                                   stability=False)  # fmt: skip
-    t_cont = time.perf_counter() - t
-    t = time.perf_counter()
+    t_cont, c_cont = time.perf_counter() - t, time.process_time() - c
+    t, c = time.perf_counter(), time.process_time()
     mu = [br.params.multipliers(X, W, 256) for X, W in zip(br.coefficients, br.values)]
-    t_mu = time.perf_counter() - t
+    t_mu, c_mu = time.perf_counter() - t, time.process_time() - c
     n = len(br.values)
     print(f"gearbox_two_shafts.toml: {n} orbits, Omega {br.values[0]:.4f} to {br.values[-1]:.4f}, "
           f"H = 15, {br.params.M.shape[0]} coordinates, {br.params.lines} lines of action")
     print(f"   continuation {t_cont:.2f} s ({1e3 * t_cont / n:.0f} ms per orbit), Floquet "
           f"multipliers ({2 * br.params.M.shape[0]} per orbit, 256 RK4 steps per period) "
-          f"{t_mu:.2f} s ({1e3 * t_mu / n:.0f} ms per orbit), total {t_cont + t_mu:.2f} s")
+          f"{t_mu:.2f} s ({1e3 * t_mu / n:.0f} ms per orbit), total {t_cont + t_mu:.2f} s wall, "
+          f"{c_cont + c_mu:.2f} s CPU ({c_cont:.2f} + {c_mu:.2f})")
     print(f"   max |mu| {max(np.max(np.abs(m)) for m in mu):.9f}; the branch ended: {br.stop_reason}")
     return 0
 
