@@ -587,19 +587,44 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
     return br
 
 
-def _merge_folds(folds, values):
+def _merge_folds(folds, values, amax=None):
     """Turns of the parameter that sit within a hair of each other are one fold (an odd
-    number of turns) or a wiggle of the corrector near a fold (an even number: none)."""
+    number of turns) or a wiggle of the corrector near a fold (an even number: none).
+
+    With `amax` (``max |mu| - 1`` along the branch) a group is decided by stability
+    instead: at a fold one real multiplier passes +1, so the stability flips once per fold;
+    the k flips over the group's span (k of the parity of its turns, at most their number;
+    a flip counts where the stability holds for two points on either side) are k folds,
+    each the turn nearest its flip. A close hysteresis loop (two turns, the
+    orbit unstable between them) is thus kept, a wiggle (no flip) dropped.
+    """
     tol = 2e-3 * float(np.ptp(values))
     out, group = [], []
     for f in folds + [None]:
         if f is not None and group and abs(f.value - group[-1].value) < tol:
             group.append(f)
             continue
-        if group and len(group) % 2 == 1:
-            out.append(group[len(group) // 2])
+        if group:
+            out.extend(_decide_group(group, amax))
         group = [f] if f is not None else []
     return out
+
+
+def _decide_group(group, amax):
+    if len(group) == 1:
+        return group
+    if amax is not None:
+        # a flip counts where stability holds for two points on each side: near |mu| = 1
+        # the RK4 monodromy of an impacting orbit flickers, and a flicker is no fold
+        lo, hi = max(group[0].index - 2, 2), min(group[-1].index + 2, len(amax) - 2)
+        flips = [j for j in range(lo, hi + 1) if amax[j - 1] * amax[j] < 0
+                 and amax[j - 2] * amax[j - 1] > 0 and amax[j] * amax[j + 1] > 0]  # fmt: skip
+        k = len(flips)
+        if 1 <= k <= len(group) and (len(group) - k) % 2 == 0:
+            return sorted({min(group, key=lambda f: abs(f.index - j)).index: min(
+                group, key=lambda f: abs(f.index - j)) for j in flips}.values(),
+                key=lambda f: f.index)  # fmt: skip
+    return [group[len(group) // 2]] if len(group) % 2 == 1 else []
 
 
 ORBIT_DEFECT = 1e-2
@@ -1000,9 +1025,9 @@ def special_points(values, Y, pp, mu, umin, b):
             sf = min(max(sf, s3[0]), s3[2])
             special.append(SpecialPoint("fold", float(np.polyval(cv, sf)), i,
                                         float(np.polyval(ca, sf))))  # fmt: skip
-    special = _merge_folds(special, values)
+    amax = None if mu is None else np.max(np.abs(mu), axis=1) - 1.0
+    special = _merge_folds(special, values, amax)
     if mu is not None:
-        amax = np.max(np.abs(mu), axis=1) - 1.0
         for i in range(1, len(values)):
             if amax[i - 1] * amax[i] < 0:
                 # the multiplier outside the unit circle on the unstable side names the bifurcation

@@ -457,3 +457,35 @@ def test_ctrl_c_keeps_the_branch_so_far(monkeypatch, tmp_path, capsys):
     csv = tmp_path / "response_Omega_hb.csv"
     assert "interrupted" in csv.read_text().splitlines()[0]
     assert "partial" in capsys.readouterr().err
+
+
+def test_a_close_hysteresis_loop_is_two_folds():
+    """Issue 18: a loop 2e-4 wide in Omega (two turns with unstable orbits between them)
+    used to be merged away as a corrector wiggle. Stability decides: two flips, two folds.
+    Independently, inside the loop a time integration started on either stable HB orbit
+    stays there for 400 periods: two coexisting orbits of different peak-to-peak."""
+    p = gm.DimensionlessParams(zeta=0.03, Omega=1.4, F0=0.2, b=0.3, stiffness=[(0.2, 0)],
+                               error=[(0.1, 0), (0.03, 0.5)])  # fmt: skip
+    br = gm.frequency_response_hb(p, "Omega", 1.4, 0.6, harmonics=25, switch=0)
+    folds = sorted((s for s in br.special if s.kind == "fold"), key=lambda s: s.index)
+    close = [(a, b) for a, b in zip(folds, folds[1:]) if abs(a.value - b.value) < 1e-3]
+    assert len(folds) == 4 and len(close) == 1
+    a, b = close[0]
+    lo, hi = min(a.value, b.value), max(a.value, b.value)
+    inside = (br.values > lo) & (br.values < hi) & br.stable
+    idx = np.arange(len(br.values))
+    first = idx[inside & (idx < min(a.index, b.index))][-1]  # the branch before the loop
+    second = idx[inside & (idx > max(a.index, b.index))][0]  # and after it
+    W = br.values[first]
+    pps = []
+    for i in (first, second):
+        o = br.orbit(i)
+        # the second orbit, started at the first one's Omega (2e-4 away, inside the loop)
+        r = gm.simulate(o.params.with_value("Omega", W), periods=2, transient=400,
+                        steps_per_period=512, initial_state=o.state0)  # fmt: skip
+        u = np.asarray(r.u)[:512]
+        # HB truncation at 25 harmonics on this impacting orbit: ~1e-4 of the p-p; the
+        # second orbit moves by its slope over 2e-4 in Omega (~1e-3)
+        assert np.ptp(u) == pytest.approx(br.peak_to_peak[i], rel=5e-3)
+        pps.append(np.ptp(u))
+    assert abs(pps[0] - pps[1]) > 0.01 * max(pps)  # two coexisting orbits at one Omega
