@@ -574,6 +574,9 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
     br.stop_reason = info["stop_reason"]
     if info.get("interrupted"):
         raise BranchInterrupted(br)
+    if stability:
+        br.special = [refine_period_doubling(br, sp, steps_per_period) if sp.kind == "period-doubling"
+                      else sp for sp in br.special]  # fmt: skip
     levels = _int("switch", switch, 0)
     if levels and stability:
         for sp in br.special:
@@ -585,6 +588,78 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
                 if child is not None:
                     br.children.append(child)
     return br
+
+
+def converged_multipliers(p, X, nu, steps_per_period=512, rtol=1e-9, max_steps=32768):
+    """Floquet multipliers of the HB orbit X with the RK4 steps doubled until the largest
+    modulus changes by less than `rtol` (relative) or `max_steps` per period is reached.
+
+    Where the vector field has a corner (contact changes) fixed-step RK4 loses its order
+    and a 512-step monodromy can be off by a percent; doubling converges it (first order
+    at worst). Returns ``(multipliers, steps_per_period used, last relative change)``.
+    """
+    H = (len(X) - 1) // 2
+    w = p.Omega / nu
+    u0 = X[0] + np.sum(X[1::2])
+    du0 = w * np.sum(np.arange(1, H + 1) * X[2::2])
+    N = steps_per_period
+    mu = np.linalg.eigvals(_monodromy(p, nu, u0, du0, N)[2])
+    change = math.inf
+    while N < max_steps:
+        N *= 2
+        new = np.linalg.eigvals(_monodromy(p, nu, u0, du0, N)[2])
+        change = abs(np.max(np.abs(new)) - np.max(np.abs(mu))) / np.max(np.abs(new))
+        mu = new
+        if change < rtol:
+            break
+    return mu, N, change
+
+
+def refine_period_doubling(branch, point, steps_per_period=512, tol=1e-9, max_iter=40):
+    """A period-doubling `point` of `branch` located by bisection on its critical multiplier.
+
+    Between the branch points that bracket it, the orbit is solved by Newton at the
+    bisected parameter (from the bracket's interpolated coefficients) and
+    ``max |mu| - 1`` evaluated with a converged monodromy (:func:`converged_multipliers`),
+    until the bracket is narrower than `tol` (relative). A bracket across which the
+    corrector fails, or whose ends do not differ in stability with the converged
+    multipliers, leaves the point as it was.
+    """
+    from dataclasses import replace
+
+    p, name, nu = branch.params, branch.name, branch.nu
+    basis = _Basis(branch.harmonics, branch.samples)
+    i = point.index
+    la, lb = float(branch.values[i - 1]), float(branch.values[i])
+    Xa, Xb = branch.coefficients[i - 1], branch.coefficients[i]
+
+    def crit(lam):
+        t = (lam - la) / (lb - la) if lb != la else 0.5
+        q = p.with_value(name, lam)
+        X, ok, _ = _newton(lambda Y: _residual(q, Y, basis, nu), (1 - t) * Xa + t * Xb, 1e-12, 60)
+        if not ok:
+            return None, None
+        mu = converged_multipliers(q, X, nu, steps_per_period)[0]
+        return float(np.max(np.abs(mu)) - 1.0), X
+
+    fa, _ = crit(la)
+    fb, _ = crit(lb)
+    if fa is None or fb is None or fa * fb >= 0:
+        return point
+    a, b = la, lb
+    for _ in range(max_iter):
+        m = 0.5 * (a + b)
+        fm, Xm = crit(m)
+        if fm is None:
+            return point
+        if fm * fa < 0:
+            b = m
+        else:
+            a, fa = m, fm
+        if abs(b - a) <= tol * max(1.0, abs(m)):
+            break
+    lam = 0.5 * (a + b)
+    return replace(point, value=float(lam))
 
 
 def _merge_folds(folds, values, amax=None):

@@ -489,3 +489,40 @@ def test_a_close_hysteresis_loop_is_two_folds():
         assert np.ptp(u) == pytest.approx(br.peak_to_peak[i], rel=5e-3)
         pps.append(np.ptp(u))
     assert abs(pps[0] - pps[1]) > 0.01 * max(pps)  # two coexisting orbits at one Omega
+
+
+def _hill_period_doubling(zeta, sigma, W, K=10):
+    """Hill's determinant of u'' + 2 zeta u' + (1 + sigma cos W tau) u = 0 on the solutions
+    of period 4 pi / W, ``sum_{m odd} a_m cos(m W tau / 2) + b_m sin(m W tau / 2)``: each
+    harmonic balances ``(1 - (m W/2)^2) a_m + 2 zeta (m W/2) b_m + sigma/2 (a_{m-2} +
+    a_{m+2})`` (and the sine's twin), m = 1 also picking up +-sigma/2 from cos(-x), sin(-x).
+    Zero at the edges of the principal tongue."""
+    m = np.arange(1, 2 * K, 2)
+    n = len(m)
+    A = np.zeros((2 * n, 2 * n))
+    for i, mi in enumerate(m):
+        wm = mi * W / 2
+        A[i, i] = A[n + i, n + i] = 1 - wm**2
+        A[i, n + i], A[n + i, i] = 2 * zeta * wm, -2 * zeta * wm
+        for j, mj in enumerate(m):
+            if abs(mj - mi) == 2:
+                A[i, j] = A[n + i, n + j] = sigma / 2
+    A[0, 0] += sigma / 2
+    A[n, n] -= sigma / 2
+    return np.linalg.det(A)
+
+
+def test_period_doubling_located_by_bisection_on_the_multiplier():
+    """A coarse branch (step 0.05) of the trivial orbit through the principal tongue: the
+    doublings are bisected on the critical multiplier, and sit where Hill's determinant
+    (frequency domain, independent) puts the tongue's edges, to 1e-8 (interpolating
+    between the coarse points was 2.5e-2 and 6.3e-2 off)."""
+    from scipy.optimize import brentq
+
+    zeta, sigma = 0.02, 0.2
+    p = gm.DimensionlessParams(zeta=zeta, Omega=1.7, F0=0.0, stiffness=[(sigma, 0.0)])
+    br = gm.frequency_response_hb(p, "Omega", 1.7, 2.3, harmonics=5, step=0.05, switch=0)
+    pd = sorted(s.value for s in br.special if s.kind == "period-doubling")
+    edges = [brentq(lambda W: _hill_period_doubling(zeta, sigma, W), a, b, xtol=1e-14)
+             for a, b in ((1.8, 2.0), (2.0, 2.2))]  # fmt: skip
+    assert len(pd) == 2 and np.allclose(pd, edges, rtol=0, atol=1e-8)
