@@ -170,11 +170,97 @@ def _monodromy(p, nu, u0, du0, steps_per_period):
 
 
 def floquet_multipliers(p, orbit_or_state, nu=1, steps_per_period=512):
-    """Floquet multipliers of the orbit through `orbit_or_state` (a PeriodicOrbit or (u, u'))."""
+    """Floquet multipliers of the orbit through `orbit_or_state` (a PeriodicOrbit or (u, u')).
+
+    With ``gap_damping = False`` the damper switches at contact and the vector field jumps;
+    for a PeriodicOrbit the monodromy is then taken between located contact changes with
+    their saltation matrices (:func:`event_monodromy`). From a bare state it is the
+    compiled fixed-step RK4 tangent, which has no saltation: unreliable across such jumps.
+    """
     p, _ = _as_dimensionless(p)
+    if isinstance(orbit_or_state, PeriodicOrbit) and not p.gap_damping:
+        return np.linalg.eigvals(event_monodromy(p, orbit_or_state.coefficients, nu, steps_per_period))
     state = orbit_or_state.state0 if isinstance(orbit_or_state, PeriodicOrbit) else orbit_or_state
     _, _, M = _monodromy(p, nu, state[0], state[1], steps_per_period)
     return np.linalg.eigvals(M)
+
+
+def contact_events(p, X, nu=1, grid=None):
+    """Times in one period ``[0, 2 pi nu / Omega)`` where the HB orbit X crosses a contact
+    (``u = b`` or ``u = -b``), located on the Fourier series (sign changes on a grid of
+    `grid` points, default 32 per harmonic and at least 512, then Brent's method)."""
+    from scipy.optimize import brentq
+
+    H = (len(X) - 1) // 2
+    w = p.Omega / nu
+    T = 2 * math.pi / w
+    h = np.arange(1, H + 1)
+
+    def u(t):
+        th = w * np.asarray(t, dtype=float)
+        return X[0] + np.cos(np.multiply.outer(th, h)) @ X[1::2] + np.sin(np.multiply.outer(th, h)) @ X[2::2]
+
+    n = grid or max(512, 32 * H)
+    t = T * np.arange(n + 1) / n
+    ug = u(t)
+    events = []
+    for level in ((p.b, -p.b) if p.b > 0 else (0.0,)):
+        d = ug - level
+        for i in np.flatnonzero(d[:-1] * d[1:] < 0):
+            events.append(brentq(lambda s: float(u(s)) - level, t[i], t[i + 1], xtol=1e-15 * T))
+    return np.sort(np.array(events)), T
+
+
+def event_monodromy(p, X, nu=1, steps_per_period=512):
+    """Monodromy of the variational equation along the HB orbit X, integrated piecewise
+    between located contact changes (:func:`contact_events`), with the saltation matrix at
+    each.
+
+    Within a segment the contact state is fixed, so ``w'' + 2 zeta g w' + k(tau) f' w = 0``
+    is smooth and RK4 (about `steps_per_period` steps per mesh period, landing on the
+    events) keeps its order. With ``gap_damping = False`` the damper switches at contact and
+    the vector field jumps: crossing ``u = +-b`` with velocity v, the saltation matrix
+    ``S = I + (f+ - f-) e_u^T / v = [[1, 0], [-2 zeta (g+ - g-), 1]]`` (the stiffness term is
+    continuous because f(+-b) = 0). With ``gap_damping = True`` the field is continuous and
+    S = I. A grazing orbit (v -> 0 at an event) is where any monodromy is unreliable.
+    """
+    events, T = contact_events(p, X, nu)
+    w = p.Omega / nu
+    H = (len(X) - 1) // 2
+    hh = np.arange(1, H + 1)
+    cuts = np.concatenate([[0.0], events, [T]])
+    M = np.eye(2)
+    g_prev = None
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        if b - a <= 0:
+            continue
+        mid = 0.5 * (a + b)
+        th = w * mid
+        um = X[0] + np.cos(hh * th) @ X[1::2] + np.sin(hh * th) @ X[2::2]
+        fp = float(dead_zone_slope(um, p.b))
+        g = 1.0 if p.gap_damping else fp
+        if g_prev is not None and g != g_prev:
+            M = np.array([[1.0, 0.0], [-2 * p.zeta * (g - g_prev), 1.0]]) @ M
+        g_prev = g
+        n = max(1, int(math.ceil((b - a) / T * nu * steps_per_period)))
+        hs = (b - a) / n
+        ts = a + hs * np.arange(2 * n + 1) / 2
+        k = stiffness(p, ts) * fp
+        Phi = np.eye(2)
+        for j in range(n):
+            A = [np.array([[0.0, 1.0], [-k[2 * j + i], -2 * p.zeta * g]]) for i in range(3)]
+            k1 = A[0] @ Phi
+            k2 = A[1] @ (Phi + hs / 2 * k1)
+            k3 = A[1] @ (Phi + hs / 2 * k2)
+            k4 = A[2] @ (Phi + hs * k3)
+            Phi = Phi + hs / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        M = Phi @ M
+    # the period closes the loop: the contact state at T is the one at 0
+    um0 = X[0] + np.sum(X[1::2])
+    g0 = 1.0 if p.gap_damping else float(dead_zone_slope(um0, p.b))
+    if g_prev is not None and g0 != g_prev:
+        M = np.array([[1.0, 0.0], [-2 * p.zeta * (g0 - g_prev), 1.0]]) @ M
+    return M
 
 
 def harmonic_balance(p, Omega=None, harmonics=15, samples=None, subharmonic=1, initial=None,
@@ -1072,6 +1158,8 @@ def _make_branch(p, name, nu, H, basis, Y, stability, steps_per_period, wall):
             w = q.Omega / nu
             du0 = w * np.sum(np.arange(1, H + 1) * X[2::2])
             uT, duT, M = _monodromy(q, nu, u0, du0, steps_per_period)
+            if not q.gap_damping:  # the field jumps at contact: saltation at located events
+                M = event_monodromy(q, X, nu, steps_per_period)
             mu[i] = np.linalg.eigvals(M)
             defect[i] = math.hypot(uT - u0, (duT - du0) / w) / max(pp[i], 1e-12 * (1 + abs(u0)))
     stable = np.max(np.abs(mu), axis=1) < 1.0

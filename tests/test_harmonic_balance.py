@@ -526,3 +526,30 @@ def test_period_doubling_located_by_bisection_on_the_multiplier():
     edges = [brentq(lambda W: _hill_period_doubling(zeta, sigma, W), a, b, xtol=1e-14)
              for a, b in ((1.8, 2.0), (2.0, 2.2))]  # fmt: skip
     assert len(pd) == 2 and np.allclose(pd, edges, rtol=0, atol=1e-8)
+
+
+def test_multipliers_with_a_switching_damper_take_the_saltation():
+    """gap_damping = False: the damper switches at contact and the vector field jumps. The
+    multipliers (event-located monodromy with saltation matrices) against an independent
+    monodromy: central differences of the nonlinear flow itself (compiled RK4, 8192 steps,
+    which integrates through the jump; its error there is first order, ~1e-4), while the
+    fixed-step tangent kernel without saltation is 2.4e-3 off."""
+    p = gm.DimensionlessParams(zeta=0.05, Omega=0.95, F0=0.1, b=1.0, error=[(0.02, 0.0)],
+                               gap_damping=False)  # fmt: skip
+    o = gm.harmonic_balance(p, harmonics=40, samples=1024)
+    assert len(hb.contact_events(p, o.coefficients)[0]) == 2  # loses and regains contact
+    x0, N, eps = np.array(o.state0), 8192, 1e-6
+    J = np.zeros((2, 2))
+    for i in range(2):
+        e = np.zeros(2)
+        e[i] = eps
+        ends = []
+        for x in (x0 + e, x0 - e):
+            r = gm.simulate(p, periods=2, transient=0, steps_per_period=N, initial_state=tuple(x))
+            ends.append(np.array([r.u[N], r.du[N]]))  # the state one period later
+        J[:, i] = (ends[0] - ends[1]) / (2 * eps)
+    fd = np.sort_complex(np.linalg.eigvals(J))
+    mu = np.sort_complex(o.multipliers)
+    assert np.max(np.abs(mu - fd)) < 2e-4
+    no_saltation = np.sort_complex(np.linalg.eigvals(hb._monodromy(p, 1, x0[0], x0[1], 512)[2]))
+    assert np.max(np.abs(no_saltation - fd)) > 5 * np.max(np.abs(mu - fd))
