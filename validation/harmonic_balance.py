@@ -201,6 +201,50 @@ def gearbox_checks():
         "special": [(sp.kind, sp.value) for sp in br.special]}  # fmt: skip
 
 
+def issue18():
+    """Issue 18's HB items at full length: a lightly damped branch over its whole window,
+    the README command's default parameters, and the example gearbox as written (two
+    flanks, angle phase) against its integration with angle and with time phase."""
+    import dataclasses
+    import math
+    import tomllib
+
+    from gearmbs.gearbox import GearboxConfig
+    from gearmbs.lateral import simulate_lateral
+    from gearmbs.periodic_gearbox import GearboxHB, gearbox_harmonic_balance
+
+    res = {}
+    light = gm.DimensionlessParams(zeta=0.005, Omega=0.6, F0=0.1, b=0.5, error=[(0.01, 0.0)])
+    t = time.process_time()
+    br = gm.frequency_response_hb(light, "Omega", 0.6, 1.4, harmonics=15, switch=0)
+    res["light"] = {"points": len(br.values), "cpu_s": time.process_time() - t,
+                    "end": float(br.values[-1]), "stop_reason": br.stop_reason,
+                    "unverified": int(np.sum(~br.verified))}  # fmt: skip
+    default = gm.DimensionlessParams(zeta=0.05, Omega=0.5, F0=0.5, b=5.0, stiffness=[(0.2, 0.0)],
+                                     error=[(3.45, 0.0), (0.26, math.pi), (0.45, 0.0)])  # fmt: skip
+    t = time.process_time()
+    br = gm.frequency_response_hb(default, "Omega", 0.5, 1.5, harmonics=15)
+    res["readme_defaults"] = {"points": len(br.values), "cpu_s": time.process_time() - t,
+                              "stop_reason": br.stop_reason, "children": len(br.children),
+                              "unverified": int(np.sum(~br.verified)),
+                              "special": [(sp.kind, sp.value) for sp in br.special]}  # fmt: skip
+    path = Path(__file__).resolve().parents[1] / "examples" / "gearbox_two_shafts.toml"
+    errs = {}
+    for phase in ("angle", "time"):
+        d = tomllib.loads(path.read_text())
+        d["meshes"][0]["phase"] = phase
+        cfg = GearboxConfig.from_dict(d)
+        Om = 0.6
+        cfg = dataclasses.replace(cfg, operation=dataclasses.replace(
+            cfg.operation, input_speed=GearboxHB(cfg).input_speed(Om)))  # fmt: skip
+        X, _, sys_ = gearbox_harmonic_balance(cfg, Om, harmonics=20, stability=False)
+        r = simulate_lateral(cfg, periods=2, transient=600, steps_per_period=256)
+        dl = np.atleast_2d(r.delta)[0][:256]
+        errs[phase] = float(np.max(np.abs(sys_.delta(X, Om, r.t[:256]) - dl)) / np.ptp(dl))
+    res["gearbox_two_flanks"] = errs
+    return res
+
+
 def run(out):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -213,6 +257,7 @@ def run(out):
     br, up, down, fold = folds_in_sweeps()
     pdbr, pd = period_doubling()
     gbr, _, _, gb = gearbox_checks()
+    i18 = issue18()
     fig, _ = gbr.plot(title="Seed pair on bearing springs (lumped lateral-torsional, 5 DOF)")
     save_figure(fig, out / "gearbox_branch.png")
     fig, _ = br.plot(sweep=[up, down], title="Softening resonance: zeta 0.05, F0 0.1, b 1, e_1 0.02")
@@ -246,6 +291,16 @@ def run(out):
          abs(gb["floquet"] / gb["lyapunov"] - 1), 3e-3),
         ("gearbox branch vs lateral batch p-p of the DTE on stable orbits, max relative",
          gb["batch_ptp_rel_max"], 1e-3),
+        ("lightly damped branch (zeta 0.005) ends at its window (Omega past 0.6)",
+         max(i18["light"]["end"] - 0.6, 0.0), 0.0),
+        ("lightly damped branch: points that are not orbits of the RK4 flow",
+         float(i18["light"]["unverified"]), 0.0),
+        ("README defaults: points of the branch that are not orbits of the RK4 flow",
+         float(i18["readme_defaults"]["unverified"]), 0.0),
+        ("example gearbox (two flanks), time phase: HB vs integration (max / p-p)",
+         i18["gearbox_two_flanks"]["time"], 2e-4),
+        ("example gearbox (two flanks), angle phase at steady speed: HB vs integration",
+         i18["gearbox_two_flanks"]["angle"], 3e-3),
     ]  # fmt: skip
     lines = ["# Harmonic balance, continuation and Floquet stability: validation report", "",
              f"Regenerate with `python -m validation.harmonic_balance --out validation/hb-report` ({wall:.0f} s).",
@@ -294,11 +349,22 @@ def run(out):
               f"of `simulate_lateral_batch` at the {gb['batch_compared']} speeds where the HB orbit "
               f"is stable: median {gb['batch_ptp_rel_median']:.1e}, max {gb['batch_ptp_rel_max']:.1e} "
               f"(relative); at {gb['batch_unstable']} speeds past the period doubling the integration "
-              "settles elsewhere, as the Floquet multipliers say it must.", "", "![](gearbox_branch.png)", ""]
+              "settles elsewhere, as the Floquet multipliers say it must.", "", "![](gearbox_branch.png)", "",
+              "## Issue 18 at full length", "",
+              f"Lightly damped (zeta 0.005, F0 0.1, b 0.5, e_1 0.01, Omega 0.6 to 1.4): "
+              f"{i18['light']['points']} orbits in {i18['light']['cpu_s']:.1f} s CPU, ended: "
+              f"{i18['light']['stop_reason']}. README defaults (`gearmbs response --start 0.5 "
+              f"--stop 1.5`): {i18['readme_defaults']['points']} orbits and "
+              f"{i18['readme_defaults']['children']} period-2 branches in "
+              f"{i18['readme_defaults']['cpu_s']:.1f} s CPU, ended: "
+              f"{i18['readme_defaults']['stop_reason']}. The example gearbox as written (two flanks, "
+              "angle phase, 105 coordinates) at Omega 0.6: HB against the compiled integration "
+              f"{i18['gearbox_two_flanks']['angle']:.1e} of the p-p with angle phase (the steady-speed "
+              f"approximation), {i18['gearbox_two_flanks']['time']:.1e} with time phase.", ""]
     (out / "report.md").write_text("\n".join(lines))
     (out / "results.json").write_text(json.dumps({"linear": lin, "convergence": conv, "shooting": shoot,
                                                   "floquet": fl, "mathieu": ma, "folds": fold, "pd": pd,
-                                                  "gearbox": gb},
+                                                  "gearbox": gb, "issue18": i18},
                                                  indent=1, default=float))  # fmt: skip
     return checks
 
