@@ -188,7 +188,7 @@ class GearboxHB:
         """``dR / dOmega`` of :meth:`residual` at fixed X (analytic: the receptance's slope
         and the velocities' and error rate's proportionality to Omega)."""
         Gmat, _, _, dGmat = self._receptance_and_slope(Omega)
-        B, m, l, n1 = self.basis, self.mesh, self.l, 2 * self.H + 1
+        B, l, n1 = self.basis, self.l, 2 * self.H + 1
         u, ut, w, k, e, e_t, F, _ = self._forces(X, Omega)
         N = F / (self.km * l)
         N[0] -= u + (self.c * w / self.km) * ut
