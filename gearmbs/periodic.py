@@ -793,16 +793,17 @@ ORBIT_DEFECT = 1e-2
 
 
 def amplitude_bound(p):
-    """Largest peak-to-peak of u a branch follows: 100 times ``|F0| + b + sum e_j``.
+    """Largest peak-to-peak of u a branch follows: 20 times ``|F0| + b + sum e_j``.
 
-    That is a dynamic mesh force about a hundred times the static load plus the backlash
-    and error scale, far outside the elastic range of any gear tooth: an orbit past it is
-    an artefact of the piecewise-linear model (which never breaks a tooth), not a gear's
-    response. Without load, backlash or error (a pure Mathieu problem) the bound is
+    Past it the dynamic mesh force is an order of magnitude above the static load plus the
+    backlash and error scale (gear standards' dynamic factors are 1 to 2), outside the
+    elastic range the linear tooth model assumes and beyond any tooth's strength: such an
+    orbit is a property of the piecewise-linear model, not a gear's response. Without
+    load, backlash or error (a pure Mathieu problem) the bound is
     :func:`gearmbs.sdof.physical_bound`.
     """
     scale = abs(p.F0) + p.b + sum(abs(a) for a, _ in p.error)
-    return 100.0 * scale if scale > 0 else physical_bound(p)
+    return 20.0 * scale if scale > 0 else physical_bound(p)
 
 
 def _unbounded(p, name, basis, max_amplitude=None):

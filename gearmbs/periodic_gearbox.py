@@ -448,12 +448,12 @@ class GearboxBranch(Branch):
 
 
 def gearbox_amplitude_bound(sys_):
-    """Largest peak-to-peak of ``(delta - e) / l`` a gearbox branch follows: 100 times the
+    """Largest peak-to-peak of ``(delta - e) / l`` a gearbox branch follows: 20 times the
     static mesh deflection plus the backlash and the error amplitudes (as
     :func:`gearmbs.periodic.amplitude_bound` for the pair)."""
     m = sys_.mesh
     scale = abs(sys_._receptance(1.0)[1][0]) + (m.backlash + sum(abs(a) for a, _ in m.error)) / sys_.l
-    return 100.0 * scale if scale > 0 else math.inf
+    return 20.0 * scale if scale > 0 else math.inf
 
 
 def _branch(sys_, Y, stability, steps_per_period, t0, reason, progress=False):

@@ -402,7 +402,7 @@ def test_amplitude_bound_ends_a_branch():
     two_a = 2 * e * W**2 / np.abs(1 - W**2 + 2j * zeta * W)
     assert two_a[-1] > 1.0 and np.all(two_a[:-1] <= 1.0) and "amplitude bound" in br.stop_reason
     assert W[-1] < 1.0  # below the resonance, whose p-p is 2 e / (2 zeta) = 5
-    assert hb.amplitude_bound(lin) == pytest.approx(100 * (0.5 + 0.1))
+    assert hb.amplitude_bound(lin) == pytest.approx(20 * (0.5 + 0.1))
 
 
 def test_cli_response_starts_from_a_time_integration(tmp_path, capsys):
