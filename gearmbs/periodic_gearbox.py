@@ -322,6 +322,13 @@ class GearboxHB:
         over the four stages) and fixed ``G_i`` (polynomials in h lam times g). A step costs
         O(n^2) instead of the dense RK4's O(n^3), and the monodromy is the dense one's
         (similar to it: the same multipliers to rounding, 2e-13 on the example gearbox).
+
+        No saltation is applied: where the mesh force jumps (``gap_damping = False``, the
+        damper switching at contact; two flanks, where the damper passes from one flank to
+        the other mid-gap while the gears also move laterally) these fixed-step multipliers
+        are unreliable near |mu| = 1 (the pair's :func:`gearmbs.periodic.event_monodromy`
+        shows the size of the effect). With a continuous force (one flank, gap damping)
+        the field is continuous and only the RK4's order drops at the contact corners.
         """
         _, _, C = self._receptance(Omega)
         n, m = self.M.shape[0], self.lines
