@@ -553,3 +553,30 @@ def test_multipliers_with_a_switching_damper_take_the_saltation():
     assert np.max(np.abs(mu - fd)) < 2e-4
     no_saltation = np.sort_complex(np.linalg.eigvals(hb._monodromy(p, 1, x0[0], x0[1], 512)[2]))
     assert np.max(np.abs(no_saltation - fd)) > 5 * np.max(np.abs(mu - fd))
+
+
+def test_gearbox_ctrl_c_in_the_multipliers_keeps_the_branch(monkeypatch):
+    """Ctrl-C while the gearbox branch's multipliers are computed: BranchInterrupted with
+    every orbit of the continuation, the multipliers done so far equal to those of the
+    uninterrupted branch and NaN after."""
+    from gearmbs.gearbox import lumped_pair_config
+    from gearmbs.periodic_gearbox import GearboxHB
+
+    cfg = lumped_pair_config(gm.presets.seed_paper(Omega=2.5), DAMPED)
+    full = gm.frequency_response_hb(cfg, "Omega", 2.4, 2.6, harmonics=10)
+    real = GearboxHB.multipliers
+    calls = [0]
+
+    def interrupted(self, *a, **k):
+        calls[0] += 1
+        if calls[0] > 3:
+            raise KeyboardInterrupt
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(GearboxHB, "multipliers", interrupted)
+    with pytest.raises(hb.BranchInterrupted) as exc:
+        gm.frequency_response_hb(cfg, "Omega", 2.4, 2.6, harmonics=10)
+    part = exc.value.partial
+    assert "interrupted" in part.stop_reason and np.array_equal(part.values, full.values)
+    assert np.array_equal(part.multipliers[:3], full.multipliers[:3])
+    assert np.all(np.isnan(part.multipliers[3:]))
