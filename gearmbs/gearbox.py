@@ -525,6 +525,7 @@ class GearboxConfig:
     meshes: tuple
     operation: Operation
     _sense: dict = field(default=None, repr=False, compare=False)
+    planetary: tuple = ()
 
     @classmethod
     def from_dict(cls, config):
@@ -533,7 +534,7 @@ class GearboxConfig:
             return config
         if not isinstance(config, dict):
             raise GearParameterError("config", type(config).__name__, "a dict or GearboxConfig")
-        known = list(_TABLES) + ["operation"]
+        known = list(_TABLES) + ["operation", "planetary"]
         for k in config:
             if k not in known:
                 near = difflib.get_close_matches(k, known, n=1)
@@ -549,6 +550,10 @@ class GearboxConfig:
                 entries = [_geometry_placeholder(e, i, from_geometry) for i, e in enumerate(entries)]
             tables[t] = tuple(_build(c, t, e, i) for i, e in enumerate(entries))
         op = _build(Operation, "operation", config.get("operation", {}), 0)
+        if "planetary" in config:
+            from .planetary import read_stages
+
+            tables["planetary"] = read_stages(config["planetary"])
         cfg = cls(**tables, operation=op)
         return _resolve_geometry(cfg, from_geometry) if from_geometry else cfg
 
@@ -573,9 +578,15 @@ class GearboxConfig:
             "bearings": [clean(b) for b in self.bearings],
             "meshes": [clean(m) for m in self.meshes],
             "operation": clean(self.operation),
+            **({"planetary": [st.to_dict() for st in self.planetary]} if self.planetary else {}),
         }
 
     def __post_init__(self):
+        if self.planetary:
+            from .planetary import check_stage_config
+
+            check_stage_config(self)
+            return
         if not self.gears and not self.shafts:
             raise GearParameterError("gears", [], "at least one gear or shaft")
         for t in ("shafts", "gears", "bearings", "meshes"):
