@@ -337,7 +337,7 @@ class PlanetaryStage:
                 meshes[key] = MeshSpec(name=f"{name}.{other}-planet", driving=f"{name}.{other}",
                                        driven=f"{name}.planet", phase="time", **entry)  # fmt: skip
             except GearParameterError as exc:
-                sub = exc.name.split(".", 1)[1] if "." in exc.name else exc.name
+                sub = exc.name.rsplit("].", 1)[-1]
                 raise GearParameterError(f"{w}.{sub}", exc.value, exc.allowed) from None
         return cls(name=name, planets=N, planet_angles=angles, sun=members["sun"],
                    ring=members["ring"], carrier=members["carrier"], planet=members["planet"],

@@ -372,21 +372,34 @@ def static_solution(config, carrier_speed=None, max_iter=50):
     R = rigid_rotations(st)
     nr = R.shape[1]
     G = (S.M @ R).T
-    x = np.linalg.lstsq(S.K, f, rcond=None)[0] if nr else np.linalg.solve(S.K, f)
-    prev = None
+    A0 = np.block([[S.K - W**2 * S.K_Omega, G.T], [G, np.zeros((nr, nr))]])
+    x = np.linalg.solve(A0, np.concatenate([f + V.T @ (km * em), np.zeros(nr)]))[:S.n]
+    # start in contact on the side each mesh is loaded to (drive side for a positive load)
+    side = np.where(V @ x - em >= 0, 1.0, -1.0)
+    x = np.linalg.solve(A0, np.concatenate([f + V.T @ (km * (em + side * b)), np.zeros(nr)]))[:S.n]
+    def energy(x):
+        # convex: the dead zone's integral is f^2 / 2
+        return 0.5 * x @ K0 @ x - f @ x + 0.5 * np.sum(km * dead_zone(V @ x - em, b) ** 2)
+
+    scale = np.abs(f).max() + 1e-300
     for it in range(1, max_iter + 1):
         d = V @ x
         F = _contact_np(km, em, 0.0, d, 0.0, 0.0, b)
-        slope = km * dead_zone_slope(d - em, b)
-        state = tuple(np.sign(np.round(F / (np.abs(km * b).max() + np.abs(F).max() + 1e-300), 12)))
+        # a mesh in the gap gets a trace of stiffness in the step direction only, so that
+        # a member free inside the backlash is moved into contact (the line search
+        # limits the step); the residual, and so the solution, is exact
+        slope = km * np.maximum(dead_zone_slope(d - em, b), 1e-6)
         res = K0 @ x + V.T @ F - f
         J = K0 + (V.T * slope) @ V
         A = np.block([[J, G.T], [G, np.zeros((nr, nr))]])
-        sol = np.linalg.solve(A, np.concatenate([-res, -G @ x]))
-        x = x + sol[:S.n]
-        if state == prev and np.abs(sol[:S.n]).max() <= 1e-12 * (np.abs(x).max() + 1e-300):
+        step = np.linalg.lstsq(A, np.concatenate([-res, -G @ x]), rcond=None)[0][:S.n]
+        E0, alpha = energy(x), 1.0
+        while energy(x + alpha * step) > E0 + 1e-14 * abs(E0) and alpha > 1e-12:
+            alpha *= 0.5  # Newton on a piecewise-quadratic energy: backtrack past a kink
+        x = x + alpha * step
+        if np.abs(step).max() <= 1e-12 * (np.abs(x).max() + 1e-300) or (
+                np.abs(res).max() < 1e-11 * scale and alpha == 1.0):  # fmt: skip
             break
-        prev = state
     else:
         raise GearParameterError("max_iter", max_iter,
                                  "enough Newton iterations for the static solution (the "

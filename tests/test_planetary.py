@@ -1,0 +1,381 @@
+"""Planetary stages (issue 15): description, lumped model, load sharing, exudyn, standalone.
+
+Independent answers: the tooth kinematics for the mesh phases, the stiffness matrix from
+the contact-point geometry (base-circle tangents) by a numerical Hessian of the potential
+energy, the Willis kinematics for the rigid rotations, closed forms of the static loads
+(derived in the docstrings), exudyn's own rigid bodies for the Coriolis terms.
+"""
+
+import math
+import warnings
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from gearmbs.errors import GearParameterError, GearUnitWarning
+from gearmbs.gearbox import GearboxConfig
+from gearmbs.planetary import PlanetaryStage
+from gearmbs.planetary.dynamics import StageForces, static_solution
+from gearmbs.planetary.lumped import lumped_modes, rigid_rotations, stage_matrices
+
+# teeth (z_s, z_p, z_r) that assemble with equally spaced planets for each N used
+TEETH = {2: (24, 24, 72), 3: (24, 24, 72), 4: (30, 20, 70), 5: (30, 20, 70)}
+
+
+def stage_table(N=4, teeth=None, **over):
+    zs, zp, zr = teeth or TEETH[N]
+    d = dict(name="stage", planets=N, module=3e-3, pressure_angle=20.0,
+             sun=dict(teeth=zs, mass=2.0, polar_inertia=4e-3, bearing=dict(k=1e8)),
+             ring=dict(teeth=zr, mass=8.0, polar_inertia=0.2, torsional_stiffness=1e9,
+                       bearing=dict(k=1e8)),
+             carrier=dict(mass=6.0, polar_inertia=0.1, bearing=dict(k=1e8)),
+             planet=dict(teeth=zp, mass=1.0, polar_inertia=1.5e-3, bearing=dict(k=1e8)),
+             sun_mesh=dict(stiffness=5e8), ring_mesh=dict(stiffness=5e8))  # fmt: skip
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(d.get(k), dict):
+            d[k] = {**d[k], **v}
+        else:
+            d[k] = v
+    return d
+
+
+OP = dict(input="stage.sun", load="stage.carrier", input_torque=200.0, input_speed=100.0)
+
+
+def config(N=4, op=OP, **over):
+    return GearboxConfig.from_dict({"planetary": [stage_table(N, **over)], "operation": op})
+
+
+def stage(N=4, **over):
+    return PlanetaryStage.from_dict(stage_table(N, **over))
+
+
+# ---- description ------------------------------------------------------------------------
+
+
+def test_planetary_only_config_is_read_and_round_trips():
+    cfg = config()
+    assert cfg.planetary[0].member_names == (
+        "stage.sun", "stage.ring", "stage.carrier",
+        "stage.planet1", "stage.planet2", "stage.planet3", "stage.planet4")  # fmt: skip
+    assert GearboxConfig.from_dict(cfg.to_dict()) == cfg
+    st = cfg.planetary[0]
+    assert st.planet_angles == (0.0, 90.0, 180.0, 270.0)
+    assert st.carrier.pitch_radius == pytest.approx(3e-3 * (30 + 20) / 2, rel=1e-15)
+
+
+@pytest.mark.parametrize("over, key", [
+    (dict(ring=dict(teeth=71)), "planetary[stage].ring.teeth"),
+    (dict(planet_angles=[0, 40, 180, 270]), "planetary[stage].planet_angles"),
+    (dict(sunn={}), "planetary[0].sunn"),
+    (dict(sun_mesh=dict(stiffnes=1e8)), "planetary[stage].sun_mesh.stiffnes"),
+    (dict(sun_mesh=dict(damping_ratio=-0.1)), "planetary[stage].sun_mesh.damping_ratio"),
+    (dict(planet=dict(pin_errors=[[0, 0]])), "planetary[stage].planet.pin_errors"),
+    (dict(carrier=dict(bearing=dict(k=1e8, kxx=1e8))), "planetary[stage].carrier.bearing.k"),
+])  # fmt: skip
+@pytest.mark.filterwarnings("ignore::gearmbs.GearUnitWarning")
+def test_bad_stage_input_names_the_key(over, key):
+    with pytest.raises(GearParameterError) as exc:
+        config(**over)
+    assert exc.value.name == key
+    assert "\n" not in str(exc.value)
+
+
+def test_assembly_condition_and_explicit_angles():
+    # 24 + 72 = 96 is not divisible by 5: refused for equal spacing, naming `planets`
+    with pytest.raises(GearParameterError) as exc:
+        stage(5, teeth=(24, 24, 72))
+    assert exc.value.name == "planetary[stage].planets" and "planet_angles" in str(exc.value)
+    # explicit angles on the 360/96 deg grid assemble: accepted without a warning
+    ok = [0.0, 71.25, 142.5, 217.5, 288.75]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        st = stage(5, teeth=(24, 24, 72), planet_angles=ok)
+    assert not st.equally_spaced
+    # off the grid: a warning naming the angle
+    with pytest.warns(GearUnitWarning, match=r"planet_angles\[1\]"):
+        stage(5, teeth=(24, 24, 72), planet_angles=[0.0, 72.0, 144.0, 216.0, 288.0])
+
+
+def test_torque_without_held_member_is_refused():
+    with pytest.raises(GearParameterError) as exc:
+        config(ring=dict(torsional_stiffness=0.0))
+    assert exc.value.name == "planetary[stage].ring.torsional_stiffness"
+    # modal analysis of a free stage needs no held member
+    assert config(ring=dict(torsional_stiffness=0.0), op={}).planetary[0].held() == ()
+
+
+# ---- mesh phasing -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("held", ["ring", "carrier"])
+def test_mesh_phases_follow_the_tooth_kinematics(held):
+    """Sun teeth sit at ``chi_k = w_s t + 2 pi k / z_s`` in the carrier frame (w_s the sun's
+    speed relative to the carrier); the sun mesh at planet n has advanced by
+    ``z_s (w_s t - psi_n) / 2 pi`` tooth pitches (mod 1) when the sun turns in +psi; the
+    ring's teeth turn the other way relative to the carrier, its mesh at planet n has
+    advanced by ``z_r (|w_r| t + psi_n) / 2 pi`` (mod 1) plus planet 1's ring offset. The
+    model's time phase ``(omega_m t - 2 pi s gamma_k) / 2 pi`` must be the same fraction."""
+    op = dict(input="stage.sun", load="stage.carrier" if held == "ring" else "stage.ring",
+              input_torque=10.0, input_speed=50.0)  # fmt: skip
+    over = {} if held == "ring" else dict(ring=dict(torsional_stiffness=0.0),
+                                          carrier=dict(torsional_stiffness=1e9))  # fmt: skip
+    angles = [0.0, 71.25, 142.5, 217.5, 288.75]
+    cfg = config(5, op=op, teeth=(24, 24, 72), planet_angles=angles, **over)
+    sf = StageForces(cfg)
+    st = sf.stage
+    ws = sf.speeds["sun"] - sf.speeds["carrier"]
+    wr = sf.speeds["ring"] - sf.speeds["carrier"]
+    assert st.sun.teeth * ws == pytest.approx(-st.ring.teeth * wr, rel=1e-14)
+    g_rs = st.mesh_phases()["stage.ring-planet1"]
+    t = np.linspace(0.0, 0.01, 7)
+    N = st.planets
+    for n, psi in enumerate(np.radians(angles)):
+        sun = st.sun.teeth * (ws * t - psi) / (2 * math.pi)
+        ring = st.ring.teeth * (abs(wr) * t + psi) / (2 * math.pi) + g_rs
+        for k, want in ((n, sun), (N + n, ring)):
+            got = np.array([sf.mesh_phase(ti, k) for ti in t]) / (2 * math.pi)
+            diff = (got - want + 0.5) % 1.0 - 0.5
+            assert np.abs(diff).max() < 1e-9
+
+
+@pytest.mark.parametrize("zp, want", [(19, 0.0), (20, 0.5)])
+def test_sun_ring_phase_from_planet_flanks(zp, want):
+    """Planet teeth of half a pitch (pi / z_p) each, the sun's pitch point at angle pi
+    and the ring's at 0 in the planet's frame; the sun loads the flank at the tooth's
+    larger angle, the ring the one at its smaller angle. Place a tooth with that flank on
+    the sun pitch point and measure, in planet pitches, how far the nearest ring-side
+    flank is from the ring pitch point."""
+    h = math.pi / (2 * zp)
+    centre = math.pi - h
+    flanks = centre + 2 * math.pi * np.arange(zp) / zp - h  # ring-side flank of each tooth
+    off = (flanks / (2 * math.pi / zp)) % 1.0
+    assert np.min(np.abs((off - want + 0.5) % 1.0 - 0.5)) < 1e-12
+    zs = 30
+    st = stage(4, teeth=(zs, zp, zs + 2 * zp), planet_angles=[0, 90, 180, 270]) if (
+        (2 * zs + 2 * zp) % 4 == 0) else stage(2, teeth=(zs, zp, zs + 2 * zp))  # fmt: skip
+    assert st.mesh_phases()["stage.ring-planet1"] == want
+
+
+def test_in_phase_option():
+    st = stage(4, phasing="in-phase")
+    assert set(st.mesh_phases().values()) == {0.0}
+    assert stage(4).mesh_phases()["stage.sun-planet2"] == 0.5  # 30 * 90 / 360 = 7.5
+
+
+# ---- lumped model -------------------------------------------------------------------------
+
+
+def _energy_from_geometry(st, q):
+    """Potential energy from the contact geometry: each mesh's line of action is the common
+    tangent of the two base circles; the deflection is the approach of the two material
+    points there along the pushing direction (sun: its surface velocity; ring: likewise);
+    pins are isotropic springs between the carrier's pin point and the planet centre;
+    supports are springs to ground. Absolute coordinates (X, Y, theta) per member, in the
+    order sun, ring, carrier, planets, all at rest at angle 0."""
+    def disp(block, point, centre):
+        X, Y, th = q[3 * block:3 * block + 3]
+        r = point - centre
+        return np.array([X - th * r[1], Y + th * r[0]])  # small rotation about the centre
+
+    rbs, rbr, rbp, _ = st.base_radii
+    a = st.carrier.pitch_radius
+    V = 0.0
+    for n, psi in enumerate(st.psi):
+        Op = a * np.array([math.cos(psi), math.sin(psi)])
+        p = 3 + n
+        # sun: tangent point on the sun base circle at angle psi - alpha_s
+        e = np.array([math.cos(psi - st.alpha_s), math.sin(psi - st.alpha_s)])
+        C = rbs * e
+        assert abs(e @ Op - rbs - rbp) < 1e-15  # the line is tangent to the planet too
+        t = np.array([-e[1], e[0]])
+        d = t @ (disp(0, C, np.zeros(2)) - disp(p, Op - rbp * e, Op))
+        V += 0.5 * st.sun_mesh.stiffness * d**2
+        # ring: tangent point at angle psi + alpha_r; the planet lies inside the ring circle
+        e = np.array([math.cos(psi + st.alpha_r), math.sin(psi + st.alpha_r)])
+        assert abs(rbr - e @ Op - rbp) < 1e-15
+        t = np.array([-e[1], e[0]])
+        d = t @ (disp(1, rbr * e, np.zeros(2)) - disp(p, Op + rbp * e, Op))
+        V += 0.5 * st.ring_mesh.stiffness * d**2
+        w = disp(2, Op, np.zeros(2)) - q[3 * p:3 * p + 2]
+        V += 0.5 * st.planet.bearing.kxx * (w @ w)
+    for j, m in enumerate((st.sun, st.ring, st.carrier)):
+        X = q[3 * j:3 * j + 2]
+        V += 0.5 * X @ np.array(m.bearing.K) @ X + 0.5 * m.torsional_stiffness * q[3 * j + 2] ** 2
+    return V
+
+
+@pytest.mark.parametrize("N", [2, 3, 5])
+def test_stiffness_matrix_against_the_contact_geometry(N):
+    """K of the deflection vectors (in the literature's coordinates) against the Hessian
+    of the geometric potential energy in absolute coordinates, mapped by q = T x. The
+    energy is quadratic: central differences are exact up to round-off (step 1e-3 on
+    unit-scaled coordinates: round-off ~ eps V / h^2, 1e-10 of K)."""
+    angles = {2: [0, 168.75], 3: [0, 120, 240], 5: [0, 71.25, 142.5, 217.5, 288.75]}[N]
+    st = stage(N, teeth=(24, 24, 72), planet_angles=angles,
+               carrier=dict(bearing=dict(kxx=2e8, kyy=1e8)))  # fmt: skip
+    S = stage_matrices(st)
+    sf = StageForces(GearboxConfig.from_dict({"planetary": [stage_table(
+        N, teeth=(24, 24, 72), planet_angles=angles,
+        carrier=dict(bearing=dict(kxx=2e8, kyy=1e8)))]}))  # fmt: skip
+    T = sf.lumped_transform()
+    n = S.n
+    s = 1.0 / np.sqrt(np.diag(S.K))  # unit-scaled coordinates
+    h = 1e-3
+    H = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i, n):
+            def V(di, dj):
+                x = np.zeros(n)
+                x[i] += di * s[i]
+                x[j] += dj * s[j]
+                return _energy_from_geometry(st, T @ x)
+
+            H[i, j] = H[j, i] = (V(h, h) - V(h, -h) - V(-h, h) + V(-h, -h)) / (4 * h * h)
+    Ks = S.K * np.outer(s, s)
+    assert np.abs(H - Ks).max() < 1e-9 * np.abs(Ks).max()
+
+
+def _kinds(m):
+    return Counter(m.kind)
+
+
+@pytest.mark.parametrize("N", [3, 4, 5])
+def test_structured_modes(N):
+    """Lin & Parker's structure on equally spaced identical planets: 6 rotational modes
+    (one rigid: the sun and carrier turning against the held ring), 6 degenerate pairs of
+    translational modes, 3 planet modes of multiplicity N - 3 with the central members
+    still; rotational modes move every planet alike."""
+    st = stage(N)
+    m = lumped_modes(st)
+    assert len(m.omega) == 3 * (N + 3) - 1
+    assert _kinds(m) == Counter({"rotational": 5, "translational": 12} |
+                                ({"planet": 3 * (N - 3)} if N > 3 else {}))  # fmt: skip
+    w = m.omega
+    scale = w.max()
+    for kind, mult in (("translational", 2), ("planet", max(N - 3, 1))):
+        ws = np.sort(w[[k == kind for k in m.kind]])
+        for g in range(0, len(ws), mult):
+            assert np.ptp(ws[g:g + mult]) < 1e-10 * scale
+    for j, kind in enumerate(m.kind):
+        v = m.shapes[:, j]
+        amp = np.abs(v).max()
+        if kind == "rotational":
+            P = v[9:].reshape(N, 3)
+            assert np.abs(P - P[0]).max() < 1e-10 * amp
+            assert np.abs(v[[0, 1, 3, 4, 6, 7]]).max() < 1e-10 * amp
+        elif kind == "planet":
+            assert np.abs(v[:9]).max() < 1e-10 * amp
+        else:
+            assert np.abs(v[[2, 5, 8]]).max() < 1e-10 * amp
+
+
+def test_unequal_spacing_breaks_the_structure():
+    st = stage(4, planet_angles=[0, 86.4, 180, 270])  # on the 3.6 deg grid of z_s + z_r = 100
+    assert "coupled" in lumped_modes(st).kind
+
+
+@pytest.mark.parametrize("held, ratio", [("ring", 1 + 70 / 30), ("carrier", -70 / 30)])
+def test_rigid_rotation_is_the_willis_kinematics(held, ratio):
+    """With one central member held torsionally the only rigid mode is the gear train
+    turning: ring held, theta_s / theta_c = 1 + z_r / z_s; carrier held,
+    theta_s / theta_r = -z_r / z_s."""
+    over = {"ring": dict(torsional_stiffness=1e9 if held == "ring" else 0.0),
+            "carrier": dict(torsional_stiffness=1e9 if held == "carrier" else 0.0)}
+    st = stage(4, **over)
+    R = rigid_rotations(st)
+    assert R.shape[1] == 1
+    S = stage_matrices(st)
+    assert np.abs(S.K @ R).max() < 1e-12 * np.abs(S.K).max() * np.abs(R).max()
+    from gearmbs.planetary.lumped import radii
+
+    rc, rr, rs, _ = radii(st)
+    th_s, th_r, th_c = R[8, 0] / rs, R[5, 0] / rr, R[2, 0] / rc
+    other = th_c if held == "ring" else th_r
+    assert th_s / other == pytest.approx(ratio, rel=1e-12)
+    ws, wr, wc, _ = st.speed_ratios("sun", held)
+    assert ws / (wc if held == "ring" else wr) == pytest.approx(ratio, rel=1e-14)
+
+
+def test_free_stage_has_two_rigid_rotations():
+    st = stage(4, ring=dict(torsional_stiffness=0.0))
+    assert rigid_rotations(st).shape[1] == 2
+    assert len(lumped_modes(st).omega) == 3 * 7 - 2
+
+
+# ---- static load sharing ------------------------------------------------------------------
+
+
+def _pin_error_coefficient(st):
+    """dF_sn / de_tn of one planet with the central members fixed (k_s = k_r = k, equal
+    pressure angles): the moment balance gives d_s = d_r, the radial balance zeta = 0,
+    so u_n = 0, d = -eta cos(alpha), and the tangential balance
+    2 k cos(alpha) d = -k_p (e - eta): B = -k k_p cos(alpha) / (k_p + 2 k cos^2 alpha)."""
+    k, kp, c = st.sun_mesh.stiffness, st.planet.bearing.kxx, math.cos(st.alpha_s)
+    return -k * kp * c / (kp + 2 * k * c * c)
+
+
+def test_equal_sharing_without_pin_errors():
+    cfg = config(4, sun_mesh=dict(backlash=2e-5), ring_mesh=dict(backlash=2e-5))
+    sol = static_solution(cfg, carrier_speed=0.0)
+    st = cfg.planetary[0]
+    F = 200.0 / (4 * st.base_radii[0])  # T_s = N F r_bs
+    assert np.allclose(sol.sharing.sun_forces, F, rtol=1e-10)
+    assert np.allclose(sol.sharing.ring_forces, F, rtol=1e-10)  # free planet: equal
+    assert sol.sharing.K_gamma == pytest.approx(1.0, abs=1e-12)
+    # each pin carries the two mesh forces' tangential components: 2 F cos(alpha)
+    assert np.allclose(-sol.sharing.pin_forces[:, 1], 2 * F * math.cos(st.alpha_s), rtol=1e-10)
+    # torque balance: T_c = -(T_s + T_r), T_r = N F r_br
+    T_r = 4 * F * st.base_radii[1]
+    sf = StageForces(cfg)
+    assert sf.torques[2] == pytest.approx(-(200.0 + T_r), rel=1e-12)
+
+
+@pytest.mark.parametrize("N", [3, 4])
+def test_pin_error_with_fixed_sun_follows_the_closed_form(N):
+    """Central members held in translation: F_n = F_mean + B (e_tn - mean e_t) exactly
+    (sun, ring and carrier rotations are set by the totals only; see
+    :func:`_pin_error_coefficient`). Bearings of 1e15 N/m leave translations of
+    ~1e-12 m, 1e-6 of the shift."""
+    e = [10e-6] + [0.0] * (N - 1)
+    rigid = dict(bearing=dict(k=1e15))
+    cfg = config(N, sun=rigid, ring=rigid, carrier=rigid,
+                 planet=dict(pin_errors=[[v, 0.0] for v in e]))  # fmt: skip
+    st = cfg.planetary[0]
+    sol = static_solution(cfg, carrier_speed=0.0)
+    F0 = 200.0 / (N * st.base_radii[0])
+    B = _pin_error_coefficient(st)
+    e = np.array(e)
+    want = F0 + B * (e - e.mean())
+    assert np.all(want > 0)  # all in contact: the closed form holds
+    assert np.allclose(sol.sharing.sun_forces, want, rtol=1e-5)
+    assert sol.sharing.K_gamma > 1.05
+    # a floating sun (no bearing stiffness): its translation t_sn . X_s acts on planet n's
+    # load like a sun rotation, and the sun's force balance sum F_n t_sn = 0 fixes it.
+    # Three planets: any mean-free pin error is absorbed, equal sharing. Four planets:
+    # t_s1 = -t_s3 and t_s2 = -t_s4 are orthogonal pairs, so opposite planets share their
+    # pair's load equally and the other pair is untouched.
+    floating = config(N, sun=dict(bearing=dict(k=0.0)), ring=rigid, carrier=rigid,
+                      planet=dict(pin_errors=[[v, 0.0] for v in e]))  # fmt: skip
+    sf = static_solution(floating, carrier_speed=0.0).sharing
+    if N == 3:
+        assert np.allclose(sf.sun_forces, F0, rtol=1e-9)
+        assert sf.K_gamma == pytest.approx(1.0, abs=1e-9)
+    else:
+        pair = F0 + B * (np.array([e[0] + e[2], e[1] + e[3]] * 2) / 2 - e.mean())
+        assert np.allclose(sf.sun_forces, pair, rtol=1e-5)
+        assert sf.sun_forces.min() > sol.sharing.sun_forces.min() * 1.1
+
+
+def test_pin_error_can_unload_a_planet():
+    """A pin error larger than the static deflection takes planet 1 out of contact: its
+    mesh forces are zero (the dead zone), the others carry the torque."""
+    rigid = dict(bearing=dict(k=1e15))
+    cfg = config(4, sun=rigid, ring=rigid, carrier=rigid,
+                 planet=dict(pin_errors=[[500e-6, 0], [0, 0], [0, 0], [0, 0]]),
+                 sun_mesh=dict(backlash=1e-3), ring_mesh=dict(backlash=1e-3))  # fmt: skip
+    sol = static_solution(cfg, carrier_speed=0.0)
+    st = cfg.planetary[0]
+    assert sol.sharing.sun_forces[0] == 0.0 and sol.sharing.ring_forces[0] == 0.0
+    assert sol.sharing.sun_forces.sum() * st.base_radii[0] == pytest.approx(200.0, rel=1e-10)
