@@ -6,6 +6,7 @@ connector between rotors of your own model), :func:`add_rotor`.
 
 from ..mesh import mesh_force_expression
 from .connector import USER_FUNCTIONS, MeshConnector, add_mesh
+from .planetary import PlanetaryModel
 from .model import ROTORS, SOLVERS, GearPairModel, MBSResult, Rotor, add_rotor
 from .gearbox import (
     MESHES,
@@ -20,6 +21,7 @@ from .gearbox import (
 
 __all__ = [
     "GearboxModel",
+    "PlanetaryModel",
     "MESHES",
     "add_bearing",
     "add_gear_body",

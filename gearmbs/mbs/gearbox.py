@@ -318,6 +318,15 @@ class GearboxModel:
     [735.155, 1131.661]
     """
 
+    def __new__(cls, config=None, *args, **kwargs):
+        # a description with a planetary stage builds the stage model instead
+        if (config.get("planetary") if isinstance(config, dict)
+                else getattr(config, "planetary", ())):  # fmt: skip
+            from .planetary import PlanetaryModel
+
+            return PlanetaryModel(config, *args, **kwargs)
+        return super().__new__(cls)
+
     def __init__(self, config, mesh="python", preload=True, gear_model="matrix"):
         if mesh not in MESHES:
             raise GearParameterError("mesh", mesh, f"one of {MESHES}")

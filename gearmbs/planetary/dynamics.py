@@ -406,8 +406,7 @@ def static_solution(config, carrier_speed=None, max_iter=50):
                                  "contact states did not settle; check the loads and backlash)")  # fmt: skip
     d = V @ x
     F = _contact_np(km, em, 0.0, d, 0.0, 0.0, b)
-    res = K0 @ x + V.T @ F - f
-    if nr and np.abs(res).max() > 1e-8 * (np.abs(f).max() + np.abs(K0 @ x).max() + 1e-300):
+    if nr and np.abs(R.T @ f).max() > 1e-9 * np.abs(R).max() * (np.abs(f).max() + 1e-300):
         raise GearParameterError("operation", (sf.input_torque, sf.load_torque),
                                  "torques that balance through the stage (the rigid rotation "
                                  "would accelerate)")  # fmt: skip
