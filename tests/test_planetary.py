@@ -379,3 +379,126 @@ def test_pin_error_can_unload_a_planet():
     st = cfg.planetary[0]
     assert sol.sharing.sun_forces[0] == 0.0 and sol.sharing.ring_forces[0] == 0.0
     assert sol.sharing.sun_forces.sum() * st.base_radii[0] == pytest.approx(200.0, rel=1e-10)
+
+
+# ---- counting rule of the mesh harmonics ----------------------------------------------------
+
+
+def _harmonic_response(st, l, omega_m):
+    """Steady response of the lumped linear model to the l-th harmonic of the
+    transmission error (1 um on every mesh, each at its phase): mesh k's error
+    ``e cos(l (omega_m t - 2 pi gamma_k))`` acts as ``k_k e v_k``."""
+    from gearmbs.planetary.lumped import deflection_vectors
+
+    S = stage_matrices(st)
+    Vs, Vr, _, _ = deflection_vectors(st)
+    V = np.vstack([Vs, Vr])
+    km = [st.sun_mesh.stiffness] * st.planets + [st.ring_mesh.stiffness] * st.planets
+    g = np.array(list(st.mesh_phases().values()))
+    f = (np.array(km)[:, None] * V * 1e-6 * np.exp(-2j * math.pi * l * g)[:, None]).sum(0)
+    w = l * omega_m
+    x = np.linalg.solve(S.K - w**2 * S.M + 1j * w * S.C, f)
+    return S, x
+
+
+@pytest.mark.parametrize("l, kind", [(1, "translational"), (2, "planet"), (4, "rotational")])
+def test_counting_rule_forced_response(l, kind):
+    """Four equally spaced planets, z_s = 31: harmonic l excites rotational modes only if
+    l z_s / N is an integer (l = 4), translational only if (l z_s +- 1) / N is (l = 1:
+    32 / 4), planet modes otherwise (l = 2). The central members' bearing forces (x, y)
+    vanish except for translational excitation, their torsional reactions except for
+    rotational excitation; planet modes leave every central member still."""
+    st = stage(4, teeth=(31, 19, 69), sun_mesh=dict(damping_ratio=0.05),
+               ring_mesh=dict(damping_ratio=0.05))  # fmt: skip
+    S, x = _harmonic_response(st, l, omega_m=3000.0)
+    scale = np.abs(x).max()
+    trans = np.abs(x[[0, 1, 3, 4, 6, 7]]).max() / scale
+    rot = np.abs(x[[2, 5, 8]]).max() / scale
+    zero = 1e-12  # round-off of the solve relative to the response
+    if kind == "rotational":
+        assert trans < zero and rot > 1e-3
+    elif kind == "translational":
+        assert rot < zero and trans > 1e-3
+    else:
+        assert trans < zero and rot < zero
+    # the in-phase option puts every harmonic on the rotational modes
+    S, x = _harmonic_response(stage(4, teeth=(31, 19, 69), phasing="in-phase"), l, 3000.0)
+    assert np.abs(x[[0, 1, 3, 4, 6, 7]]).max() < zero * np.abs(x).max()
+
+
+# ---- exudyn and the standalone solver -------------------------------------------------------
+
+
+def test_exudyn_modes_and_campbell_against_the_lumped_model():
+    """exudyn's linearisation (planets as bodies on the turning carrier, Coriolis from its
+    rigid-body dynamics, brought to the carrier frame by q = R(W t) T x) against the
+    hand-written gyroscopic model M, W G, K - W^2 K_Omega. The tolerance 1e-6 covers the
+    numerical differentiation of the user functions (relative step 1e-5, 5e-9 measured)."""
+    import gearmbs as gm
+    from gearmbs.planetary.lumped import lumped_campbell
+
+    cfg = config(3)
+    m = gm.mbs.GearboxModel(cfg)
+    st = cfg.planetary[0]
+    me, ml = m.modes(), lumped_modes(st)
+    assert np.allclose(me.omega, ml.omega, rtol=1e-6, atol=0)
+    assert me.kind == ml.kind
+    W = [0.0, 150.0, 400.0]
+    ce, cl = m.campbell(W), lumped_campbell(st, W)
+    assert np.allclose(ce.frequencies, cl.frequencies, rtol=1e-6, atol=0)
+    # the carrier speed matters here far beyond the tolerance
+    assert np.abs(cl.frequencies[2] / cl.frequencies[0] - 1).max() > 1e-2
+    assert m.mesh_phases() == st.mesh_phases()
+
+
+def _nonlinear_case(**op):
+    # light load, large stiffness variation and backlash, started undeflected: impacts and
+    # tooth separation in the first mesh periods; planet 1's pin error (40 um forward, see
+    # the closed form above: about -1400 N on 120 N per planet) puts its meshes on the
+    # back side
+    mesh = dict(stiffness_harmonics=[[2.0e8, 0.0]], backlash=5e-6, damping_ratio=0.02)
+    return config(4, ring=dict(torsional_stiffness=1e8), sun_mesh=mesh, ring_mesh=mesh,
+                  planet=dict(pin_errors=[[40e-6, 0], [0, 0], [0, 1e-6], [0, 0]]),
+                  op=dict(OP, input_torque=20.0, input_speed=200.0, **op))  # fmt: skip
+
+
+def test_exudyn_against_the_standalone_solver_at_equal_steps():
+    """Both classical RK4 at the same step with the same forces: they differ by the
+    round-off of the two codes, amplified through the impacts (1e-10 measured on the mesh
+    forces over 12 periods of separation and back-side contact; 1e-7 allowed)."""
+    import gearmbs as gm
+    from gearmbs.planetary.dynamics import simulate_stage
+
+    cfg = _nonlinear_case()
+    kw = dict(periods=12, transient=0, steps_per_period=48)
+    m = gm.mbs.GearboxModel(cfg, preload=False)
+    r1 = m.simulate(**kw)
+    r2 = simulate_stage(cfg, preload=False, **kw)
+    F1, F2 = (np.array(list(r.mesh_force.values())) for r in (r1, r2))
+    assert np.abs(F1 - F2).max() < 1e-7 * np.abs(F2).max()
+    st = cfg.planetary[0]
+    d = np.array(list(r2.delta.values()))
+    b = st.sun_mesh.backlash
+    assert (np.abs(d) < b).any(axis=1).sum() >= 4  # separation on several meshes
+    assert (d < -b).any()  # back-side contact
+    assert set(r1.theta) == set(st.member_names) and set(r1.bearing_forces) == set(st.member_names)
+    assert "stage.sun-planet2" in r1.mesh_force
+
+
+def test_rotational_harmonic_keeps_the_central_members_centred():
+    """Equally spaced planets and a harmonic with l z_s / N integer (z_s = 30, N = 5:
+    every harmonic): the stage is invariant under a turn by 2 pi / N with the planets
+    relabelled, so from the symmetric static start the central members never translate,
+    in the nonlinear model with the turning carrier too; the bearing forces stay at
+    round-off of the mesh forces."""
+    from gearmbs.planetary.dynamics import simulate_stage
+
+    mesh = dict(stiffness_harmonics=[[1.0e8, 0.3]], error=[[2e-6, 0.0]], damping_ratio=0.02)
+    cfg = config(5, ring=dict(torsional_stiffness=1e8), sun_mesh=mesh, ring_mesh=mesh,
+                 op=dict(OP, input_speed=200.0))  # fmt: skip
+    r = simulate_stage(cfg, periods=6, transient=0, steps_per_period=48)
+    F = np.abs(np.array(list(r.mesh_force.values()))).max()
+    for name in ("stage.sun", "stage.ring", "stage.carrier"):
+        assert np.abs(r.bearing_forces[name]).max() < 1e-9 * F
+    F_all = np.array(list(r.mesh_force.values()))
+    assert np.ptp(F_all[:5], axis=0).max() < 1e-9 * F  # every planet alike

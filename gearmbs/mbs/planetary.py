@@ -29,7 +29,7 @@ from exudyn.itemInterface import (
 from ..errors import DivergenceError, GearParameterError
 from ..gearbox import GearboxConfig
 from ..planetary.description import CENTRAL
-from ..planetary.dynamics import PlanetaryResult, StageForces, static_solution
+from ..planetary.dynamics import PlanetaryResult, StageForces, check_stage_step, static_solution
 from ..planetary.lumped import (PlanetaryCampbell, PlanetaryModes, gyroscopic_modes,
                                 mode_kinds, rigid_rotations)  # fmt: skip
 
@@ -241,6 +241,7 @@ class PlanetaryModel:
             raise GearParameterError("operation.input_speed", sf.input_speed,
                                      "> 0 to simulate (the mesh period sets the step)")  # fmt: skip
         N = int(steps_per_period)
+        check_stage_step(sf, N)
         h = 2 * math.pi / sf.omega_m / N
         steps = (int(transient) + int(periods)) * N
         ss = exu.SimulationSettings()
@@ -288,7 +289,7 @@ def _planet_user_function(sf, n):
     planet = sf.planet
 
     def force(mbs, t, itemNumber, q, q_t):
-        return planet(n, t, q[0:3], q_t[0:3], q[3:6], q_t[3:6], q[6:9], q_t[6:9], q[9:12],
-                      q_t[9:12])[0]  # fmt: skip
+        q, v = list(q), list(q_t)
+        return planet(n, t, q[0:3], v[0:3], q[3:6], v[3:6], q[6:9], v[6:9], q[9:12], v[9:12])[0]
 
     return force

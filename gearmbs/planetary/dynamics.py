@@ -31,7 +31,7 @@ import numpy as np
 from ..backlash import dead_zone, dead_zone_slope, make_dead_zone
 from ..errors import DivergenceError, GearParameterError
 from ..excitation import derivative_harmonics
-from ..mesh import make_contact_force, mesh_force_at_phase
+from ..mesh import make_contact_force, mesh_excitation
 from .description import CENTRAL
 from .lumped import deflection_vectors, radii, rigid_rotations, stage_matrices
 
@@ -122,8 +122,16 @@ class StageForces:
             slope = derivative_harmonics(ms.error, self.omega_m)
             contact = None if ms.gap_damping else dead_zone_slope
             self._mesh.append((ms.stiffness, c, ms.backlash, ms.stiffness_harmonics,
-                               ms.error_mean, ms.error, slope, contact))  # fmt: skip
+                               ms.error_mean, ms.error, slope, make_contact_force(_dz, contact)))  # fmt: skip
         masses = [st.sun, st.ring, st.carrier] + [st.planet] * st.planets
+        self._K9 = np.zeros((9, 9))
+        self._C9 = np.zeros((9, 9))
+        for j, r in enumerate(CENTRAL):
+            m = getattr(st, r)
+            i = 3 * j
+            self._K9[i:i + 2, i:i + 2], self._C9[i:i + 2, i:i + 2] = m.bearing.K, m.bearing.C
+            self._K9[i + 2, i + 2] = m.torsional_stiffness
+            self._C9[i + 2, i + 2] = m.torsional_damping
         self.mass_diagonal = np.array([v for m in masses for v in (m.mass, m.mass, m.polar_inertia)])
         self.n = len(self.mass_diagonal)
 
@@ -165,10 +173,11 @@ class StageForces:
             d = tx * rx + ty * ry + rb * (qm[2] - phi) + rbp * (qp[2] - phi)
             dd = (-dphi * (nx * rx + ny * ry) + tx * rdx + ty * rdy + rb * (vm[2] - dphi)
                   + rbp * (vp[2] - dphi))  # fmt: skip
-            km, c, bl, kh, em, eh, slope, contact = self._mesh[mesh]
+            km, c, bl, kh, em, eh, slope, contact_force = self._mesh[mesh]
             k = mesh * self.stage.planets + n
-            F = mesh_force_at_phase(self.mesh_phase(t, k), d, dd, km, c, bl, kh, em, eh, slope,
-                                    cos, _dz, None, contact)  # fmt: skip
+            # mesh_force_at_phase with its contact-force closure built once
+            kk, e, e_t = mesh_excitation(self.mesh_phase(t, k), km, kh, em, eh, slope, cos)
+            F = contact_force(kk, e, e_t, d, dd, c, bl)
             gphi = -(nx * rx + ny * ry) + a * (tx * et[0] + ty * et[1]) - rb - rbp
             Q[off] -= F * tx
             Q[off + 1] -= F * ty
@@ -205,24 +214,18 @@ class StageForces:
 
     def supports(self, q, v):
         """Generalized forces of the central members' bearings and torsional springs (9)."""
-        st = self.stage
-        Q = np.zeros(9)
-        for j, r in enumerate(CENTRAL):
-            m = getattr(st, r)
-            i = 3 * j
-            Q[i:i + 2] = -(np.array(m.bearing.K) @ q[i:i + 2] + np.array(m.bearing.C) @ v[i:i + 2])
-            Q[i + 2] = -m.torsional_stiffness * q[i + 2] - m.torsional_damping * v[i + 2]
-        return Q
+        return -(self._K9 @ q[:9] + self._C9 @ v[:9])
 
     def generalized_forces(self, t, q, v):
         """All forces on the absolute coordinates (external torques included)."""
         Q = np.zeros(self.n)
         Q[:9] = self.supports(q, v)
         Q[[2, 5, 8]] += self.torques
+        ql, vl = q.tolist(), v.tolist()
+        qs, vs, qr, vr, qc, vc = ql[0:3], vl[0:3], ql[3:6], vl[3:6], ql[6:9], vl[6:9]
         for n in range(self.stage.planets):
             p = 9 + 3 * n
-            Qn = self.planet(n, t, q[0:3], v[0:3], q[3:6], v[3:6], q[6:9], v[6:9],
-                             q[p:p + 3], v[p:p + 3])[0]  # fmt: skip
+            Qn = self.planet(n, t, qs, vs, qr, vr, qc, vc, ql[p:p + 3], vl[p:p + 3])[0]
             Q[:9] += Qn[:9]
             Q[p:p + 3] += Qn[9:]
         return Q
@@ -522,6 +525,20 @@ class PlanetaryResult:
         return out
 
 
+def check_stage_step(forces, steps_per_period):
+    """Refuse a step at which explicit RK4 is unstable for the stage's highest mode
+    (``omega_max h`` must stay below 2.5 of RK4's 2.83 limit)."""
+    from .lumped import lumped_modes
+
+    w = lumped_modes(forces.stage).omega.max()
+    need = math.ceil(2 * math.pi / forces.omega_m * w / 2.5)
+    if steps_per_period < need:
+        raise GearParameterError("steps_per_period", steps_per_period,
+                                 f">= {need} for a stable explicit RK4 step: the stage's highest "
+                                 f"natural frequency is {w / (2 * math.pi):.4g} Hz (stiff "
+                                 "bearings or torsional supports); raise steps_per_period")  # fmt: skip
+
+
 def simulate_stage(config, periods=100, transient=300, steps_per_period=256, preload=True,
                    input_speed=None):  # fmt: skip
     """Integrate the nonlinear stage with classical RK4 at fixed steps (standalone).
@@ -538,9 +555,10 @@ def simulate_stage(config, periods=100, transient=300, steps_per_period=256, pre
     if sf.omega_m <= 0:
         raise GearParameterError("operation.input_speed", sf.input_speed,
                                  "> 0 to simulate (the mesh period sets the step)")  # fmt: skip
+    N = int(steps_per_period)
+    check_stage_step(sf, N)
     q = static_solution(sf).q if preload else np.zeros(sf.n)
     v = sf.nominal_velocities(q)
-    N = int(steps_per_period)
     h = 2 * math.pi / sf.omega_m / N
     steps = (int(transient) + int(periods)) * N
     first = int(transient) * N
