@@ -356,6 +356,12 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     -------
     LateralBatch
     """
+    if (config.get("planetary") if isinstance(config, dict)
+            else getattr(config, "planetary", ())):  # fmt: skip
+        from .planetary.dynamics import simulate_stage_batch
+
+        return simulate_stage_batch(config, speeds, periods, transient, steps_per_period, record,
+                                    lyapunov, preload, lanes)  # fmt: skip
     a = config if hasattr(config, "meshes") and hasattr(config, "M") else assemble(config)
     cfg = a.config
     if not a.meshes:

@@ -502,3 +502,50 @@ def test_rotational_harmonic_keeps_the_central_members_centred():
         assert np.abs(r.bearing_forces[name]).max() < 1e-9 * F
     F_all = np.array(list(r.mesh_force.values()))
     assert np.ptp(F_all[:5], axis=0).max() < 1e-9 * F  # every planet alike
+
+
+def _energy_drift(cfg, steps_per_period, periods):
+    import gearmbs as gm
+    from gearmbs.backlash import dead_zone
+
+    b = gm.lateral.simulate_lateral_batch(cfg, None, periods=periods, transient=0,
+                                          steps_per_period=steps_per_period, preload=False)  # fmt: skip
+    r = b.result(0)
+    st = cfg.planetary[0]
+    q, v = r.coordinates, r.velocities
+    m = np.array([x for mm in [st.sun, st.ring, st.carrier] + [st.planet] * 4
+                  for x in (mm.mass, mm.mass, mm.polar_inertia)])  # fmt: skip
+    kinetic = 0.5 * (v**2 * m).sum(1)
+    d = np.array(list(r.delta.values()))
+    bl = st.sun_mesh.backlash
+    elastic = 0.5 * 5e8 * (dead_zone(d, bl) ** 2).sum(0)
+    elastic += 0.5 * 1e8 * (r.pin_deflections**2).sum((1, 2))
+    for j, mm in enumerate((st.sun, st.ring, st.carrier)):
+        elastic += 0.5 * 1e8 * (q[:, 3 * j:3 * j + 2] ** 2).sum(1)
+        elastic += 0.5 * mm.torsional_stiffness * q[:, 3 * j + 2] ** 2
+    work = q[:, [2, 5, 8]] @ r.forces.torques
+    E = kinetic + elastic - work
+    assert bl == 0 or (np.abs(d) < bl).any()  # impacts happen
+    assert b.mesh_force.shape == (1, 8, periods * steps_per_period + 1)
+    return np.abs(E - E[0]).max() / elastic.max()
+
+
+def test_energy_balance_on_the_turning_carrier():
+    """Undamped stage with constant mesh stiffness, a pin error and the carrier turning:
+    kinetic + elastic - work of the torques is constant. The elastic energies are the
+    test's own: k f(d)^2 / 2 per mesh (f the dead zone), k_p |w|^2 / 2 per pin, X^T K X / 2
+    and k_t theta^2 / 2 per support. What remains is RK4's error: without backlash it falls
+    at the step's fourth power or faster (5.0 measured: 1.1e-4, 3.6e-6, 1.1e-7 at 96, 192,
+    384 steps), which a wrong carrier-angle term in the forces would not allow. With
+    backlash impacts the kinks cost accuracy (4.4e-4 measured at 192 steps). Run through
+    ``simulate_lateral_batch``, which dispatches stages to the standalone solver."""
+    def cfg(bl, pe):
+        mesh = dict(backlash=bl)
+        return config(4, ring=dict(torsional_stiffness=1e8), sun_mesh=mesh, ring_mesh=mesh,
+                      planet=dict(pin_errors=[[pe, 0], [0, 0], [0, 0], [0, 0]]),
+                      op=dict(OP, input_torque=50.0, input_speed=300.0))  # fmt: skip
+
+    coarse, fine = _energy_drift(cfg(0.0, 20e-6), 96, 3), _energy_drift(cfg(0.0, 20e-6), 192, 3)
+    assert fine < 1e-5
+    assert coarse / fine > 2**4
+    assert _energy_drift(cfg(5e-6, 0.0), 192, 3) < 1e-3

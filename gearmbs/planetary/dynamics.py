@@ -586,3 +586,53 @@ def simulate_stage(config, periods=100, transient=300, steps_per_period=256, pre
     wall = time.perf_counter() - t0
     tt = (first + np.arange(rec)) * h
     return PlanetaryResult(sf, tt, Q, Vv, N, wall_time=wall)
+
+
+@dataclass
+class PlanetaryBatch:
+    """Standalone runs of a stage at several input speeds (``simulate_lateral_batch``).
+
+    ``delta`` and ``mesh_force`` are (speeds, meshes, samples) in the order of
+    :attr:`PlanetaryStage.mesh_names`; :meth:`result` gives each run's
+    :class:`PlanetaryResult`.
+    """
+
+    speeds: np.ndarray
+    results: list
+    mesh_names: tuple
+
+    @property
+    def delta(self):
+        return np.array([[r.delta[n] for n in self.mesh_names] for r in self.results])
+
+    @property
+    def mesh_force(self):
+        return np.array([[r.mesh_force[n] for n in self.mesh_names] for r in self.results])
+
+    def peak_to_peak(self, mesh=0):
+        """Peak-to-peak of mesh `mesh`'s deflection per speed (m)."""
+        d = self.delta[:, mesh, :]
+        return d.max(axis=1) - d.min(axis=1)
+
+    def result(self, k=0):
+        return self.results[k]
+
+
+def simulate_stage_batch(config, speeds=None, periods=100, transient=300, steps_per_period=256,
+                         record="delta", lyapunov=False, preload=True, lanes=None):  # fmt: skip
+    """:func:`simulate_stage` at each input speed (rad/s; default the nominal one), the
+    stage branch of :func:`gearmbs.lateral.simulate_lateral_batch` (same arguments;
+    every run keeps its full state, `lanes` does not apply)."""
+    if lyapunov:
+        raise GearParameterError("lyapunov", lyapunov,
+                                 "False for a planetary stage (not implemented for stages yet)")  # fmt: skip
+    if record not in ("delta", "state", "none"):
+        raise GearParameterError("record", record, "one of 'delta', 'state', 'none'")
+    cfg, st = _stage_and_config(config)
+    nominal = cfg.operation.input_speed
+    speeds = np.atleast_1d(np.asarray([nominal] if speeds is None else speeds, float))
+    if speeds.ndim != 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
+        raise GearParameterError("speeds", speeds, "positive finite input speeds (rad/s)")
+    results = [simulate_stage(cfg, periods, transient, steps_per_period, preload, input_speed=w)
+               for w in speeds]  # fmt: skip
+    return PlanetaryBatch(speeds, results, st.mesh_names)
