@@ -359,6 +359,11 @@ def cmd_gearbox(args):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = GearboxConfig.from_toml(args.config)
+    if cfg.planetary:
+        from gearmbs.planetary.cli import stage_command
+
+        return stage_command(cfg, args.action, out, args.periods, args.transient,
+                             args.steps_per_period, args.max_speed, args.num)  # fmt: skip
     if args.action == "modes":
         m = gm.mbs.GearboxModel(cfg, mesh="linear")
         md = m.modes()

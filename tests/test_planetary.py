@@ -378,7 +378,8 @@ def test_pin_error_can_unload_a_planet():
     sol = static_solution(cfg, carrier_speed=0.0)
     st = cfg.planetary[0]
     assert sol.sharing.sun_forces[0] == 0.0 and sol.sharing.ring_forces[0] == 0.0
-    assert sol.sharing.sun_forces.sum() * st.base_radii[0] == pytest.approx(200.0, rel=1e-10)
+    # 1e-7: the round-off of the residual with 1e15 N/m supports (~1e-5 N)
+    assert sol.sharing.sun_forces.sum() * st.base_radii[0] == pytest.approx(200.0, rel=1e-7)
 
 
 # ---- counting rule of the mesh harmonics ----------------------------------------------------

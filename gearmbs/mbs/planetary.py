@@ -31,7 +31,7 @@ from ..gearbox import GearboxConfig
 from ..planetary.description import CENTRAL
 from ..planetary.dynamics import PlanetaryResult, StageForces, check_stage_step, static_solution
 from ..planetary.lumped import (PlanetaryCampbell, PlanetaryModes, gyroscopic_modes,
-                                mode_kinds, rigid_rotations)  # fmt: skip
+                                m_orthogonal_complement, mode_kinds, rigid_rotations)  # fmt: skip
 
 
 def linear_stage_config(config, damped=False):
@@ -199,9 +199,7 @@ class PlanetaryModel:
             kinds, fr = mode_kinds(M, vec.real, tol=1e-6)
             return PlanetaryModes(lam.imag, vec.real, kinds, fr)
         M, K, _ = self._rotating_frame(0.0)
-        from ..planetary.lumped import _complement
-
-        Z = _complement(M, R)
+        Z = m_orthogonal_complement(M, R)
         Mz, Kz = Z.T @ M @ Z, Z.T @ K @ Z
         lam, v = scipy.linalg.eig(Kz, Mz)
         order = np.argsort(lam.real)

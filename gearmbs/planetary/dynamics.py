@@ -28,12 +28,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..backlash import dead_zone, dead_zone_slope, make_dead_zone
+from ..backlash import contact_region, dead_zone, dead_zone_slope, make_dead_zone
 from ..errors import DivergenceError, GearParameterError
 from ..excitation import derivative_harmonics
 from ..mesh import make_contact_force, mesh_excitation
 from .description import CENTRAL
-from .lumped import deflection_vectors, radii, rigid_rotations, stage_matrices
+from .lumped import (deflection_vectors, m_orthogonal_complement, radii, rigid_rotations,
+                     stage_matrices)  # fmt: skip
 
 _dz = make_dead_zone(min, max)
 _contact_np = make_contact_force(dead_zone)
@@ -374,45 +375,59 @@ def static_solution(config, carrier_speed=None, max_iter=50):
         f[9 + 3 * n] += st.planet.mass * W**2 * rc  # centrifugal, radial
     R = rigid_rotations(st)
     nr = R.shape[1]
-    G = (S.M @ R).T
-    A0 = np.block([[S.K - W**2 * S.K_Omega, G.T], [G, np.zeros((nr, nr))]])
-    x = np.linalg.solve(A0, np.concatenate([f + V.T @ (km * em), np.zeros(nr)]))[:S.n]
+    if nr and np.abs(R.T @ f).max() > 1e-9 * np.abs(R).max() * (np.abs(f).max() + 1e-300):
+        raise GearParameterError("operation", (sf.input_torque, sf.load_torque),
+                                 "torques that balance through the stage (the rigid rotation "
+                                 "would accelerate)")  # fmt: skip
+    # x = Z y: the free rigid rotations are gauged out (R^T M x = 0)
+    Z = m_orthogonal_complement(S.M, R)
+    K0z = Z.T @ K0 @ Z
+    Vz = V @ Z
+    fz = Z.T @ f
+    y = np.linalg.solve(K0z + (Vz.T * km) @ Vz, fz + Vz.T @ (km * em))
     # start in contact on the side each mesh is loaded to (drive side for a positive load)
-    side = np.where(V @ x - em >= 0, 1.0, -1.0)
-    x = np.linalg.solve(A0, np.concatenate([f + V.T @ (km * (em + side * b)), np.zeros(nr)]))[:S.n]
-    def energy(x):
-        # convex: the dead zone's integral is f^2 / 2
-        return 0.5 * x @ K0 @ x - f @ x + 0.5 * np.sum(km * dead_zone(V @ x - em, b) ** 2)
+    side = np.where(Vz @ y - em >= 0, 1.0, -1.0)
+    y = np.linalg.solve(K0z + (Vz.T * km) @ Vz, fz + Vz.T @ (km * (em + side * b)))
 
-    scale = np.abs(f).max() + 1e-300
+    def energy(y):
+        # convex: the dead zone's integral is f^2 / 2
+        return 0.5 * y @ K0z @ y - fz @ y + 0.5 * np.sum(km * dead_zone(Vz @ y - em, b) ** 2)
+
+    def residual(y):
+        return K0z @ y + Vz.T @ _contact_np(km, em, 0.0, Vz @ y, 0.0, 0.0, b) - fz
+
+    scale = np.abs(fz).max() + 1e-300
     for it in range(1, max_iter + 1):
-        d = V @ x
+        d = Vz @ y
         F = _contact_np(km, em, 0.0, d, 0.0, 0.0, b)
         # a mesh in the gap gets a trace of stiffness in the step direction only, so that
         # a member free inside the backlash is moved into contact (the line search
         # limits the step); the residual, and so the solution, is exact
         slope = km * np.maximum(dead_zone_slope(d - em, b), 1e-6)
-        res = K0 @ x + V.T @ F - f
-        J = K0 + (V.T * slope) @ V
-        A = np.block([[J, G.T], [G, np.zeros((nr, nr))]])
-        step = np.linalg.lstsq(A, np.concatenate([-res, -G @ x]), rcond=None)[0][:S.n]
-        E0, alpha = energy(x), 1.0
-        while energy(x + alpha * step) > E0 + 1e-14 * abs(E0) and alpha > 1e-12:
-            alpha *= 0.5  # Newton on a piecewise-quadratic energy: backtrack past a kink
-        x = x + alpha * step
-        if np.abs(step).max() <= 1e-12 * (np.abs(x).max() + 1e-300) or (
-                np.abs(res).max() < 1e-11 * scale and alpha == 1.0):  # fmt: skip
+        res = K0z @ y + Vz.T @ F - fz
+        step = np.linalg.lstsq(K0z + (Vz.T * slope) @ Vz, -res, rcond=None)[0]
+        E0, alpha = energy(y), 1.0
+        # Newton on a piecewise-quadratic energy: take the full step if it lowers the
+        # residual (the energy of stiff supports is too large to compare at round-off),
+        # else backtrack on the energy past a kink
+        if np.abs(residual(y + step)).max() >= np.abs(res).max():
+            while energy(y + alpha * step) > E0 + 1e-14 * abs(E0) and alpha > 1e-12:
+                alpha *= 0.5
+        y = y + alpha * step
+        # piecewise linear: a full step that stays in its contact region is exact
+        # (up to the round-off of the stiffest terms)
+        region = contact_region(d - em, b)
+        roundoff = 1e-13 * np.abs(K0z).max() * np.abs(y).max() + 1e-11 * scale
+        if (alpha == 1.0 and np.array_equal(region, contact_region(Vz @ y - em, b))
+                and np.abs(residual(y)).max() < roundoff) or np.abs(res).max() < roundoff:  # fmt: skip
             break
     else:
         raise GearParameterError("max_iter", max_iter,
                                  "enough Newton iterations for the static solution (the "
                                  "contact states did not settle; check the loads and backlash)")  # fmt: skip
+    x = Z @ y
     d = V @ x
     F = _contact_np(km, em, 0.0, d, 0.0, 0.0, b)
-    if nr and np.abs(R.T @ f).max() > 1e-9 * np.abs(R).max() * (np.abs(f).max() + 1e-300):
-        raise GearParameterError("operation", (sf.input_torque, sf.load_torque),
-                                 "torques that balance through the stage (the rigid rotation "
-                                 "would accelerate)")  # fmt: skip
     pins = np.column_stack([kp * (Pr @ x + E[:, 1]), kp * (Pt @ x + E[:, 0])])
     return StaticSolution(x, sf.from_lumped(x), d, load_sharing(F[:N], F[N:], pins), it)
 

@@ -214,8 +214,8 @@ def mode_kinds(M, shapes, tol=KIND_TOL):
     return kinds, np.array(fr)
 
 
-def _complement(M, R):
-    # basis of the M-orthogonal complement of the columns of R
+def m_orthogonal_complement(M, R):
+    """Orthonormal basis of the M-orthogonal complement of the columns of R."""
     n = M.shape[0]
     if R.shape[1] == 0:
         return np.eye(n)
@@ -229,7 +229,7 @@ def lumped_modes(stage, matrices=None):
 
     S = stage_matrices(stage) if matrices is None else matrices
     R = rigid_rotations(stage)
-    Z = _complement(S.M, R)
+    Z = m_orthogonal_complement(S.M, R)
     Mz, Kz = Z.T @ S.M @ Z, Z.T @ S.K @ Z
     if np.allclose(Kz, Kz.T, rtol=0, atol=1e-13 * np.abs(Kz).max()):
         lam, v = scipy.linalg.eigh(0.5 * (Kz + Kz.T), 0.5 * (Mz + Mz.T))
@@ -274,7 +274,7 @@ def gyroscopic_modes(M, K, D, R):
     """Eigenvalues (positive imaginary part, ascending) and displacement shapes of
     ``M q'' + D q' + K q = 0`` in the M-orthogonal complement of the columns of R,
     with a general (non-symmetric) eigensolver."""
-    Z = _complement(M, R)
+    Z = m_orthogonal_complement(M, R)
     Mz, Kz, Dz = (Z.T @ X @ Z for X in (M, K, D))
     m = Mz.shape[0]
     A = np.block([[np.zeros((m, m)), np.eye(m)],
