@@ -465,8 +465,9 @@ def _nonlinear_case(**op):
 
 def test_exudyn_against_the_standalone_solver_at_equal_steps():
     """Both classical RK4 at the same step with the same forces: they differ by the
-    round-off of the two codes, amplified through the impacts (1e-10 measured on the mesh
-    forces over 12 periods of separation and back-side contact; 1e-7 allowed)."""
+    round-off of the codes, amplified through the impacts (measured on the mesh forces over
+    12 periods of separation and back-side contact: 2e-10 against the NumPy solver, 1e-8
+    against the compiled one, whose tables round the phases differently; 1e-7 allowed)."""
     import gearmbs as gm
     from gearmbs.planetary.dynamics import simulate_stage
 
@@ -476,7 +477,9 @@ def test_exudyn_against_the_standalone_solver_at_equal_steps():
     r1 = m.simulate(**kw)
     r2 = simulate_stage(cfg, preload=False, **kw)
     F1, F2 = (np.array(list(r.mesh_force.values())) for r in (r1, r2))
-    assert np.abs(F1 - F2).max() < 1e-7 * np.abs(F2).max()
+    assert np.abs(F1 - F2).max() < 1e-7 * np.abs(F2).max()  # compiled kernel
+    F3 = np.array(list(simulate_stage(cfg, preload=False, solver="numpy", **kw).mesh_force.values()))
+    assert np.abs(F1 - F3).max() < 1e-7 * np.abs(F3).max()  # the Python forces
     st = cfg.planetary[0]
     d = np.array(list(r2.delta.values()))
     b = st.sun_mesh.backlash
@@ -550,3 +553,22 @@ def test_energy_balance_on_the_turning_carrier():
     assert fine < 1e-5
     assert coarse / fine > 2**4
     assert _energy_drift(cfg(5e-6, 0.0), 192, 3) < 1e-3
+
+
+def test_compiled_solver_equals_the_python_forces():
+    """The numba kernel against the step-by-step NumPy RK4 over the Python forces (the
+    ones exudyn calls), smooth response with a pin error on five planets: equal to the
+    round-off of the absolute angles (the deflections are differences of r_b theta ~ 0.5 m
+    terms: eps * 0.5 m / 1 um ~ 1e-10 of the force; 5e-11 measured)."""
+    from gearmbs.planetary.dynamics import simulate_stage
+
+    mesh = dict(stiffness_harmonics=[[1.0e8, 0.3]], error=[[2e-6, 0.0]], damping_ratio=0.02)
+    cfg = config(5, ring=dict(torsional_stiffness=1e8), sun_mesh=mesh, ring_mesh=mesh,
+                 op=dict(OP, input_speed=200.0),
+                 planet=dict(pin_errors=[[5e-6, 0]] + [[0, 0]] * 4))  # fmt: skip
+    kw = dict(periods=6, transient=0, steps_per_period=48)
+    r1, r2 = simulate_stage(cfg, solver="compiled", **kw), simulate_stage(cfg, solver="numpy", **kw)
+    F1, F2 = (np.array(list(r.mesh_force.values())) for r in (r1, r2))
+    assert np.abs(F1 - F2).max() < 1e-9 * np.abs(F2).max()
+    with pytest.raises(GearParameterError):
+        simulate_stage(cfg, solver="fortran", **kw)

@@ -554,14 +554,21 @@ def check_stage_step(forces, steps_per_period):
                                  "bearings or torsional supports); raise steps_per_period")  # fmt: skip
 
 
+SOLVERS = ("compiled", "numpy")
+
+
 def simulate_stage(config, periods=100, transient=300, steps_per_period=256, preload=True,
-                   input_speed=None):  # fmt: skip
+                   input_speed=None, solver="compiled"):  # fmt: skip
     """Integrate the nonlinear stage with classical RK4 at fixed steps (standalone).
 
     Same forces as the exudyn model (:meth:`StageForces.planet`), diagonal mass matrix;
     `steps_per_period` per mesh period ``2 pi / omega_m``; starts from the static solution
-    (`preload`) in the steady operating motion. Returns :class:`PlanetaryResult`.
+    (`preload`) in the steady operating motion. ``solver="compiled"`` (numba,
+    :mod:`gearmbs.planetary._kernel`) or ``"numpy"`` (the Python forces step by step; the
+    tests hold the two together). Returns :class:`PlanetaryResult`.
     """
+    if solver not in SOLVERS:
+        raise GearParameterError("solver", solver, f"one of {SOLVERS}")
     for name, v, lo in (("periods", periods, 1), ("transient", transient, 0),
                         ("steps_per_period", steps_per_period, 4)):  # fmt: skip
         if isinstance(v, bool) or int(v) != v or v < lo:
@@ -581,6 +588,8 @@ def simulate_stage(config, periods=100, transient=300, steps_per_period=256, pre
     Q = np.zeros((rec, sf.n))
     Vv = np.zeros((rec, sf.n))
     inv_m = 1.0 / sf.mass_diagonal
+    if solver == "compiled":
+        return _simulate_compiled(sf, q, v, h, steps, first, N)
     f = sf.generalized_forces
     t0 = time.perf_counter()
     t = 0.0
@@ -651,3 +660,45 @@ def simulate_stage_batch(config, speeds=None, periods=100, transient=300, steps_
     results = [simulate_stage(cfg, periods, transient, steps_per_period, preload, input_speed=w)
                for w in speeds]  # fmt: skip
     return PlanetaryBatch(speeds, results, st.mesh_names)
+
+
+def kernel_tables(sf, steps_per_period):
+    """(2N, 3, 2 steps_per_period): k, e and de/dt of every mesh at the RK4 stage times
+    ``t = s h / 2`` of one mesh period, from the one Fourier series at the meshes' phases."""
+    from ..excitation import fourier_series
+
+    st = sf.stage
+    N = st.planets
+    ph0 = np.pi * np.arange(2 * steps_per_period) / steps_per_period
+    tab = np.zeros((2 * N, 3, 2 * steps_per_period))
+    for k in range(2 * N):
+        ms = st.sun_mesh if k < N else st.ring_mesh
+        ph = ph0 - 2.0 * np.pi * sf.sense * sf.gamma[k]
+        slope = derivative_harmonics(ms.error, sf.omega_m)
+        tab[k] = (fourier_series(ph, ms.stiffness_harmonics, ms.stiffness),
+                  fourier_series(ph, ms.error, ms.error_mean), fourier_series(ph, slope, 0.0))
+    return tab
+
+
+def _simulate_compiled(sf, q0, v0, h, steps, first, spp):
+    from .. import _compile  # noqa: F401  (numba only when the compiled solver runs)
+    from . import _kernel
+
+    st = sf.stage
+    N = st.planets
+    rec = steps - first + 1
+    Q = np.zeros((rec, sf.n))
+    V = np.zeros((rec, sf.n))
+    args = (N, sf.a, np.asarray(sf.psi, float), np.array([-st.alpha_s, st.alpha_r]),
+            np.array([sf.rbs, sf.rbr]), np.array([sf.rbp_s, -sf.rbp_r]), np.array(sf.c_mesh),
+            np.array([st.sun_mesh.backlash, st.ring_mesh.backlash]),
+            np.array([st.sun_mesh.gap_damping, st.ring_mesh.gap_damping]),
+            kernel_tables(sf, spp), sf.pin_errors, sf.kp, sf.cp, sf._K9, sf._C9,
+            np.asarray(sf.torques, float))  # fmt: skip
+    t0 = time.perf_counter()
+    fail = _kernel.rk4_stage(q0, v0, h, steps, first, spp, 1.0 / sf.mass_diagonal, *args, Q, V)
+    wall = time.perf_counter() - t0
+    if fail >= 0:
+        raise DivergenceError(sf.config, fail * h, hint="planetary stage, compiled RK4")
+    tt = (first + np.arange(rec)) * h
+    return PlanetaryResult(sf, tt, Q, V, spp, wall_time=wall)
