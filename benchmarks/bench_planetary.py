@@ -3,7 +3,7 @@
 examples/planetary_stage.toml (4 planets, 8 nonlinear meshes, pins in the carrier frame),
 `--periods` mesh periods (default 1000) x `--steps` RK4 steps per mesh period (default 64):
 steps per second of exudyn's RK44 with the Python user functions and of the standalone
-NumPy RK4, and, per mesh, the ratio to the parallel-axis pair (the lumped
+compiled RK4 (numba), and, per mesh, the ratio to the parallel-axis pair (the lumped
 lateral-torsional seed pair on bearings, one mesh, the same step count) in exudyn and in the
 compiled standalone solver: ``(stage steps/s x 8) / (pair steps/s x 1)``.
 
@@ -32,6 +32,7 @@ def main(argv=None):
     meshes = 2 * cfg.planetary[0].planets
     r = gm.mbs.GearboxModel(cfg).simulate(periods=P, transient=0, steps_per_period=N)
     exu_stage = steps / r.wall_time
+    simulate_stage(cfg, periods=2, transient=0, steps_per_period=N)  # load the compiled kernel
     r = simulate_stage(cfg, periods=P, transient=0, steps_per_period=N)
     sa_stage = steps / r.wall_time
 
@@ -50,7 +51,7 @@ def main(argv=None):
     print("|---|---|---|---|")
     print(f"| exudyn RK44, Python user functions | {exu_stage:.4g} | {exu_pair:.4g} | "
           f"{exu_stage * meshes / exu_pair:.3f} |")
-    print(f"| standalone RK4 (stage: NumPy; pair: compiled) | {sa_stage:.4g} | {sa_pair:.4g} | "
+    print(f"| standalone RK4, compiled (numba) | {sa_stage:.4g} | {sa_pair:.4g} | "
           f"{sa_stage * meshes / sa_pair:.4f} |")
 
 

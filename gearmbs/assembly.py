@@ -184,6 +184,12 @@ def _node_at(nodes, carrier, z):
 def assemble(config):
     """Assemble the linear system of `config` (dict, TOML layout, or GearboxConfig)."""
     config = GearboxConfig.from_dict(config)
+    if getattr(config, "planetary", ()):
+        raise GearParameterError("config.planetary", [st.name for st in config.planetary],
+                                 "absent here: planetary stages are modelled by "
+                                 "gm.mbs.GearboxModel, gm.lateral.simulate_lateral_batch and "
+                                 "gearmbs.planetary (harmonic balance of stages is not "
+                                 "implemented yet)")  # fmt: skip
     nodes = []
     for s in config.shafts:
         for z in _stations(s, config):

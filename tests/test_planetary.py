@@ -7,6 +7,7 @@ energy, the Willis kinematics for the rigid rotations, closed forms of the stati
 """
 
 import math
+from pathlib import Path
 import warnings
 from collections import Counter
 
@@ -572,3 +573,19 @@ def test_compiled_solver_equals_the_python_forces():
     assert np.abs(F1 - F2).max() < 1e-9 * np.abs(F2).max()
     with pytest.raises(GearParameterError):
         simulate_stage(cfg, solver="fortran", **kw)
+
+
+def test_cli_modes_and_clear_errors_elsewhere(tmp_path):
+    """``gearmbs gearbox STAGE.toml modes`` writes the mode table of the stage; the linear
+    assembly (and so the harmonic balance) refuses a stage with a one-line error."""
+    import gearmbs as gm
+    from gearmbs.cli import main
+
+    toml = Path(__file__).resolve().parents[1] / "examples" / "planetary_stage.toml"
+    assert main(["gearbox", str(toml), "modes", "--out", str(tmp_path / "m")]) == 0
+    text = (tmp_path / "m" / "modes.txt").read_text()
+    assert "rotational" in text and "translational" in text and "planet" in text
+    cfg = GearboxConfig.from_toml(toml)
+    with pytest.raises(GearParameterError) as exc:
+        gm.frequency_response_hb(cfg, "Omega", 0.5, 1.0)
+    assert exc.value.name == "config.planetary"
