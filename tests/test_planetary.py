@@ -589,3 +589,37 @@ def test_cli_modes_and_clear_errors_elsewhere(tmp_path):
     with pytest.raises(GearParameterError) as exc:
         gm.frequency_response_hb(cfg, "Omega", 0.5, 1.0)
     assert exc.value.name == "config.planetary"
+
+
+def test_two_unequally_spaced_planets_on_anisotropic_bearings_in_exudyn():
+    """No symmetry left (two planets at 0 and 168.75 deg, carrier bearing kxx != kyy): exudyn's
+    linearisation still equals the lumped model (1e-6, as above), and the structure is
+    gone (coupled modes, no degenerate pairs)."""
+    import gearmbs as gm
+
+    cfg = config(2, teeth=(24, 24, 72), planet_angles=[0, 168.75],
+                 carrier=dict(bearing=dict(kxx=2e8, kyy=1e8)), op={})  # fmt: skip
+    me, ml = gm.mbs.GearboxModel(cfg).modes(), lumped_modes(cfg.planetary[0])
+    assert np.allclose(me.omega, ml.omega, rtol=1e-6, atol=0)
+    assert ml.kind.count("coupled") > len(ml.kind) // 2
+    assert np.min(np.diff(ml.omega) / ml.omega[1:]) > 1e-6
+
+
+def test_dynamic_load_shares_follow_the_static_ones():
+    """Pin error on planet 1, constant mesh stiffness, damped: after the transient the
+    response is the steady state on the turning carrier, whose time-averaged planet loads
+    equal the static solution at that carrier speed (centrifugal terms included) up to the
+    second-order geometry of the absolute model (turning pin loads, ~ static deflection /
+    carrier radius = 3e-5; 1e-3 allowed)."""
+    from gearmbs.planetary.dynamics import simulate_stage
+
+    mesh = dict(damping_ratio=0.05)
+    cfg = config(4, ring=dict(torsional_stiffness=1e8), sun_mesh=mesh, ring_mesh=mesh,
+                 sun=dict(bearing=dict(k=1e8, c=2e3)), carrier=dict(bearing=dict(k=1e8, c=2e3)),
+                 planet=dict(pin_errors=[[10e-6, 0]] + [[0, 0]] * 3, bearing=dict(k=1e8, c=2e3)),
+                 op=dict(OP, input_speed=200.0))  # fmt: skip
+    r = simulate_stage(cfg, periods=20, transient=200, steps_per_period=48)
+    static = static_solution(cfg).sharing
+    assert static.K_gamma > 1.05
+    assert np.allclose(r.load_sharing.shares, static.shares, rtol=0, atol=1e-3)
+    assert r.load_sharing.K_gamma == pytest.approx(static.K_gamma, rel=1e-3)

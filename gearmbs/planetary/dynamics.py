@@ -331,7 +331,8 @@ class StaticSolution:
         The same in absolute coordinates at carrier angle 0.
     deflections : ndarray
         (2N,) mesh deflections (sun-planet meshes first).
-    sharing : LoadSharing
+    sharing : LoadSharing or None
+        None for an unloaded stage (no shares to speak of).
     iterations : int
     """
 
@@ -429,7 +430,8 @@ def static_solution(config, carrier_speed=None, max_iter=50):
     d = V @ x
     F = _contact_np(km, em, 0.0, d, 0.0, 0.0, b)
     pins = np.column_stack([kp * (Pr @ x + E[:, 1]), kp * (Pt @ x + E[:, 0])])
-    return StaticSolution(x, sf.from_lumped(x), d, load_sharing(F[:N], F[N:], pins), it)
+    sharing = load_sharing(F[:N], F[N:], pins) if F[:N].sum() != 0 else None
+    return StaticSolution(x, sf.from_lumped(x), d, sharing, it)
 
 
 # ---- standalone solver -------------------------------------------------------------------
