@@ -623,3 +623,38 @@ def test_dynamic_load_shares_follow_the_static_ones():
     assert static.K_gamma > 1.05
     assert np.allclose(r.load_sharing.shares, static.shares, rtol=0, atol=1e-3)
     assert r.load_sharing.K_gamma == pytest.approx(static.K_gamma, rel=1e-3)
+
+
+# ---- harmonic balance -------------------------------------------------------------------------
+
+
+def _hb_case(N=4):
+    mesh = dict(stiffness_harmonics=[[1.0e8, 0.3]], error=[[2e-6, 0.0]], damping_ratio=0.05)
+    brg = dict(bearing=dict(k=1e8, c=2e3))
+    return config(N, ring=dict(torsional_stiffness=1e8, torsional_damping=20.0,
+                               bearing=dict(k=1e8, c=2e3)),
+                  sun=brg, carrier=brg, sun_mesh=mesh, ring_mesh=mesh,
+                  planet=dict(pin_errors=[[5e-6, 0]] + [[0, 0]] * (N - 1),
+                              bearing=dict(k=1e8, c=2e3)),
+                  op=dict(OP, input_speed=200.0))  # fmt: skip
+
+
+def test_harmonic_balance_orbit_solves_the_time_equations():
+    """All eight meshes at the one mesh frequency with their phases, a pin error, the
+    carrier turning (gyroscopic and centripetal terms). Started on the HB orbit, RK4 of the
+    same carrier-frame equations stays on it to its own step error: the deviation after
+    three periods falls at about h^4 (measured 16x per halving) and is small; the orbit is
+    stable (Floquet multipliers inside the unit circle)."""
+    from gearmbs.planetary.harmonic import lumped_time_response, stage_orbit
+
+    cfg = _hb_case()
+    orbit = stage_orbit(cfg, harmonics=10)
+    assert orbit.residual < 1e-10
+    y0, v0 = orbit.state(np.array([0.0]))
+    errs = []
+    for spp in (48, 96):
+        t, y, _ = lumped_time_response(cfg, 3, spp, y0=(y0[0], v0[0]))
+        yh, _ = orbit.state(t)
+        errs.append(np.abs(y - yh).max() / np.abs(yh - yh.mean(0)).max())
+    assert errs[1] < 1e-4 and errs[0] / errs[1] > 10
+    assert orbit.stable and np.abs(orbit.multipliers).max() < 0.95
