@@ -139,7 +139,9 @@ def stage_orbit(config, harmonics=15, samples=None, tol=1e-10, max_iter=40):
 
     Starts from the static solution; Newton on the Galerkin residual of the reduced
     equations with the analytic Jacobian of the mesh forces (dead zone slope times k(t),
-    damping). Returns :class:`StageOrbit`.
+    damping). Orbits that keep every mesh in contact converge in a few iterations; orbits
+    with tooth separation need a continuation that stages do not have yet (the Newton
+    iteration then fails with a clear error). Returns :class:`StageOrbit`.
     """
     sy = config if isinstance(config, StageSystem) else StageSystem(config)
     if sy.omega <= 0:
@@ -179,8 +181,9 @@ def stage_orbit(config, harmonics=15, samples=None, tol=1e-10, max_iter=40):
         Y = Y + dY.reshape(2 * H + 1, n)
     else:
         raise GearParameterError("max_iter", max_iter,
-                                 f"enough Newton iterations (residual {res:.2e}); raise "
-                                 "`harmonics` or start closer")  # fmt: skip
+                                 f"enough Newton iterations (residual {res:.2e}): orbits "
+                                 "with tooth separation are not reached from the static start "
+                                 "(no continuation for stages yet); raise `harmonics`")  # fmt: skip
     orbit = StageOrbit(sy, Y, w, np.array([]), float(res), it)
     orbit.multipliers = floquet_multipliers(orbit)
     return orbit
