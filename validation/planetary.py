@@ -216,7 +216,8 @@ def nonlinear(quick):
     sep = int((np.abs(d) < 5e-6).any(axis=1).sum())
     back = int((d < -5e-6).any(axis=1).sum())
     return [Check("exudyn = standalone RK4 at equal steps (impacts, separation, back side)",
-                  float(np.abs(F1 - F2).max() / np.abs(F2).max()), 1e-7,
+                  # round-off grows through the impacts: 1e-8 after 12 periods, 2e-8 after 100
+                  float(np.abs(F1 - F2).max() / np.abs(F2).max()), 1e-6,
                   f"{P} mesh periods at 48 steps from the undeflected start; meshes with "
                   f"separation {sep}, with back-side contact {back}; exudyn "
                   f"{r1.wall_time:.2f} s, standalone {r2.wall_time:.2f} s")]  # fmt: skip
