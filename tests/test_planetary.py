@@ -623,6 +623,12 @@ def test_dynamic_load_shares_follow_the_static_ones():
     assert static.K_gamma > 1.05
     assert np.allclose(r.load_sharing.shares, static.shares, rtol=0, atol=1e-3)
     assert r.load_sharing.K_gamma == pytest.approx(static.K_gamma, rel=1e-3)
+    # the pins' mean forces (spring and damper, carrier frame; centrifugal radial part
+    # m_p W^2 a included) likewise
+    pins = np.array([r.bearing_forces[f"stage.planet{n}"].mean(0) for n in range(1, 5)])
+    assert np.abs(pins - static.pin_forces).max() < 1e-3 * np.abs(static.pin_forces).max()
+    W, a = StageForces(cfg).speeds["carrier"], cfg.planetary[0].carrier.pitch_radius
+    assert np.allclose(static.pin_forces[:, 0], -1.0 * W**2 * a, rtol=1e-3)
 
 
 # ---- harmonic balance -------------------------------------------------------------------------

@@ -18,7 +18,7 @@ import numpy as np
 import gearmbs as gm
 from gearmbs.gearbox import GearboxConfig
 from gearmbs.io import atomic_path, save_figure
-from gearmbs.planetary.dynamics import StageForces, simulate_stage, static_solution
+from gearmbs.planetary.dynamics import simulate_stage, static_solution
 from gearmbs.planetary.lumped import (deflection_vectors, lumped_campbell, lumped_modes,
                                       rigid_rotations, stage_matrices)  # fmt: skip
 from gearmbs.planetary.plotting import plot_campbell, plot_load_shares, plot_mesh_forces

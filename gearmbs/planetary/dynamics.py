@@ -103,7 +103,6 @@ class StageForces:
         T[CENTRAL.index(load)] -= sign_load * T_load
         self.input_torque, self.load_torque, self.torques = T_in, T_load, T
         phases = st.mesh_phases()
-        N = st.planets
         names = st.mesh_names
         self.gamma = np.array([phases[n] for n in names])  # fractions of a mesh period
         self._setup()
@@ -148,7 +147,8 @@ class StageForces:
         Arguments are the (X, Y, theta) coordinates and rates of the four members. Returns
         ``(Q, d_s, d_r, F_s, F_r, pin)``: Q the 12 generalized forces (sun, ring, carrier,
         planet blocks), the deflections and mesh forces, and the pin's (radial,
-        tangential) deflection in the carrier frame.
+        tangential) deflection and force on the planet (spring and damper) in the carrier
+        frame.
         """
         cos, sin = math.cos, math.sin
         a, psi = self.a, self.psi[n]
@@ -211,7 +211,7 @@ class StageForces:
         Q[8] -= fr * gr_phi + ft * gt_phi
         Q[9] += Fx
         Q[10] += Fy
-        return Q, out[0], out[2], out[1], out[3], (dr, dt)
+        return Q, out[0], out[2], out[1], out[3], (dr, dt, fr, ft)
 
     def supports(self, q, v):
         """Generalized forces of the central members' bearings and torsional springs (9)."""
@@ -232,10 +232,11 @@ class StageForces:
         return Q
 
     def mesh_histories(self, t, q, v):
-        """Deflections, mesh forces (samples, 2N) and pin deflections (samples, N, 2)."""
+        """Deflections, mesh forces (samples, 2N) and pin deflections and forces (samples,
+        N, 4: radial and tangential deflection, radial and tangential force)."""
         S, N = len(t), self.stage.planets
         d, F = np.zeros((S, 2 * N)), np.zeros((S, 2 * N))
-        pins = np.zeros((S, N, 2))
+        pins = np.zeros((S, N, 4))
         for i in range(S):
             for n in range(N):
                 p = 9 + 3 * n
@@ -501,15 +502,14 @@ class PlanetaryResult:
             out[st.member_names[j]] = -(q[:, sl] @ np.array(m.bearing.K).T
                                         + v[:, sl] @ np.array(m.bearing.C).T)  # fmt: skip
         pins = self._histories()[2]
-        kp = self.forces.kp
         for n in range(st.planets):
-            out[st.member_names[3 + n]] = kp * pins[:, n]  # stiffness part; see pin_deflections
+            out[st.member_names[3 + n]] = pins[:, n, 2:]
         return out
 
     @property
     def pin_deflections(self):
         """(samples, N, 2) pin deflections (radial, tangential) in the carrier frame (m)."""
-        return self._histories()[2]
+        return self._histories()[2][:, :, :2]
 
     @property
     def load_sharing(self):
