@@ -187,9 +187,8 @@ def assemble(config):
     if getattr(config, "planetary", ()):
         raise GearParameterError("config.planetary", [st.name for st in config.planetary],
                                  "absent here: planetary stages are modelled by "
-                                 "gm.mbs.GearboxModel, gm.lateral.simulate_lateral_batch and "
-                                 "gearmbs.planetary (harmonic balance of stages is not "
-                                 "implemented yet)")  # fmt: skip
+                                 "gm.mbs.GearboxModel, gm.lateral.simulate_lateral_batch, "
+                                 "gm.frequency_response_hb and gearmbs.planetary")  # fmt: skip
     nodes = []
     for s in config.shafts:
         for z in _stations(s, config):

@@ -438,6 +438,10 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
     if isinstance(p, dict) or hasattr(p, "meshes"):  # a gearbox description or assembly
         if name != "Omega":
             raise GearParameterError("name", name, "'Omega' for a gearbox (the mesh frequency ratio)")
+        if p.get("planetary") if isinstance(p, dict) else getattr(p, "planetary", ()):
+            from .planetary.harmonic import stage_frequency_response
+
+            return stage_frequency_response(p, start, stop, step, harmonics, samples, tol)
         from .periodic_gearbox import gearbox_frequency_response_hb
 
         return gearbox_frequency_response_hb(p, start, stop, harmonics=harmonics, samples=samples,

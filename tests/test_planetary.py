@@ -577,7 +577,7 @@ def test_compiled_solver_equals_the_python_forces():
 
 def test_cli_modes_and_clear_errors_elsewhere(tmp_path):
     """``gearmbs gearbox STAGE.toml modes`` writes the mode table of the stage; the linear
-    assembly (and so the harmonic balance) refuses a stage with a one-line error."""
+    assembly of parallel-axis gearboxes refuses a stage with a one-line error."""
     import gearmbs as gm
     from gearmbs.cli import main
 
@@ -587,7 +587,7 @@ def test_cli_modes_and_clear_errors_elsewhere(tmp_path):
     assert "rotational" in text and "translational" in text and "planet" in text
     cfg = GearboxConfig.from_toml(toml)
     with pytest.raises(GearParameterError) as exc:
-        gm.frequency_response_hb(cfg, "Omega", 0.5, 1.0)
+        gm.assembly.assemble(cfg)
     assert exc.value.name == "config.planetary"
 
 
@@ -664,3 +664,22 @@ def test_harmonic_balance_orbit_solves_the_time_equations():
         errs.append(np.abs(y - yh).max() / np.abs(yh - yh.mean(0)).max())
     assert errs[1] < 1e-4 and errs[0] / errs[1] > 10
     assert orbit.stable and np.abs(orbit.multipliers).max() < 0.95
+
+
+def test_frequency_response_hb_dispatches_stages():
+    """``gm.frequency_response_hb(config, "Omega", a, b)`` follows the stage's orbits (one
+    mesh frequency for all meshes); each point is the orbit :func:`stage_orbit` finds at
+    that input speed (to Newton's tolerance)."""
+    import dataclasses
+
+    import gearmbs as gm
+    from gearmbs.planetary.harmonic import stage_orbit
+
+    cfg = _hb_case(3)
+    br = gm.frequency_response_hb(cfg, "Omega", 0.30, 0.32, harmonics=4, step=0.02)
+    assert len(br.values) == 2 and br.stable.all()
+    op = dataclasses.replace(cfg.operation, input_speed=float(br.input_speed[1]))
+    direct = stage_orbit(dataclasses.replace(cfg, operation=op), harmonics=4)
+    c = br.orbits[1].coefficients
+    assert np.abs(direct.coefficients - c).max() < 1e-8 * np.abs(c).max()
+    assert br.peak_to_peak.shape == (6, 2)

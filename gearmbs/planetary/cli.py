@@ -64,6 +64,6 @@ def stage_command(cfg, action, out, periods=50, transient=50, steps_per_period=2
               f"({res.wall_time:.2f} s in exudyn)")
     else:
         raise GearParameterError("action", action,
-                                 "modes, campbell or simulate for a planetary stage (harmonic "
-                                 "balance of stages is not implemented yet)")  # fmt: skip
+                                 "modes, campbell or simulate for a planetary stage (for "
+                                 "orbits by harmonic balance use gm.frequency_response_hb)")  # fmt: skip
     return 0

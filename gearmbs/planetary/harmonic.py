@@ -134,7 +134,7 @@ def _basis(t, H, w):
     return np.column_stack(cols), np.column_stack(dcols)
 
 
-def stage_orbit(config, harmonics=15, samples=None, tol=1e-10, max_iter=40):
+def stage_orbit(config, harmonics=15, samples=None, tol=1e-10, max_iter=40, initial=None):
     """The mesh-periodic orbit of a stage by harmonic balance, with Floquet multipliers.
 
     Starts from the static solution; Newton on the Galerkin residual of the reduced
@@ -159,9 +159,12 @@ def stage_orbit(config, harmonics=15, samples=None, tol=1e-10, max_iter=40):
     P = np.linalg.pinv(E)  # Galerkin projection on the samples
     exc = sy.excitation(t)
     n = sy.n
-    x0 = static_solution(sy.forces).x
     Y = np.zeros((2 * H + 1, n))
-    Y[0] = np.linalg.lstsq(sy.Z, x0, rcond=None)[0]
+    if initial is not None:  # coefficients of a neighbouring orbit (continuation)
+        m = min(len(initial), len(Y))
+        Y[:m] = np.asarray(initial)[:m]
+    else:
+        Y[0] = np.linalg.lstsq(sy.Z, static_solution(sy.forces).x, rcond=None)[0]
     scale = np.abs(sy.f).max() + np.abs(sy.K @ Y[0]).max()
     for it in range(1, max_iter + 1):
         y, yd, ydd = E @ Y, Ed @ Y, Edd @ Y
@@ -256,3 +259,66 @@ def lumped_time_response(config, periods, steps_per_period=64, y0=None):
         v = v + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
     tt = (total - steps_per_period + np.arange(steps_per_period + 1)) * h
     return tt, np.array(out_y), np.array(out_v)
+
+
+@dataclass
+class StageBranch:
+    """Periodic orbits of a stage over the mesh frequency ratio.
+
+    Attributes
+    ----------
+    values : ndarray
+        ``Omega = omega_m / omega_0`` with ``omega_0 = sqrt(k_s / m_e)`` of the sun mesh.
+    input_speed : ndarray
+        rad/s.
+    orbits : list of StageOrbit
+    stable : ndarray of bool
+    peak_to_peak : ndarray
+        (2N meshes, points) peak-to-peak mesh force along each orbit (N).
+    mesh_names : tuple
+    """
+
+    values: np.ndarray
+    input_speed: np.ndarray
+    orbits: list
+    stable: np.ndarray
+    peak_to_peak: np.ndarray
+    mesh_names: tuple
+
+
+def stage_frequency_response(config, start, stop, step=0.01, harmonics=12, samples=None,
+                             tol=1e-10):  # fmt: skip
+    """Orbits from `start` to `stop` of the mesh frequency ratio Omega, each started from
+    the previous one (natural continuation: no folds, no tooth separation; a failing
+    Newton iteration ends with a clear error). The stage branch of
+    :func:`gearmbs.frequency_response_hb`."""
+    import dataclasses
+
+    from ..gearbox import GearboxConfig
+
+    cfg = GearboxConfig.from_dict(config)
+    sf = StageForces(cfg)
+    st = sf.stage
+    rbs, _, rbp, _ = st.base_radii
+    me = 1.0 / (rbs**2 / st.sun.polar_inertia + rbp**2 / st.planet.polar_inertia)
+    w0 = math.sqrt(st.sun_mesh.stiffness / me)
+    per_input = st.sun.teeth * abs(sf.ratios["sun"] - sf.ratios["carrier"])
+    if per_input == 0:
+        raise GearParameterError("operation", cfg.operation, "a stage with a held member")
+    if not (step > 0):
+        raise GearParameterError("step", step, "> 0")
+    num = max(2, int(math.ceil(abs(stop - start) / step - 1e-9)) + 1)
+    values = np.linspace(start, stop, num)
+    if np.any(values <= 0):
+        raise GearParameterError("start", start, "a positive mesh frequency ratio")
+    orbits, prev = [], None
+    for W in values:
+        op = dataclasses.replace(cfg.operation, input_speed=W * w0 / per_input)
+        o = stage_orbit(dataclasses.replace(cfg, operation=op), harmonics, samples, tol,
+                        initial=prev)  # fmt: skip
+        orbits.append(o)
+        prev = o.coefficients
+    ts = [np.linspace(0.0, 2 * math.pi / o.omega, 8 * harmonics + 1) for o in orbits]
+    ptp = np.array([np.ptp(o.mesh_force(t), axis=1) for o, t in zip(orbits, ts)]).T
+    return StageBranch(values, values * w0 / per_input, orbits,
+                       np.array([o.stable for o in orbits]), ptp, st.mesh_names)  # fmt: skip
