@@ -96,7 +96,7 @@ def test_assembly_condition_and_explicit_angles():
     assert not st.equally_spaced
     # off the grid: a warning naming the angle
     with pytest.warns(GearUnitWarning, match=r"planet_angles\[1\]"):
-        stage(5, teeth=(24, 24, 72), planet_angles=[0.0, 72.0, 144.0, 216.0, 288.0])
+        stage(5, teeth=(24, 24, 72), planet_angles=[0.0, 72.0, 142.5, 217.5, 288.75])
 
 
 def test_torque_without_held_member_is_refused():
