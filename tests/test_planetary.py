@@ -683,3 +683,29 @@ def test_frequency_response_hb_dispatches_stages():
     c = br.orbits[1].coefficients
     assert np.abs(direct.coefficients - c).max() < 1e-8 * np.abs(c).max()
     assert br.peak_to_peak.shape == (6, 2)
+
+
+def test_carrier_input_sun_output_loads_the_coast_side():
+    """Wind-turbine arrangement (carrier input, ring held, sun output): the planets drive
+    the sun, the sun meshes are loaded negatively, and the shares and K_gamma follow the
+    load's sense (closed form: F = -T_sun / (N r_bs) per planet, T_sun = T_c z_s / (z_s + z_r)).
+    exudyn and the compiled solver agree at equal steps."""
+    import gearmbs as gm
+    from gearmbs.planetary.dynamics import simulate_stage
+
+    op = dict(input="stage.carrier", load="stage.sun", input_torque=300.0, input_speed=50.0)
+    cfg = config(4, op=op, ring=dict(torsional_stiffness=1e8),
+                 planet=dict(pin_errors=[[5e-6, 0]] + [[0, 0]] * 3))  # fmt: skip
+    st = cfg.planetary[0]
+    sf = StageForces(cfg)
+    assert sf.torques[0] == pytest.approx(-300.0 * 30 / 100, rel=1e-12)
+    sol = static_solution(cfg, carrier_speed=0.0)
+    F = sol.sharing.sun_forces
+    assert F.sum() == pytest.approx(-90.0 / st.base_radii[0], rel=1e-10)
+    assert sol.sharing.K_gamma > 1.0 and sol.sharing.shares.sum() == pytest.approx(1.0)
+    kw = dict(periods=3, transient=2, steps_per_period=48)
+    r1 = gm.mbs.GearboxModel(cfg).simulate(**kw)
+    r2 = simulate_stage(cfg, **kw)
+    F1, F2 = (np.array(list(r.mesh_force.values())) for r in (r1, r2))
+    assert np.abs(F1 - F2).max() < 1e-8 * np.abs(F2).max()
+    assert r2.K_gamma_peak >= 1.0

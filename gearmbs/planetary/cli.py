@@ -29,6 +29,12 @@ def stage_command(cfg, action, out, periods=50, transient=50, steps_per_period=2
                  "kinds: " + " ".join(md.kind))  # fmt: skip
         print(md.table())
     elif action == "campbell":
+        if m.forces.ratios["carrier"] == 0:
+            raise GearParameterError(f"planetary[{st.name}].carrier.torsional_stiffness",
+                                     st.carrier.torsional_stiffness,
+                                     "0 for a Campbell diagram over carrier speed (this stage "
+                                     "holds its carrier: its modes do not depend on the speed "
+                                     "in the planar model; see `modes`)")  # fmt: skip
         wc = m.forces.speeds["carrier"]
         top = max_speed or 2.5 * (wc if wc else 100.0)
         speeds = np.linspace(0.0, top, num)

@@ -316,8 +316,9 @@ def load_sharing(sun_forces, ring_forces=None, pin_forces=None):
     tot = F.sum()
     if tot == 0:
         raise GearParameterError("sun_forces", F, "a loaded stage (nonzero total mesh force)")
+    # the most loaded planet in the sense of the load (a driven sun loads its coast side)
     return LoadSharing(F, None if ring_forces is None else np.asarray(ring_forces, float),
-                       F / tot, float(len(F) * F.max() / tot), pin_forces)  # fmt: skip
+                       F / tot, float(len(F) * (F * np.sign(tot)).max() / abs(tot)), pin_forces)  # fmt: skip
 
 
 @dataclass
@@ -527,6 +528,7 @@ class PlanetaryResult:
     def K_gamma_peak(self):
         """``max_t N max_n F_sn(t) / sum_n F_sn(t)``: the instantaneous mesh load factor."""
         F = self._histories()[1][:, :self.forces.stage.planets]
+        F = F * np.sign(F.sum(1, keepdims=True))
         return float((F.shape[1] * F.max(1) / F.sum(1)).max())
 
     def contact_loss(self):
