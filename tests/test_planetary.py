@@ -464,7 +464,7 @@ def _nonlinear_case(**op):
                   op=dict(OP, input_torque=20.0, input_speed=200.0, **op))  # fmt: skip
 
 
-def test_exudyn_against_the_standalone_solver_at_equal_steps():
+def test_exudyn_against_the_standalone_solver_at_equal_steps(tmp_path):
     """Both classical RK4 at the same step with the same forces: they differ by the
     round-off of the codes, amplified through the impacts (measured on the mesh forces over
     12 periods of separation and back-side contact: 2e-10 against the NumPy solver, 1e-8
@@ -488,6 +488,11 @@ def test_exudyn_against_the_standalone_solver_at_equal_steps():
     assert (d < -b).any()  # back-side contact
     assert set(r1.theta) == set(st.member_names) and set(r1.bearing_forces) == set(st.member_names)
     assert "stage.sun-planet2" in r1.mesh_force
+    from gearmbs.io import load_npz
+
+    r1.to_npz(tmp_path / "run.npz")
+    arrays, meta = load_npz(tmp_path / "run.npz")
+    assert np.array_equal(arrays["mesh_force"], F1) and meta["mesh_names"] == list(r1.mesh_names)
 
 
 def test_rotational_harmonic_keeps_the_central_members_centred():

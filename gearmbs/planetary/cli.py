@@ -54,6 +54,7 @@ def stage_command(cfg, action, out, periods=50, transient=50, steps_per_period=2
         cols = {"t_s": res.t}
         cols.update({f"{n}_N": F for n, F in res.mesh_force.items()})
         save_csv(out / "mesh_forces.csv", cols)
+        res.to_npz(out / "planetary.npz")
         fig, _ = plot_mesh_forces(res)
         save_figure(fig, out / "mesh_forces.png", close=True)
         static = static_solution(m.forces).sharing
@@ -66,7 +67,7 @@ def stage_command(cfg, action, out, periods=50, transient=50, steps_per_period=2
         dyn = res.load_sharing
         print("load shares (dynamic): " + " ".join(f"{s:.4f}" for s in dyn.shares)
               + f"  K_gamma {dyn.K_gamma:.4f} (peak {res.K_gamma_peak:.4f})")
-        print(f"mesh_forces.csv, mesh_forces.png, load_shares.png in {out}/ "
+        print(f"mesh_forces.csv, planetary.npz, mesh_forces.png, load_shares.png in {out}/ "
               f"({res.wall_time:.2f} s in exudyn)")
     else:
         raise GearParameterError("action", action,

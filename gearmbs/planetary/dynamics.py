@@ -531,6 +531,26 @@ class PlanetaryResult:
         F = F * np.sign(F.sum(1, keepdims=True))
         return float((F.shape[1] * F.max(1) / F.sum(1)).max())
 
+    def to_npz(self, path):
+        """Save t, coordinates, velocities, mesh deflections and forces (rows in the order of
+        :attr:`mesh_names`), bearing forces and the description to ``.npz`` (atomically)."""
+        from ..io import save_npz
+
+        d, F, _ = self._histories()
+        arrays = {"t": self.t, "coordinates": self.coordinates, "velocities": self.velocities,
+                  "delta": d.T, "mesh_force": F.T}  # fmt: skip
+        for name, f in self.bearing_forces.items():
+            arrays[f"bearing_force_{name}"] = f
+        return save_npz(path, arrays, gearbox=self.forces.config.to_dict(),
+                        mesh_names=list(self.mesh_names), member_names=list(self.member_names),
+                        steps_per_period=self.steps_per_period)  # fmt: skip
+
+    def plot(self, **kwargs):
+        """Mesh forces of all planets (:func:`gearmbs.planetary.plotting.plot_mesh_forces`)."""
+        from .plotting import plot_mesh_forces
+
+        return plot_mesh_forces(self, **kwargs)
+
     def contact_loss(self):
         """Mesh name -> fraction of samples with the deflection inside the backlash or on
         the back side (``d - e <= b``)."""
