@@ -714,3 +714,15 @@ def test_carrier_input_sun_output_loads_the_coast_side():
     F1, F2 = (np.array(list(r.mesh_force.values())) for r in (r1, r2))
     assert np.abs(F1 - F2).max() < 1e-8 * np.abs(F2).max()
     assert r2.K_gamma_peak >= 1.0
+
+
+def test_planet_overlap_threshold():
+    """Two planets at 0 and theta overlap when their centre distance 2 a sin(theta / 2)
+    is below the tip diameter d_p + 2 m (a = 75 mm, d_p + 2 m = 66 mm: theta < 52.2 deg).
+    On the 3.6 deg assembly grid of z_s + z_r = 100: 50.4 deg is refused, 54 deg accepted."""
+    a, tip = 3e-3 * 50 / 2, 3e-3 * (20 + 2)
+    assert 2 * a * math.sin(math.radians(50.4) / 2) < tip < 2 * a * math.sin(math.radians(54.0) / 2)
+    with pytest.raises(GearParameterError) as exc:
+        stage(2, teeth=(30, 20, 70), planet_angles=[0.0, 50.4])
+    assert exc.value.name == "planetary[stage].planet_angles"
+    assert stage(2, teeth=(30, 20, 70), planet_angles=[0.0, 54.0]).planets == 2

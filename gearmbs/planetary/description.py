@@ -287,7 +287,7 @@ class PlanetaryStage:
                                   "cannot be assembled there without a tooth modification; "
                                   "the mesh phases assume they are", GearUnitWarning,
                                   stacklevel=3)  # fmt: skip
-        tip = rp + rs / zs  # planet tip radius (addendum = module)
+        tip = rp + 2.0 * rs / zs  # planet tip radius (addendum = module = 2 r_s / z_s)
         order = sorted(range(N), key=lambda n: angles[n] % 360.0)
         for i, n in enumerate(order):
             m = order[(i + 1) % N]
