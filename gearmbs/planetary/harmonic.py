@@ -202,18 +202,21 @@ def floquet_multipliers(orbit, steps=None):
     T = 2 * math.pi / orbit.omega
     h = T / ns
     Minv = np.linalg.inv(sy.M)
+    # the mesh slopes along the orbit at every RK4 stage time, in one evaluation
+    ts = np.arange(2 * ns + 1) * (h / 2)
+    y, yd = orbit.state(ts)
+    _, gk, gc = sy.mesh_forces(y, yd, sy.excitation(ts))
+    Z0, I = np.zeros((n, n)), np.eye(n)
 
-    def A(t):
-        y, yd = orbit.state(np.array([t]))
-        _, gk, gc = sy.mesh_forces(y, yd, sy.excitation(np.array([t])))
-        Kt = sy.K + (sy.V.T * gk[:, 0]) @ sy.V
-        Ct = sy.C + (sy.V.T * gc[:, 0]) @ sy.V
-        return np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ Kt, -Minv @ Ct]])
+    def A(i):
+        Kt = sy.K + (sy.V.T * gk[:, i]) @ sy.V
+        Ct = sy.C + (sy.V.T * gc[:, i]) @ sy.V
+        return np.block([[Z0, I], [-Minv @ Kt, -Minv @ Ct]])
 
     Phi = np.eye(2 * n)
+    A2 = A(0)
     for i in range(ns):
-        t0 = i * h
-        A0, A1, A2 = A(t0), A(t0 + h / 2), A(t0 + h)
+        A0, A1, A2 = A2, A(2 * i + 1), A(2 * i + 2)
         k1 = A0 @ Phi
         k2 = A1 @ (Phi + h / 2 * k1)
         k3 = A1 @ (Phi + h / 2 * k2)
