@@ -13,7 +13,7 @@ import importlib.util
 import sys
 import warnings
 
-from . import analysis, gearbox, geometry, io, pair, periodic, presets, system  # noqa: F401
+from . import analysis, gearbox, geometry, io, pair, periodic, planetary, presets, system  # noqa: F401,E501
 from .pair.backlash import dead_zone
 from .errors import DivergenceError, GearParameterError, GearUnitWarning
 from .pair.excitation import fourier_series

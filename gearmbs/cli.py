@@ -428,6 +428,11 @@ def cmd_gearbox(args):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = GearboxConfig.from_toml(args.config)
+    if cfg.planetary:
+        from gearmbs.stage_cli import stage_command
+
+        return stage_command(cfg, args.action, out, args.periods, args.transient,
+                             args.steps_per_period, args.max_speed, args.num)  # fmt: skip
     description = cfg.describe()
     _write_text(out / "description.txt", description + "\n")
     print(description)

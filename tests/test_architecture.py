@@ -117,11 +117,12 @@ LAYERS = [
     {"pair"},
     {"geometry"},
     {"gearbox"},
-    {"periodic", "planetary"},
+    {"periodic"},
+    {"planetary"},
     {"analysis"},
     {"mbs"},
     {"io", "plotting"},
-    {"presets", "reproduce", "crosscheck", "cli", "__main__", ""},
+    {"presets", "reproduce", "crosscheck", "cli", "stage_cli", "__main__", ""},
 ]
 PRESENTATION = {"io", "plotting"}
 

@@ -10,6 +10,8 @@ The exudyn builder of the same description is :mod:`gearmbs.mbs.gearbox`.
 """
 
 from .description import (  # noqa: F401
+    TABLE_EXTENSIONS,
+    register_table,
     FLANKS,
     STEEL_DENSITY,
     DEFAULT_MESH_DAMPING_RATIO,
@@ -58,6 +60,7 @@ from .assembly import (  # noqa: F401
     campbell,
 )
 from .solver import (  # noqa: F401
+    BATCH_EXTENSIONS,
     TABLE_POINTS,
     lumped_pair_matrices,
     secular_equation,
@@ -96,6 +99,7 @@ from .runup import (  # noqa: F401
 
 __all__ = [
     "Assembly",
+    "BATCH_EXTENSIONS",
     "BEARING_KEYS",
     "BearingSpec",
     "COORDINATES",
@@ -125,6 +129,7 @@ __all__ = [
     "STEEL_DENSITY",
     "Shaft",
     "SoftModeWarning",
+    "TABLE_EXTENSIONS",
     "TABLE_POINTS",
     "Waterfall",
     "assemble",
@@ -151,6 +156,7 @@ __all__ = [
     "modes",
     "modes_from_matrices",
     "pinned_shaft_frequencies",
+    "register_table",
     "run_up",
     "section",
     "secular_equation",

@@ -291,6 +291,11 @@ def _loaded_flanks(K, f, locked, input_dof, specs, lines):
 def assemble(config):
     """Assemble the linear system of `config` (dict, TOML layout, or GearboxConfig)."""
     config = GearboxConfig.from_dict(config)
+    if getattr(config, "planetary", ()):
+        raise GearParameterError("config.planetary", [st.name for st in config.planetary],
+                                 "absent here: planetary stages are modelled by "
+                                 "gm.mbs.GearboxModel, gm.lateral.simulate_lateral_batch, "
+                                 "gm.frequency_response_hb and gearmbs.planetary")  # fmt: skip
     nodes = []
     for s in config.shafts:
         for z in _stations(s, config):

@@ -41,6 +41,17 @@ from ..errors import GearParameterError, check_keys, warn_unusual
 from ..errors import check_number as _num
 from ..pair.excitation import as_harmonics, series_minimum
 
+#: readers of extra top-level tables, registered by the family that models them
+#: (``[[planetary]]`` by :mod:`gearmbs.planetary`): name -> (read(entries), check(config))
+TABLE_EXTENSIONS = {}
+
+
+def register_table(name, read, check):
+    """Let :meth:`GearboxConfig.from_dict` read the top-level table `name` with `read`,
+    and have `check(config)` validate a description that holds it."""
+    TABLE_EXTENSIONS[name] = (read, check)
+
+
 FLANKS = ("single", "two")
 #: density of steel (kg/m^3), the default of gears and shafts
 STEEL_DENSITY = 7850.0
@@ -730,6 +741,7 @@ class GearboxConfig:
     meshes: tuple
     operation: Operation
     _sense: dict = field(default=None, repr=False, compare=False)
+    planetary: tuple = ()
     sources: tuple = field(default=(), repr=False, compare=False)
 
     @classmethod
@@ -739,7 +751,7 @@ class GearboxConfig:
             return config
         if not isinstance(config, dict):
             raise GearParameterError("config", type(config).__name__, "a dict or GearboxConfig")
-        known = list(_TABLES) + ["operation"]
+        known = list(_TABLES) + ["operation", "planetary"]
         for k in config:
             if k not in known:
                 near = difflib.get_close_matches(k, known, n=1)
@@ -771,6 +783,9 @@ class GearboxConfig:
         if isinstance(op_entry, dict) and "input_speed_rpm" in op_entry:
             sources.append(("operation.input_speed", "from input_speed_rpm"))
         op = _build(Operation, "operation", op_entry, 0)
+        for name, (read, _) in TABLE_EXTENSIONS.items():
+            if name in config:
+                tables[name] = read(config[name])
         cfg = cls(**tables, operation=op, sources=tuple(sources))
         return _resolve_geometry(cfg, from_geometry) if from_geometry else cfg
 
@@ -795,9 +810,15 @@ class GearboxConfig:
             "bearings": [clean(b) for b in self.bearings],
             "meshes": [clean(m) for m in self.meshes],
             "operation": clean(self.operation),
+            **({"planetary": [st.to_dict() for st in self.planetary]} if self.planetary else {}),
         }
 
     def __post_init__(self):
+        if self.planetary:
+            if "planetary" not in TABLE_EXTENSIONS:
+                raise GearParameterError("planetary", "given", "gearmbs.planetary imported")
+            TABLE_EXTENSIONS["planetary"][1](self)
+            return
         if not self.gears and not self.shafts:
             raise GearParameterError("gears", [], "at least one gear or shaft")
         for t in ("shafts", "gears", "bearings", "meshes"):

@@ -25,6 +25,10 @@ from ..results import Result
 
 _radial = make_radial_dead_zone(math.sqrt, max)
 
+#: (accepts(config), solve(config, speeds, ...)) of descriptions another family integrates
+#: (planetary stages: :mod:`gearmbs.planetary`)
+BATCH_EXTENSIONS = []
+
 TABLE_POINTS = 2048
 
 _contact_np = make_contact_force(dead_zone)
@@ -373,6 +377,10 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     -------
     LateralBatch
     """
+    for accepts, solve in BATCH_EXTENSIONS:  # systems modelled by other families
+        if accepts(config):
+            return solve(config, speeds, periods, transient, steps_per_period, record,
+                         lyapunov, preload, lanes)  # fmt: skip
     a = config if hasattr(config, "meshes") and hasattr(config, "M") else assemble(config)
     cfg = a.config
     if not a.meshes:

@@ -6,6 +6,7 @@ harmonic balance condensed on the mesh deflections).
 
 from .oscillator import (  # noqa: F401
     HBStartError,
+    HB_EXTENSIONS,
     sample_count,
     FourierBasis,
     newton_solve,
@@ -49,6 +50,7 @@ __all__ = [
     "GearboxBranch",
     "GearboxHB",
     "HBStartError",
+    "HB_EXTENSIONS",
     "ORBIT_DEFECT",
     "PeriodicOrbit",
     "SpecialPoint",

@@ -25,7 +25,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import get_lapack_funcs
 
 from ..errors import GearParameterError
 from ..errors import check_count as _count
@@ -38,7 +37,13 @@ from .oscillator import (Branch, BranchInterrupted, FourierBasis, continuation,
                          fourier_extremes, leave_period_doubling, newton_solve, odd_harmonics,
                          resample_coefficients, sample_count, special_points)
 
-_getrf, _getrs = get_lapack_funcs(("getrf", "getrs"), (np.zeros(1, complex),))
+
+
+def _lapack_lu():
+    """LAPACK's complex LU factorisation and solve (scipy imported on first use)."""
+    from scipy.linalg import get_lapack_funcs
+
+    return get_lapack_funcs(("getrf", "getrs"), (np.zeros(1, complex),))
 
 
 class GearboxHB:
@@ -162,6 +167,7 @@ class GearboxHB:
         Vc = np.asfortranarray(V.astype(complex))
         C = C.astype(complex)
         Kc, Mc = self.K.astype(complex), self.M.astype(complex)
+        _getrf, _getrs = _lapack_lu()
         for h in range(1, H + 1):
             hw = h * w
             lu, piv, _ = _getrf(Kc - hw**2 * Mc + (1j * hw) * C, overwrite_a=True)

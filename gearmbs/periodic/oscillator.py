@@ -41,6 +41,10 @@ _force_gap = make_contact_force(dead_zone)
 _force_contact = make_contact_force(dead_zone, dead_zone_slope)
 
 
+#: (accepts(config), branch(config, start, stop, step, harmonics, samples, tol)) of the
+#: systems whose harmonic balance another family provides (:mod:`gearmbs.planetary`)
+HB_EXTENSIONS = []
+
 def sample_count(samples, H):
     """Time samples per period: given (> 2H), or the power of two >= max(8 H, 64)."""
     default = max(64, 1 << int(math.ceil(math.log2(8 * H + 1))))
@@ -612,6 +616,9 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
     if isinstance(p, dict) or hasattr(p, "meshes"):  # a gearbox description or assembly
         if name != "Omega":
             raise GearParameterError("name", name, "'Omega' for a gearbox (the mesh frequency ratio)")
+        for accepts, branch in HB_EXTENSIONS:  # systems of other families (planetary stages)
+            if accepts(p):
+                return branch(p, start, stop, step, harmonics, samples, tol)
         from .gearbox import gearbox_frequency_response_hb
 
         return gearbox_frequency_response_hb(p, start, stop, harmonics=harmonics, samples=samples,
