@@ -8,7 +8,10 @@ its figures (PNG) and data (``.npz`` / CSV) to the folder given by ``--out``.
 
 import argparse
 import math
+import os
+import signal
 import sys
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 from .io import save_figure as _save_figure
@@ -99,14 +102,24 @@ def _load_toml(path, known=CONFIG_KEYS):
 
 def _prepare_out(path):
     """Create the output folder, or say in one line why it cannot be used."""
+    import tempfile
+
+    if not str(path).strip():
+        raise CLIError("--out '': an empty folder name; give the output folder, e.g. --out results")
     p = Path(path)
+    if p.is_symlink() and not p.is_dir():
+        raise CLIError(f"--out {path}: a symbolic link to no folder")
     if p.exists() and not p.is_dir():
         raise CLIError(f"--out {path}: exists and is not a folder")
+    real = p.resolve()
+    if real == Path(real.anchor) or real == Path.home().resolve():
+        raise CLIError(f"--out {path}: the root or home folder is never a run folder; give a "
+                       "folder of its own, e.g. --out results")  # fmt: skip
     try:
         p.mkdir(parents=True, exist_ok=True)
-        probe = p / ".gearmbs-write-test"
-        probe.write_bytes(b"")
-        probe.unlink()
+        fd, probe = tempfile.mkstemp(prefix=".gearmbs-write-test.", dir=p)  # a new file, never a link
+        os.close(fd)
+        os.unlink(probe)
     except OSError as exc:
         raise CLIError(f"--out {path}: cannot write there ({exc.strerror or exc})") from None
     return p
@@ -197,6 +210,12 @@ def cmd_simulate(args):
     c = classify(
         p, transient=args.transient, periods=max(args.periods, 200), steps_per_period=args.steps
     )
+    from gearmbs.io import save_csv
+
+    r.to_npz(out / "simulation.npz")  # the data first: an interrupt while drawing keeps it
+    spec = amplitude_spectrum(r)
+    save_csv(out / "spectrum.csv", {"order": spec.order, "amplitude": spec.amplitude})
+    save_csv(out / "history.csv", {"tau": r.tau, "u": r.u, "du": r.du}, header_comment=p.describe())
     fig = r.plot(
         title=__import__("textwrap").fill(p.describe(), 110) + f"\nresponse: {c.kind}"
         + (f" (period {c.period})" if c.period else "")
@@ -204,12 +223,6 @@ def cmd_simulate(args):
     )
     save_figure(fig, out / "simulation.png")
     plt.close(fig)
-    r.to_npz(out / "simulation.npz")
-    from gearmbs.io import save_csv
-
-    spec = amplitude_spectrum(r)
-    save_csv(out / "spectrum.csv", {"order": spec.order, "amplitude": spec.amplitude})
-    save_csv(out / "history.csv", {"tau": r.tau, "u": r.u, "du": r.du}, header_comment=p.describe())
     print(
         f"{c.kind}"
         + (f" (period {c.period})" if c.period else "")
@@ -273,25 +286,49 @@ def cmd_sweep(args):
             resume=resume,
         )
     except SweepInterrupted as exc:
-        part = exc.partial
-        part.to_npz(out / f"{stem}.npz")
-        part.to_csv(out / f"{stem}.csv")
         ctrl_c = isinstance(exc.cause, KeyboardInterrupt)
+        with signals_deferred():  # a second Ctrl-C must not cut the partial files short
+            where = _save_partial_sweep(exc.partial, out, stem)
+        part = exc.partial
         why = "interrupted" if ctrl_c else f"stopped by {type(exc.cause).__name__}: {exc.cause}"
         print(f"gearmbs: sweep {why} after {len(part.values)} of {len(part.planned)} values; "
-              f"partial results in {out}/{stem}.npz and .csv (marked partial); continue with "
-              "--resume", file=sys.stderr)  # fmt: skip
-        return 130 if ctrl_c else 1
+              f"{where}", file=sys.stderr)  # fmt: skip
+        return interrupt_exit_code() if ctrl_c else 1
     finally:
         if executor is not None:
             executor.shutdown(wait=False, cancel_futures=True)
+    b.to_npz(out / f"{stem}.npz")  # the data first: an interrupt while drawing keeps it
+    b.to_csv(out / f"{stem}.csv")
     save_figure(b.plot(), out / f"{stem}_bifurcation.png")
     save_figure(plot_frequency_response([b], [args.direction], measure="rms"),
                 out / f"{stem}_rms.png")  # fmt: skip
-    b.to_npz(out / f"{stem}.npz")
-    b.to_csv(out / f"{stem}.csv")
     print(f"wrote {out}/{stem}_bifurcation.png, {stem}_rms.png, {stem}.npz, {stem}.csv")
     return 0
+
+
+def _save_partial_sweep(part, out, stem):
+    """Save an interrupted sweep's values (marked partial); returns what was done, in words.
+
+    Nothing is saved when no value was finished, and a complete earlier result of the same
+    sweep in `out` is never replaced by a partial one.
+    """
+    from gearmbs.analysis.bifurcation import Bifurcation
+    from gearmbs.io import regular_file_in
+
+    path = out / f"{stem}.npz"
+    if len(part.values) == 0:
+        return "no value was finished, nothing saved"
+    if regular_file_in(out, path.name) is not None:
+        try:
+            earlier = Bifurcation.from_npz(path)
+        except Exception:  # unreadable: the partial replaces it
+            earlier = None
+        if earlier is not None and not earlier.partial and len(earlier.values) > len(part.values):
+            return (f"the complete results of the earlier run in {path} are kept (the partial "
+                    "one of this run is not saved)")  # fmt: skip
+    part.to_npz(path)
+    part.to_csv(out / f"{stem}.csv")
+    return (f"partial results in {path} and .csv (marked partial); continue with --resume")
 
 
 def cmd_response(args):
@@ -315,10 +352,10 @@ def cmd_response(args):
                                                 periods=args.periods, transient=args.transient,
                                                 steps_per_period=args.steps))  # fmt: skip
     stem = f"response_{args.param}_hb"
-    fig, _ = br.plot(sweep=sweeps or None)
-    save_figure(fig, out / f"{stem}.png")
     br.to_csv(out / f"{stem}.csv")
     br.to_npz(out / f"{stem}.npz")
+    fig, _ = br.plot(sweep=sweeps or None)
+    save_figure(fig, out / f"{stem}.png")
     print(f"{len(br.values)} orbits in {br.wall_time:.2f} s; "
           f"{int(np.sum(~br.stable))} unstable")  # fmt: skip
     for sp in br.special:
@@ -354,7 +391,7 @@ def cmd_gearbox(args):
     import gearmbs as gm
     from gearmbs.assembly import campbell
     from gearmbs.gearbox import GearboxConfig
-    from gearmbs.io import save_csv
+    from gearmbs.io import save_csv, save_text
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -362,7 +399,7 @@ def cmd_gearbox(args):
     if args.action == "modes":
         m = gm.mbs.GearboxModel(cfg, mesh="linear")
         md = m.modes()
-        (out / "modes.txt").write_text(md.table() + "\n")
+        save_text(out / "modes.txt", md.table() + "\n")
         save_csv(out / "modes.csv", {"omega_rad_s": md.omega, "f_hz": md.frequency_hz,
                                      "lateral": md.fractions[:, 0], "axial": md.fractions[:, 1],
                                      "torsional": md.fractions[:, 2]},
@@ -373,22 +410,22 @@ def cmd_gearbox(args):
         speeds = np.linspace(0.0, top, args.num)
         cb = campbell(gm.assembly.assemble(cfg), speeds)
         z1 = cfg.gear(cfg.meshes[0].driving).teeth if cfg.meshes else 1
-        fig, _ = cb.plot(orders=[("1x", 1.0), (f"mesh ({z1}x)", float(z1))])
-        save_figure(fig, out / "campbell.png")
         cols = {"speed_rad_s": speeds}
         for j in range(cb.frequencies.shape[1]):
             cols[f"mode{j + 1}_hz"] = cb.frequencies[:, j] / (2 * np.pi)
         save_csv(out / "campbell.csv", cols, "whirl per mode at the top speed: "
                  + " ".join(cb.whirl[-1]))  # fmt: skip
+        fig, _ = cb.plot(orders=[("1x", 1.0), (f"mesh ({z1}x)", float(z1))])
+        save_figure(fig, out / "campbell.png")
         print(f"campbell.png and campbell.csv in {out}/")
     elif args.action == "response":
         if args.start is None or args.stop is None:
             raise CLIError("gearbox response: give --start and --stop (mesh frequency ratio Omega)")
         br = gm.frequency_response_hb(cfg, "Omega", args.start, args.stop, harmonics=args.harmonics,
                                       progress=True)  # fmt: skip
+        br.to_csv(out / "response.csv")
         fig, _ = br.plot(title=f"{Path(args.config).name}: periodic orbits by harmonic balance")
         save_figure(fig, out / "response.png")
-        br.to_csv(out / "response.csv")
         print(f"{len(br.values)} orbits in {br.wall_time:.2f} s (input speed "
               f"{br.input_speed.min():.5g} to {br.input_speed.max():.5g} rad/s), "
               f"{int(np.sum(~br.stable))} unstable")  # fmt: skip
@@ -442,19 +479,19 @@ def cmd_mesh_stiffness(args):
               f"N/(mm um)), min {ms.min:.5g}, max {ms.max:.5g}, sigma = k1/km {ms.fluctuation:.4f}")  # fmt: skip
         for n in ms.notes:
             print(f"  note: {n}")
-    fig, _ = results[0].plot() if len(results) == 1 else __import__(
-        "gearmbs.plotting", fromlist=["x"]).plot_mesh_stiffness(results)  # fmt: skip
-    save_figure(fig, out / "mesh_stiffness.png")
     te = pair.transmission_error(torque, samples=samples)
     te.to_csv(out / "transmission_error.csv")
-    fig, _ = te.plot()
-    save_figure(fig, out / "transmission_error.png")
     summary["transmission_error"] = {"mean": te.mean, "peak_to_peak": te.peak_to_peak,
                                      "harmonics": [list(h) for h in te.harmonics(nh)]}  # fmt: skip
     print(f"loaded static TE at {torque:g} N m: mean {te.mean * 1e6:.4g} um, "
           f"peak-to-peak {te.peak_to_peak * 1e6:.4g} um")  # fmt: skip
-    with atomic_path(out / "mesh_stiffness.json") as tmp:
+    with atomic_path(out / "mesh_stiffness.json") as tmp:  # the data before the figures
         tmp.write_text(json.dumps(summary, indent=2, default=float))
+    fig, _ = results[0].plot() if len(results) == 1 else __import__(
+        "gearmbs.plotting", fromlist=["x"]).plot_mesh_stiffness(results)  # fmt: skip
+    save_figure(fig, out / "mesh_stiffness.png")
+    fig, _ = te.plot()
+    save_figure(fig, out / "transmission_error.png")
     print(f"mesh_stiffness.png, transmission_error.png, CSV and mesh_stiffness.json in {out}/")
     return 0
 
@@ -563,62 +600,173 @@ def _claim_out(out, signature, overwrite):
     """Refuse an output folder holding another run's files, unless `overwrite`.
 
     Another run: a manifest with a different command, or files without a manifest. With
-    `overwrite` the previous run's listed files are removed first, so two runs' files
-    never mix.
+    `overwrite` the files the previous run's manifest lists are removed first (regular
+    files inside the folder only), so two runs' files never mix; files no manifest lists
+    are never removed: such a folder is refused even with `overwrite`. Returns the
+    previous manifest of the same command (its files are carried over), else None.
     """
-    from gearmbs.io import read_manifest, run_files
+    from gearmbs.io import ManifestError, load_manifest, remove_run_files, run_files
 
     files = run_files(out)
-    if not files:
-        return
-    prev = read_manifest(out)
+    try:
+        prev = load_manifest(out)
+    except ManifestError as exc:
+        if not files:
+            return None  # only a broken manifest: this run's replaces it
+        raise CLIError(f"--out {out}: {exc} gearmbs removes nothing on its word; choose "
+                       "another folder") from None  # fmt: skip
     if prev is not None and prev.get("command") == signature:
-        return  # the same run again (or resumed): it rewrites its own files
+        return prev  # the same run again (or resumed): it rewrites its own files
+    if not files:
+        return None
+    listed = set(prev.get("files", {})) if prev is not None else set()
+    unlisted = [f.name for f in files if f.name not in listed]
     what = (f"the files of another run (`{prev.get('command')}`, {prev.get('status')})"
             if prev is not None else f"{len(files)} files without a gearmbs manifest")  # fmt: skip
     if not overwrite:
         raise CLIError(f"--out {out}: holds {what}; choose another folder or pass --overwrite")
-    listed = set(prev.get("files", {})) if prev is not None else {f.name for f in files}
-    for f in files:
-        if f.name in listed:
-            f.unlink()
+    if unlisted:
+        shown = ", ".join(unlisted[:5]) + (", ..." if len(unlisted) > 5 else "")
+        raise CLIError(f"--out {out}: --overwrite removes only the files a gearmbs manifest "
+                       f"lists, and {len(unlisted)} files here are not listed ({shown}); move "
+                       "them or choose another folder (nothing was removed)")  # fmt: skip
+    remove_run_files(out, prev)
+    return None
+
+
+def _check_resume(out, args, prev, signature):
+    """Before anything in `out` is touched: refuse a ``--resume`` that cannot work."""
+    from gearmbs.analysis.bifurcation import Bifurcation
+    from gearmbs.io import regular_file_in
+
+    if prev is None or prev.get("command") != signature:
+        held = "no gearmbs run" if prev is None else f"the run `{prev.get('command')}`"
+        raise CLIError(f"--resume: {out} holds {held}, not `{signature}`; resume with the flags "
+                       "of the interrupted run (nothing was removed)")  # fmt: skip
+    name = f"sweep_{args.param}_{args.direction}.npz"
+    if regular_file_in(out, name) is None:
+        raise CLIError(f"--resume: no {out / name} to continue (run the sweep without --resume)")
+    try:
+        Bifurcation.from_npz(out / name)
+    except Exception as exc:  # any unreadable file: say so in one line, remove nothing
+        raise CLIError(f"--resume: {out / name} is not a readable gearmbs sweep "
+                       f"({type(exc).__name__}: {exc}); nothing was removed") from None  # fmt: skip
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that every interrupt path saves what was computed."""
+
+
+#: the signals (SIGINT, SIGTERM) received during the current command
+_SIGNALLED = []
+
+
+def _on_signal(signum, frame):
+    _SIGNALLED.append(signum)
+    raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+
+
+def interrupt_exit_code():
+    """130 after Ctrl-C, 143 after SIGTERM (128 + the signal number, as shells report)."""
+    return 128 + signal.SIGTERM if signal.SIGTERM in _SIGNALLED else 130
+
+
+def _set_handlers(handler):
+    """Set `handler` for SIGINT and SIGTERM; returns the previous ones ({} off the main thread)."""
+    prev = {}
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        try:
+            prev[sig] = signal.signal(sig, handler)
+        except ValueError:  # not the main thread: signals stay as they are
+            break
+    return prev
+
+
+def _restore_handlers(prev):
+    for sig, h in prev.items():
+        signal.signal(sig, h)
+
+
+@contextmanager
+def signals_deferred():
+    """Hold off Ctrl-C and SIGTERM (recorded, not raised) while results are being saved.
+
+    A second Ctrl-C while the partial results or the manifest are written would otherwise
+    leave them half done; the run ends as interrupted right after.
+    """
+    prev = _set_handlers(lambda signum, frame: _SIGNALLED.append(signum))
+    try:
+        yield
+    finally:
+        _restore_handlers(prev)
 
 
 def main(argv=None):
-    import time
-
     import gearmbs as gm
-    from gearmbs.io import write_manifest
+    from gearmbs.io import RunFolder
 
     argv = list(sys.argv[1:] if argv is None else argv)
     args = make_parser().parse_args(argv)
-    out, started, status = None, time.time(), "failed"
+    run, claimed, status = None, False, "failed"
     signature = _run_signature(argv)
+    _SIGNALLED.clear()
+    handlers = _set_handlers(_on_signal)
+
+    def interrupted():
+        nonlocal status
+        status = "interrupted"
+        print("gearmbs: interrupted" + (" (SIGTERM)" if signal.SIGTERM in _SIGNALLED else ""),
+              file=sys.stderr)  # fmt: skip
+        return interrupt_exit_code()
+
     try:
-        if getattr(args, "out", None):
+        if hasattr(args, "out"):
             folder = _prepare_out(args.out)
-            _claim_out(folder, signature, getattr(args, "overwrite", False))
-            out = folder  # claimed: from here on this run's manifest is written
-            write_manifest(out, signature, started, status="running", files=[])
-        rc = args.func(args)
-        status = {0: "complete", 130: "interrupted"}.get(rc, "failed")
+            run = RunFolder(folder, signature).lock()
+            prev = _claim_out(folder, signature, getattr(args, "overwrite", False)) \
+                if not getattr(args, "resume", False) else None  # fmt: skip
+            if getattr(args, "resume", False):
+                from gearmbs.io import load_manifest
+
+                prev = load_manifest(folder)
+                _check_resume(folder, args, prev, signature)
+            run.carry_over(prev)
+            run.write("running")
+            claimed = True  # from here on this run's manifest is kept up to date
+        with run if run is not None else nullcontext():
+            rc = args.func(args)
+        if rc in (130, 143) or (_SIGNALLED and rc != 0):
+            status = "interrupted"
+        else:
+            status = {0: "complete"}.get(rc, "failed")
         return rc
+    except KeyboardInterrupt:
+        return interrupted()
     except (gm.GearParameterError, gm.DivergenceError, ValueError, CLIError) as exc:
+        if _SIGNALLED:  # e.g. exudyn turning Ctrl-C in a user function into its own error
+            return interrupted()
         print(f"gearmbs: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:  # a full disk, a file vanishing under us
+        if _SIGNALLED:
+            return interrupted()
         print(f"gearmbs: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        status = "interrupted"
-        print("gearmbs: interrupted", file=sys.stderr)
-        return 130
+    except Exception:
+        if _SIGNALLED:
+            return interrupted()
+        raise
     finally:
-        if out is not None and out.is_dir():
-            try:
-                write_manifest(out, signature, started, status=status)
-            except OSError:
-                pass
+        with signals_deferred():
+            if run is not None:
+                try:
+                    if claimed and run.folder.is_dir():
+                        run.write(status)
+                except (OSError, ValueError):
+                    pass
+                finally:
+                    run.unlock()
+        _restore_handlers(handlers)
 
 
 if __name__ == "__main__":
