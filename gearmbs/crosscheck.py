@@ -26,7 +26,7 @@ from . import presets
 from .analysis.classify import classify
 from .analysis.energy import energy_balance
 from .sdof import simulate
-from .io import save_figure
+from .io import save_figure, save_text
 
 TOL_RK4 = 1e-6
 TOL_ADAPTIVE = 1e-4
@@ -219,10 +219,9 @@ def run_suite(out=None, quick=False, with_plots=True, log=print):
         if out is not None and with_plots:
             _overlay(out / f"{case.name}.png", case, hist)
     if out is not None:
-        (out / "results.json").write_text(
-            json.dumps([dataclasses.asdict(r) for r in results], indent=2, default=float)
-        )
-        (out / "report.md").write_text(report_markdown(results))
+        save_text(out / "results.json",
+                  json.dumps([dataclasses.asdict(r) for r in results], indent=2, default=float))
+        save_text(out / "report.md", report_markdown(results))
     return results
 
 

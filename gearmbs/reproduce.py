@@ -17,7 +17,7 @@ from . import presets
 from .analysis.bifurcation import bifurcation, frequency_response
 from .analysis.classify import classify_many
 from .analysis.spectrum import amplitude_spectrum
-from .io import save_figure, save_npz
+from .io import save_figure, save_npz, save_text
 from .sdof import simulate
 
 #: transient and recorded mesh periods for classification (the exponent's window)
@@ -130,7 +130,6 @@ def fig4(out, Omega=0.8):
     axes[-1][2].set_xlabel("u (um)")
     fig.suptitle(f"Fig. 4: the response as the stiffness fluctuation sigma grows\n({_sentence(ps[0], 'sigma')})\n"
                  f"{U_UNIT}", fontsize=10)  # fmt: skip
-    _save(fig, out / "fig4.png")
     save_npz(
         out / "fig4.npz",
         {f"u_sigma{s:g}": r.u for s, r in zip(sigmas, runs)}
@@ -138,6 +137,7 @@ def fig4(out, Omega=0.8):
         | {"tau": runs[0].tau},
         params=[p.to_dict() for p in ps],
     )
+    _save(fig, out / "fig4.png")
     rms = [float(r.summary.u_std[0]) for r in runs]
     expected = [("periodic", 1), ("quasi-periodic", None), ("chaotic", None)]
     words = ["harmonic (period-1)", "quasi-periodic", "chaotic"]
@@ -174,17 +174,17 @@ def fig5(out, Omega=0.85, bs=(0.5, 1.0, 2.0, 5.0, 10.0, 20.0)):
     labels = [
         f"b/l = {b:g}: {c.kind}" + (f" {c.period}" if c.period else "") for b, c in zip(bs, cs)
     ]
-    _save(
-        plot_phase_portraits(
-            runs, labels, title=f"Fig. 5: phase portraits as the backlash grows\n({_sentence(ps[0], 'b')})\n{U_UNIT}"
-        ),
-        out / "fig5.png",
-    )
     save_npz(
         out / "fig5.npz",
         {f"u_b{b:g}": r.u for b, r in zip(bs, runs)}
         | {f"du_b{b:g}": r.du for b, r in zip(bs, runs)},
         params=[p.to_dict() for p in ps],
+    )
+    _save(
+        plot_phase_portraits(
+            runs, labels, title=f"Fig. 5: phase portraits as the backlash grows\n({_sentence(ps[0], 'b')})\n{U_UNIT}"
+        ),
+        out / "fig5.png",
     )
     kinds = [c.kind for c in cs]
     first_chaos = next((i for i, k in enumerate(kinds) if k == "chaotic"), None)
@@ -243,10 +243,10 @@ def fig6(out, errors=(3.45, 6.5), omegas=None):
         title="Fig. 6: frequency response, two error amplitudes",
     )
     fig.axes[0].axvline(0.85, color="0.5", lw=0.8, ls=":")
-    _save(fig, out / "fig6.png")
     for e, c in zip(errors, curves):
         c.to_npz(out / f"fig6_e{e:g}.npz")
         c.to_csv(out / f"fig6_e{e:g}.csv")
+    _save(fig, out / "fig6.png")
     at = [simulate(reproduction_params(Omega=0.85, e_1=e), **SHOW) for e in errors]
     rms = [float(r.summary.u_std[0]) for r in at]
     frac = float(np.mean(curves[1].rms > curves[0].rms))
@@ -290,6 +290,12 @@ def fig7(out):
         f"Omega = {w:g}: {c.kind}" + (f" {c.period}" if c.period else "")
         for (w, *_), c in zip(FIG7, cs)
     ]
+    save_npz(
+        out / "fig7.npz",
+        {f"u_Omega{w:g}": r.u for (w, *_), r in zip(FIG7, runs)}
+        | {f"du_Omega{w:g}": r.du for (w, *_), r in zip(FIG7, runs)},
+        params=[p.to_dict() for p in ps],
+    )
     _save(
         plot_phase_portraits(
             runs,
@@ -297,12 +303,6 @@ def fig7(out):
             title=f"Fig. 7: phase portraits at six frequency ratios\n({_sentence(ps[0], 'Omega')})\n{U_UNIT}",
         ),
         out / "fig7.png",
-    )
-    save_npz(
-        out / "fig7.npz",
-        {f"u_Omega{w:g}": r.u for (w, *_), r in zip(FIG7, runs)}
-        | {f"du_Omega{w:g}": r.du for (w, *_), r in zip(FIG7, runs)},
-        params=[p.to_dict() for p in ps],
     )
     return [
         Claim(
@@ -386,5 +386,5 @@ def run(figures, out, log=print):
             + (f"; {sum(c.reproduced for c in got)} of {len(got)} claims reproduced" if got else "")
         )
     if claims:
-        (out / "claims.md").write_text(claims_markdown(claims))
+        save_text(out / "claims.md", claims_markdown(claims))
     return claims

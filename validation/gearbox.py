@@ -22,6 +22,7 @@ from gearmbs.beam import cowper_shear_coefficient, section, simply_supported_fre
 from gearmbs.beam import pinned_shaft_frequencies
 from gearmbs.gearbox import GearboxConfig, disc_on_shaft_config, lumped_pair_config
 from gearmbs.lateral import lumped_pair_matrices, secular_roots, simulate_lateral
+from gearmbs.io import save_figure, save_text
 from gearmbs.plotting import _plt
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -142,7 +143,7 @@ def shafts(plots):
     ax.legend(fontsize=7, ncol=2)
     ax.set_title("simply supported shaft: FE against closed forms")
     fig.tight_layout()
-    fig.savefig(plots / "shaft_convergence.png", dpi=120)
+    save_figure(fig, plots / "shaft_convergence.png", dpi=120)
     # Jeffcott rotor
     Ls, E, G, m = 0.6, 2.1e11, 2.1e11 / 2.6, 10.0
     cfg = _single_shaft(density=1.0, L=Ls)
@@ -181,7 +182,7 @@ def shafts(plots):
     ax.plot(W * 60 / 2 / math.pi, (Ip * W + np.sqrt((Ip * W) ** 2 + 8 * Id * k * a * a)) / (2 * Id) / 2 / math.pi, "k:", label="closed form")  # noqa: E501
     ax.plot(W * 60 / 2 / math.pi, (-Ip * W + np.sqrt((Ip * W) ** 2 + 8 * Id * k * a * a)) / (2 * Id) / 2 / math.pi, "k:")  # noqa: E501
     ax.legend()
-    fig.savefig(plots / "whirl.png", dpi=120)
+    save_figure(fig, plots / "whirl.png", dpi=120)
     # example gearbox: exudyn against the NumPy assembly
     cfg = GearboxConfig.from_toml(ROOT / "examples" / "gearbox_two_shafts.toml")
     m = gm.mbs.GearboxModel(cfg)
@@ -251,7 +252,7 @@ def nonlinear(plots, quick):
     axes[0].legend(fontsize=7)
     axes[-1].set_xlabel("t (ms)")
     fig.tight_layout()
-    fig.savefig(plots / "nonlinear_overlay.png", dpi=110)
+    save_figure(fig, plots / "nonlinear_overlay.png", dpi=110)
     # invariants of a chaotic response (pointwise agreement ends after the divergence time)
     p = gm.presets.seed_paper(Omega=1.6, T1=150.0)
     cfg = lumped_pair_config(p, BEARINGS["anisotropic"], orientation=35, phase="angle")
@@ -344,9 +345,9 @@ def run(out, quick=False):
         lines.append(f"| {c.name} | {c.measured:.2e} | {c.tolerance:.0e} | "
                      f"{'yes' if c.passed else '**no**'} | {c.detail} |")  # fmt: skip
     lines += ["", "Plots: `shaft_convergence.png`, `whirl.png`, `nonlinear_overlay.png`."]
-    (out / "report.md").write_text("\n".join(lines) + "\n")
-    (out / "results.json").write_text(json.dumps([asdict(c) | {"passed": c.passed} for c in checks],
-                                                 indent=1))  # fmt: skip
+    save_text(out / "report.md", "\n".join(lines) + "\n")
+    save_text(out / "results.json", json.dumps([asdict(c) | {"passed": c.passed} for c in checks],
+                                               indent=1))  # fmt: skip
     return checks
 
 

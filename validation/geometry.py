@@ -19,7 +19,7 @@ import numpy as np
 
 import gearmbs as gm
 from gearmbs import geometry as G
-from gearmbs.io import save_figure
+from gearmbs.io import save_figure, save_text
 from gearmbs.plotting import _plt, plot_mesh_stiffness, plot_transmission_error
 
 
@@ -209,8 +209,8 @@ def run(out):
     lines += [f"| {r['Omega']:g} | {r['typical']} | {r['geometry']} |" for r in response]
     lines += ["", "![](mesh_stiffness.png)", "", "![](transmission_error.png)", "",
               "![](pe_vs_iso.png)", ""]  # fmt: skip
-    (out / "report.md").write_text("\n".join(lines))
-    (out / "results.json").write_text(json.dumps(
+    save_text(out / "report.md", "\n".join(lines))
+    save_text(out / "results.json", json.dumps(
         {"convergence": conv, "against_iso": iso_rows, "te": te_rows, "seed": seed_rows, "seed_response": response, "ross": ross,
          "checks": [{"name": n, "measured": v, "tolerance": t} for n, v, t in checks]},
         indent=1, default=float))  # fmt: skip

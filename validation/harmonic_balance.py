@@ -19,7 +19,7 @@ from scipy.optimize import brentq
 import gearmbs as gm
 from gearmbs import periodic
 from gearmbs.excitation import error_forcing_harmonics
-from gearmbs.io import save_figure
+from gearmbs.io import save_figure, save_text
 
 SOFT = gm.DimensionlessParams(zeta=0.05, Omega=0.5, F0=0.1, b=1.0, error=[(0.02, 0.0)])
 PD_CASE = gm.DimensionlessParams(zeta=0.02, Omega=1.5, F0=0.5, b=0.2, stiffness=[(0.3, 0.0)],
@@ -295,11 +295,11 @@ def run(out):
               f"is stable: median {gb['batch_ptp_rel_median']:.1e}, max {gb['batch_ptp_rel_max']:.1e} "
               f"(relative); at {gb['batch_unstable']} speeds past the period doubling the integration "
               "settles elsewhere, as the Floquet multipliers say it must.", "", "![](gearbox_branch.png)", ""]
-    (out / "report.md").write_text("\n".join(lines))
-    (out / "results.json").write_text(json.dumps({"linear": lin, "convergence": conv, "shooting": shoot,
-                                                  "floquet": fl, "mathieu": ma, "folds": fold, "pd": pd,
-                                                  "gearbox": gb},
-                                                 indent=1, default=float))  # fmt: skip
+    save_text(out / "report.md", "\n".join(lines))
+    save_text(out / "results.json", json.dumps({"linear": lin, "convergence": conv, "shooting": shoot,
+                                                "floquet": fl, "mathieu": ma, "folds": fold, "pd": pd,
+                                                "gearbox": gb},
+                                               indent=1, default=float))  # fmt: skip
     return checks
 
 

@@ -20,6 +20,7 @@ import numpy as np
 
 import gearmbs as gm
 from gearmbs.analysis import classify_many
+from gearmbs.io import save_text
 
 ERROR = [(3.45, 0.0), (0.26, math.pi), (0.45, 0.0)]
 FIG7 = {
@@ -153,8 +154,7 @@ def main():
         fig4_quasi_periodic_search=fig4_qp,
         wall_time_total_s=time.perf_counter() - t_start,
     )
-    with open(args.out, "w") as fh:
-        json.dump(summary, fh, indent=1, default=float)
+    save_text(args.out, json.dumps(summary, indent=1, default=float))
     for r in rows[:15]:
         print(r)
     print("sets reproducing each Fig. 7 claim:", summary["fig7_per_claim"], "of", len(rows))
