@@ -22,6 +22,12 @@ def _jsonable(obj):
     return obj
 
 
+def _umask():
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def refuse_unsafe_target(path):
     """Refuse to write `path` when it is a symbolic link or exists as anything but a file.
 
@@ -53,6 +59,7 @@ def atomic_path(path):
     refuse_unsafe_target(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
     os.close(fd)
+    os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's 0600 is for the temporary name only
     try:
         yield Path(tmp)
         refuse_unsafe_target(path)  # a link put there while we wrote is refused too
