@@ -40,7 +40,7 @@ DRIVES = ("torque", "speed")
 
 
 def _num(key, value, minimum=None, strict=False):
-    if isinstance(value, bool):
+    if isinstance(value, (bool, str, bytes)):  # "0.3" is a slip in the file, not a number
         raise GearParameterError(key, value, "a number")
     try:
         v = float(value)
@@ -96,7 +96,7 @@ class Shaft:
                                      f"< outer_diameter = {self.outer_diameter}")  # fmt: skip
         _set(self, "inner_diameter", di)
         if (isinstance(self.elements, bool) or not isinstance(self.elements, numbers.Real)
-                or int(self.elements) != self.elements):  # fmt: skip
+                or not math.isfinite(self.elements) or int(self.elements) != self.elements):  # fmt: skip
             raise GearParameterError(f"{key}.elements", self.elements, "a positive integer")
         if self.elements < 1:
             raise GearParameterError(f"{key}.elements", self.elements, "a positive integer")
@@ -105,6 +105,9 @@ class Shaft:
         G = self.E / 2.6 if self.G is None else self.G
         _set(self, "G", _num(f"{key}.G", G, 0.0, strict=True))
         _set(self, "density", _num(f"{key}.density", self.density, 0.0, strict=True))
+        warn_unusual(f"{key}.length", self.length, 1e-3, 30.0, "m", "a shaft length")
+        warn_unusual(f"{key}.outer_diameter", self.outer_diameter, 1e-3, 5.0, "m",
+                     "a shaft diameter")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -186,6 +189,19 @@ class GearSpec:
             _set(self, "position", _num(f"{key}.position", self.position))
         if self.face_width is not None:
             _set(self, "face_width", _num(f"{key}.face_width", self.face_width, 0.0, strict=True))
+        if self.module is not None:
+            warn_unusual(f"{key}.module", self.module, 5e-5, 0.1, "m", "a gear module")
+        warn_unusual(f"{key}.pitch_diameter", self.pitch_diameter, 1e-3, 20.0, "m",
+                     "a pitch diameter")  # fmt: skip
+        if self.face_width is not None:
+            warn_unusual(f"{key}.face_width", self.face_width, 5e-4, 2.0, "m", "a face width")
+            # a gear weighs about a steel disc of its pitch diameter and face width (hub and
+            # web make it 0.3 to 3 times that): far more or less is a unit slip
+            disc = 7850.0 * math.pi / 4 * self.pitch_diameter ** 2 * self.face_width
+            warn_unusual(f"{key}.mass", self.mass, disc / 30.0, disc * 30.0, "kg",
+                         f"this gear (a steel disc of its size weighs {disc:.3g} kg)")  # fmt: skip
+        else:
+            warn_unusual(f"{key}.mass", self.mass, 1e-4, 1e5, "kg", "a gear mass")
 
     @property
     def pitch_radius(self):
@@ -244,6 +260,10 @@ class BearingSpec:
                 raise GearParameterError(f"{key}.position", None,
                                          f"an axial position (m) on shaft {self.shaft!r}")  # fmt: skip
             _set(self, "position", _num(f"{key}.position", self.position))
+        if not self.rigid:
+            for n in ("kxx", "kyy"):
+                warn_unusual(f"{key}.{n}", getattr(self, n), 1e4, 1e15, "N/m",
+                             "a bearing stiffness")  # fmt: skip
 
     @property
     def K(self):
@@ -330,6 +350,8 @@ class MeshSpec:
             raise GearParameterError(f"{key}.driven", self.driven, "a gear other than `driving`")
         warn_unusual(f"{key}.stiffness", self.stiffness, 1e6, 1e11, "N/m", "a mean mesh stiffness")
         warn_unusual(f"{key}.backlash", self.backlash, 1e-7, 1e-3, "m", "a half backlash")
+        warn_unusual(f"{key}.error_mean", self.error_mean, 1e-8, 1e-3, "m",
+                     "a mean transmission error")  # fmt: skip
         for a, _ in self.error:
             warn_unusual(f"{key}.error", a, 1e-8, 1e-3, "m", "a transmission-error harmonic")
 
@@ -379,6 +401,8 @@ class Operation:
 
     def __post_init__(self):
         _set(self, "input_speed", _num("operation.input_speed", self.input_speed, 0.0))
+        warn_unusual("operation.input_speed", self.input_speed, 0.1, 2e4, "rad/s",
+                     "an input speed (2e4 rad/s is 190 000 rpm)")  # fmt: skip
         if self.input_torque is not None:
             _set(self, "input_torque", _num("operation.input_torque", self.input_torque))
         if self.drive is None:
@@ -505,7 +529,7 @@ def _build(cls, table, entry, index):
             raise GearParameterError(f"{where}.{r}", None, "a value (required key)")
     for k in ("stiffness_harmonics", "error"):
         if k in entry and cls is MeshSpec:
-            entry[k] = tuple(tuple(h) for h in entry[k])
+            entry[k] = as_harmonics(entry[k], f"meshes[{entry['name']}].{k}")
     return cls(**entry)
 
 
@@ -637,6 +661,15 @@ class GearboxConfig:
                 raise GearParameterError(f"{key}.driven", m.driven,
                                          f"a gear with the pressure angle of {m.driving!r} "
                                          f"({g1.pressure_angle} deg)")  # fmt: skip
+            for n in self.meshes[:self.meshes.index(m)]:  # one partner per direction of a gear
+                for g in {m.driving, m.driven} & {n.driving, n.driven}:
+                    here = m.orientation + (0.0 if g == m.driving else 180.0)
+                    there = n.orientation + (0.0 if g == n.driving else 180.0)
+                    if abs((here - there + 180.0) % 360.0 - 180.0) < 1e-6:
+                        raise GearParameterError(f"{key}.orientation", m.orientation,
+                                                 f"a direction from gear {g!r} other than that "
+                                                 f"of mesh {n.name!r} (both partners would sit "
+                                                 "at the same place)")  # fmt: skip
             a = g1.pitch_radius + g2.pitch_radius
             if m.centre_distance is not None and not math.isclose(
                 m.centre_distance, a, rel_tol=1e-6
@@ -644,6 +677,14 @@ class GearboxConfig:
                 raise GearParameterError(f"{key}.centre_distance", m.centre_distance,
                                          f"the sum of the pitch radii, {a:.6g} m "
                                          "(profile-shifted pairs are not modelled)")  # fmt: skip
+        for i, g in enumerate(self.gears):
+            other = next((h for h in self.gears[:i] if g.shaft is not None and h.shaft == g.shaft
+                          and abs(h.position - g.position) <= 1e-9 * shafts[g.shaft].length),
+                         None)  # fmt: skip
+            if other is not None:
+                raise GearParameterError(f"gears[{g.name}].position", g.position,
+                                         f"a place on shaft {g.shaft!r} not taken by gear "
+                                         f"{other.name!r}")  # fmt: skip
         self._carriers_and_senses()
         op = self.operation
         for role in ("input", "load"):
