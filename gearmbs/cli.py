@@ -40,6 +40,8 @@ def _phase(text):
     if tail == "":
         return factor * math.pi
     if tail.startswith("/"):
+        if float(tail[1:]) == 0:
+            raise ValueError(f"phase {text!r}: division by zero")
         return factor * math.pi / float(tail[1:])
     raise ValueError(f"phase {text!r}: a number, pi, -pi, x*pi or pi/x")
 
@@ -52,8 +54,11 @@ def _harmonics(text):
             continue
         amp, _, ph = item.partition(":")
         try:
-            out.append((float(amp), _phase(ph or "0")))
-        except ValueError as exc:
+            pair = (float(amp), _phase(ph or "0"))
+            if not all(map(math.isfinite, pair)):
+                raise ValueError(f"{item.strip()!r} is not finite")
+            out.append(pair)
+        except (ValueError, ZeroDivisionError) as exc:
             raise ValueError(
                 f"`--error` = {text!r} is not allowed: comma-separated "
                 f"amplitude:phase pairs such as '3.45:0,0.26:pi' ({exc})"
@@ -125,6 +130,42 @@ def _prepare_out(path):
     return p
 
 
+#: integer flags and their smallest allowed value
+INT_FLAGS = {"periods": 1, "transient": 0, "steps": 4, "num": 1, "workers": 1, "harmonics": 1,
+             "nu": 1, "sweep": 0, "steps_per_period": 4}  # fmt: skip
+#: float flags that must be finite (and those that must be > 0)
+FLOAT_FLAGS = ("zeta", "Omega", "F0", "b", "sigma", "start", "stop", "step", "max_speed",
+               "torque")  # fmt: skip
+POSITIVE_FLAGS = ("step", "max_speed")
+
+
+def check_args(args):
+    """Refuse nonsense flags before anything runs or any folder is touched (one line, exit 2)."""
+    for name, low in INT_FLAGS.items():
+        v = getattr(args, name, None)
+        if v is not None and v < low:
+            raise CLIError(f"--{name.replace('_', '-')} {v}: must be >= {low}")
+    for name in FLOAT_FLAGS:
+        v = getattr(args, name, None)
+        if v is None:
+            continue
+        if not math.isfinite(v):
+            raise CLIError(f"--{name.replace('_', '-')} {v}: must be a finite number")
+        if name in POSITIVE_FLAGS and v <= 0:
+            raise CLIError(f"--{name.replace('_', '-')} {v}: must be > 0")
+    if (args.command == "response" or (args.command == "sweep" and args.num > 1)) \
+            and args.start == args.stop:  # fmt: skip
+        raise CLIError(f"--start and --stop are both {args.stop}: give a range")
+
+
+def _int_option(where, value, low):
+    """An integer option of a TOML file: refused (not truncated) unless a whole number >= low."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or value != int(value) or value < low:  # fmt: skip
+        raise CLIError(f"{where} = {value!r}: must be a whole number >= {low}")
+    return int(value)
+
+
 def build_params(args):
     """DimensionlessParams (and the physical set, if any) from preset, config and flags."""
     import dataclasses
@@ -135,7 +176,15 @@ def build_params(args):
     preset = args.preset or cfg.get("preset")
     physical = None
     if preset:
-        physical = gm.presets.get(preset, **cfg.get("preset_overrides", {}))
+        where = "--preset" if args.preset else f"--config {args.config}: `preset`"
+        if not isinstance(preset, str) or preset not in gm.presets.PRESETS:
+            raise CLIError(f"{where} = {preset!r} is not allowed: one of "
+                           f"{sorted(gm.presets.PRESETS)}")  # fmt: skip
+        overrides = cfg.get("preset_overrides", {})
+        if not isinstance(overrides, dict):
+            raise CLIError(f"--config {args.config}: `preset_overrides` = {overrides!r} must be a "
+                           "table of the preset's keys ([preset_overrides] in TOML)")  # fmt: skip
+        physical = gm.presets.get(preset, **overrides)
         p = physical.dimensionless()
     else:
         p = gm.DimensionlessParams(
@@ -457,8 +506,8 @@ def cmd_mesh_stiffness(args):
     pair, opts = geometry.pair_from_dict(cfg)
     torque = args.torque if args.torque is not None else opts.get("torque", 0.0)
     method = args.method or opts.get("method", "both")
-    samples = int(opts.get("samples", 256))
-    nh = int(opts.get("harmonics", 10))
+    samples = _int_option(f"--config {args.config}: `samples`", opts.get("samples", 256), 16)
+    nh = _int_option(f"--config {args.config}: `harmonics`", opts.get("harmonics", 10), 1)
     methods = ["potential-energy", "iso6336"] if method == "both" else [method]
     out = Path(args.out)
     results = [pair.mesh_stiffness(m, torque=torque or None, samples=samples, harmonics=nh)
@@ -720,6 +769,7 @@ def main(argv=None):
         return interrupt_exit_code()
 
     try:
+        check_args(args)
         if hasattr(args, "out"):
             folder = _prepare_out(args.out)
             run = RunFolder(folder, signature).lock()

@@ -189,6 +189,12 @@ class GearSpec:
             _set(self, "position", _num(f"{key}.position", self.position))
         if self.face_width is not None:
             _set(self, "face_width", _num(f"{key}.face_width", self.face_width, 0.0, strict=True))
+        if isinstance(self.tip_relief, dict):  # checked here, used when geometry sets k(t)
+            check_keys(self.tip_relief, ("amount", "length", "shape"), f"{key}.tip_relief")
+            for k in ("amount", "length"):
+                if k not in self.tip_relief:
+                    raise GearParameterError(f"{key}.tip_relief.{k}", None,
+                                             "a value in m (required)")  # fmt: skip
         if self.module is not None:
             warn_unusual(f"{key}.module", self.module, 5e-5, 0.1, "m", "a gear module")
         warn_unusual(f"{key}.pitch_diameter", self.pitch_diameter, 1e-3, 20.0, "m",

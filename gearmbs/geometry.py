@@ -1065,6 +1065,9 @@ def gear_from_dict(table, where="gear"):
     tr = t.get("tip_relief")
     if isinstance(tr, dict):
         check_keys(tr, ("amount", "length", "shape"), f"{where}.tip_relief")
+        for k in ("amount", "length"):
+            if k not in tr:
+                raise GearParameterError(f"{where}.tip_relief.{k}", None, "a value in m (required)")
         t["tip_relief"] = TipRelief(**tr)
     try:
         return SpurGear(**t)

@@ -99,9 +99,19 @@ def save_npz(path, arrays, **metadata):
 
 def load_npz(path):
     """Read a file written by :func:`save_npz`: returns ``(arrays, metadata)``."""
-    with np.load(path, allow_pickle=False) as data:
-        arrays = {k: data[k] for k in data.files if k != "metadata"}
-        meta = json.loads(str(data["metadata"]))
+    import zipfile
+
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if not hasattr(data, "files") or "metadata" not in data.files:
+                raise ValueError("no `metadata` entry")
+            arrays = {k: data[k] for k in data.files if k != "metadata"}
+            meta = json.loads(str(data["metadata"]))
+    except (ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise GearParameterError("path", str(path), f"an .npz file written by gearmbs ({exc})") from None
+    if not isinstance(meta, dict):
+        raise GearParameterError("path", str(path), "an .npz file written by gearmbs (its metadata "
+                                 "is not a JSON object)")  # fmt: skip
     return arrays, meta
 
 

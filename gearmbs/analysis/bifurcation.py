@@ -103,7 +103,16 @@ class Bifurcation:
         from ..io import load_npz
         from ..params import DimensionlessParams
 
-        a, meta = load_npz(path)
+        try:
+            a, meta = load_npz(path)
+            missing = [k for k in ("name", "direction", "base") if k not in meta] + [
+                k for k in ("values", "points", "points_du", "rms") if k not in a]  # fmt: skip
+        except (KeyError, TypeError) as exc:  # load_npz names a file that is no gearmbs .npz
+            raise GearParameterError("path", str(path), f"a sweep written by Bifurcation.to_npz "
+                                     f"({type(exc).__name__}: {exc})") from None  # fmt: skip
+        if missing:
+            raise GearParameterError("path", str(path), "a sweep written by Bifurcation.to_npz "
+                                     f"(it has no {', '.join(missing)})")  # fmt: skip
         base = meta["base"]
         base = DimensionlessParams(**{k: (tuple(map(tuple, v)) if k in ("stiffness", "error") else v)
                                       for k, v in base.items()})  # fmt: skip
@@ -315,6 +324,9 @@ def bifurcation(
 
 
 def _check_resume(resume, name, direction, p, values_sorted, settings, tangent):
+    if not isinstance(resume, Bifurcation):
+        raise GearParameterError("resume", resume, "a partial Bifurcation (SweepInterrupted's "
+                                 "`partial`, or Bifurcation.from_npz of a partial sweep) or None")  # fmt: skip
     """A partial sweep can be continued only with the same parameters, values and settings."""
     same = (resume.name == name and resume.direction == direction and resume.base == p
             and resume.planned is not None and len(resume.planned) == len(values_sorted)
