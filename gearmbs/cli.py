@@ -153,6 +153,13 @@ def check_args(args):
             raise CLIError(f"--{name.replace('_', '-')} {v}: must be a finite number")
         if name in POSITIVE_FLAGS and v <= 0:
             raise CLIError(f"--{name.replace('_', '-')} {v}: must be > 0")
+    if getattr(args, "error", None) is not None:
+        _harmonics(args.error)
+    if getattr(args, "preset", None) is not None:
+        from gearmbs.presets import PRESETS
+
+        if args.preset not in PRESETS:
+            raise CLIError(f"--preset = {args.preset!r} is not allowed: one of {sorted(PRESETS)}")
     if (args.command == "response" or (args.command == "sweep" and args.num > 1)) \
             and args.start == args.stop:  # fmt: skip
         raise CLIError(f"--start and --stop are both {args.stop}: give a range")
