@@ -163,6 +163,119 @@ def check_args(args):
     if (args.command == "response" or (args.command == "sweep" and args.num > 1)) \
             and args.start == args.stop:  # fmt: skip
         raise CLIError(f"--start and --stop are both {args.stop}: give a range")
+    if args.command in ("simulate", "sweep", "response"):
+        nbytes, seconds, knob = estimate_run(args)
+        guard_resources(f"`{args.command}`", nbytes, seconds, knob)
+
+
+#: bytes per recorded RK4 step of `simulate`: tau, u, du and the physical t, q, x, force
+#: (7 float64), the spectrum's complex FFT (16) and the figure's copies (about 4 more);
+#: measured 31 B per step for the arrays alone (8000 periods: 63 MiB)
+SIMULATE_BYTES_PER_STEP = 96
+#: fixed RK4 steps per second of the numba kernel (measured 3.3e7: 20000 periods of 256
+#: steps in 0.156 s on a 2-core machine); only for the time estimate
+RK4_STEPS_PER_SECOND = 3e7
+#: bytes per section point of a sweep (u and du'), plus 16 float64 summaries per value
+SWEEP_BYTES = (16, 16 * 8)
+#: bytes per (2H + 1)^2 of the harmonic balance (Jacobians, FFT matrices): measured
+#: 189 MiB for H = 400, 49 MiB for H = 200 (310 B per (2H + 1)^2)
+HB_BYTES_PER_H2 = 320
+#: bytes per sample of `mesh-stiffness` (both methods and the loaded TE): measured
+#: 114 MiB for 8192 samples (14.3 KiB each), 0.2 ms each
+MESH_BYTES_PER_SAMPLE, MESH_SECONDS_PER_SAMPLE = 16 * 1024, 2e-4
+#: longest run started without asking for fewer points (an hour): the numba kernels answer
+#: Ctrl-C only between calls, so a longer single integration could not be stopped cleanly
+MAX_SECONDS = 3600.0
+
+
+def machine_memory():
+    """``(available, total)`` bytes of RAM (Linux ``/proc/meminfo``; else sysconf)."""
+    try:
+        info = {}
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                k, _, v = line.partition(":")
+                info[k] = int(v.split()[0]) * 1024
+        return info.get("MemAvailable", info["MemFree"]), info["MemTotal"]
+    except (OSError, KeyError, ValueError, IndexError):
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+        return total, total
+
+
+def _size(nbytes):
+    for unit, scale in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+        if nbytes >= scale:
+            return f"{nbytes / scale:.3g} {unit}"
+    return f"{nbytes / 1024:.3g} KiB"
+
+
+def _duration(seconds):
+    for unit, scale in (("days", 86400), ("h", 3600), ("min", 60)):
+        if seconds >= scale:
+            return f"{seconds / scale:.3g} {unit}"
+    return f"{seconds:.3g} s"
+
+
+def guard_resources(what, nbytes, seconds, knob):
+    """Refuse a run whose memory estimate exceeds the machine's free memory, or whose time
+    estimate exceeds :data:`MAX_SECONDS`, naming the figures and the flag to turn; say the
+    time estimate of a run longer than a minute."""
+    avail, total = machine_memory()
+    if nbytes > avail:
+        raise CLIError(f"{what} needs about {_size(nbytes)} of memory and this machine has "
+                       f"{_size(avail)} free ({_size(total)} in all): {knob}")  # fmt: skip
+    if seconds is not None and seconds > MAX_SECONDS:
+        raise CLIError(f"{what} would take about {_duration(seconds)} (more than "
+                       f"{_duration(MAX_SECONDS)}): {knob}")  # fmt: skip
+    if seconds is not None and seconds > 60:
+        print(f"gearmbs: {what}: about {_duration(seconds)} (estimate), {_size(nbytes)} of memory",
+              file=sys.stderr)  # fmt: skip
+
+
+def estimate_run(args):
+    """Memory (bytes) and time (s) of a `simulate` or `sweep` from its flags, before it runs."""
+    steps = args.steps
+    if args.command == "simulate":
+        recorded = args.periods * steps + 1
+        classify = max(args.periods, 200) + args.transient  # classify integrates it again
+        seconds = (args.transient * steps + recorded + classify * steps) / RK4_STEPS_PER_SECOND
+        return (recorded * SIMULATE_BYTES_PER_STEP, seconds,
+                "fewer --periods (or --steps per period)")  # fmt: skip
+    if args.command == "sweep":
+        per_value = args.periods * SWEEP_BYTES[0] + SWEEP_BYTES[1]
+        seconds = args.num * (args.transient + args.periods) * steps / RK4_STEPS_PER_SECOND
+        seconds *= (2 if args.lyapunov else 1) / max(args.workers, 1)
+        return args.num * per_value, seconds, "fewer values (--num), --periods or --transient"
+    if args.command == "response":
+        hb = HB_BYTES_PER_H2 * (2 * args.harmonics + 1) ** 2
+        return hb, None, "fewer --harmonics"
+    return 0, None, ""
+
+
+def gearbox_estimate(cfg, args):
+    """Memory (bytes) of a gearbox command from the description, before anything is built.
+
+    The assembly holds dense M, K, C, G and the eigen solver's copies (6 matrices of
+    n x n float64, n = 6 per node); `campbell` keeps n frequencies and labels per speed;
+    `simulate` stores two samples per step of the exudyn sensors (7 columns each for the
+    position and velocity of every node carrying a sensor) and two n-wide histories.
+    """
+    nodes = sum(s.elements + 1 for s in cfg.shafts) + len(cfg.gears) + len(cfg.bearings)
+    n = 6 * nodes
+    nbytes = 6 * 8 * n * n
+    knob = "fewer shaft elements (`elements` in the file)"
+    if args.action == "campbell":
+        nbytes += args.num * n * (8 * 3 + 64)
+        knob = "fewer speeds (--num) or " + knob
+    elif args.action == "simulate":
+        samples = 2 * (args.periods + args.transient) * args.steps_per_period + 1
+        carriers = len(cfg.shafts) + sum(g.shaft is None for g in cfg.gears)
+        nbytes += samples * 8 * (2 * 7 * carriers + 2 * n)
+        knob = "fewer --periods, --transient or --steps-per-period, or " + knob
+    elif args.action == "response":
+        nbytes += HB_BYTES_PER_H2 * (2 * args.harmonics + 1) ** 2
+        knob = "fewer --harmonics, or " + knob
+    return nbytes, knob
 
 
 def _int_option(where, value, low):
@@ -452,6 +565,8 @@ def cmd_gearbox(args):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = GearboxConfig.from_toml(args.config)
+    nbytes, knob = gearbox_estimate(cfg, args)
+    guard_resources(f"`gearbox {args.action}`", nbytes, None, knob)
     if args.action == "modes":
         m = gm.mbs.GearboxModel(cfg, mesh="linear")
         md = m.modes()
@@ -515,6 +630,8 @@ def cmd_mesh_stiffness(args):
     method = args.method or opts.get("method", "both")
     samples = _int_option(f"--config {args.config}: `samples`", opts.get("samples", 256), 16)
     nh = _int_option(f"--config {args.config}: `harmonics`", opts.get("harmonics", 10), 1)
+    guard_resources("`mesh-stiffness`", samples * MESH_BYTES_PER_SAMPLE,
+                    samples * MESH_SECONDS_PER_SAMPLE, "fewer `samples` in the file")  # fmt: skip
     methods = ["potential-energy", "iso6336"] if method == "both" else [method]
     out = Path(args.out)
     results = [pair.mesh_stiffness(m, torque=torque or None, samples=samples, harmonics=nh)

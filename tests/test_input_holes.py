@@ -182,3 +182,84 @@ def test_sweep_files_and_resume_arguments_are_checked(tmp_path):
     p = gm.DimensionlessParams(zeta=0.05, Omega=0.8, F0=0.5, b=1.0)
     with pytest.raises(gm.GearParameterError, match="`resume`"):
         bifurcation(p, "Omega", [0.8, 0.9], resume="x", periods=5, transient=5)
+
+
+# ---- resource guards ---------------------------------------------------------------------
+
+GIB = 2**30
+
+
+def _figure(err):
+    """The memory figure of a refusal, in bytes ('needs about 229 GiB of memory')."""
+    import re
+
+    value, unit = re.search(r"needs about ([\d.e+]+) (KiB|MiB|GiB|TiB)", err).groups()
+    return float(value) * {"KiB": 2**10, "MiB": 2**20, "GiB": 2**30, "TiB": 2**40}[unit]
+
+
+@pytest.mark.parametrize("argv, lower_bound, knob", [
+    # the recorded history alone: 7 float64 per step, 1e7 periods x 256 steps
+    (["simulate", "--periods", "10000000"], 7 * 8 * 256e7, "--periods"),
+    # one (2H + 1)^2 float64 Jacobian of the harmonic balance
+    (["response", "--harmonics", "100000"], 8 * 200001.0**2, "--harmonics"),
+    # the Poincare points: u and du' per recorded period per value
+    (["sweep", "--num", "100000000"], 16 * 100 * 1e8, "--num"),
+])  # fmt: skip
+def test_runs_beyond_the_machine_are_refused_with_the_figure(tmp_path, capsys, monkeypatch,
+                                                             argv, lower_bound, knob):
+    """Before: these started and tried 19 GiB to 1.5 TiB. The figure reported is at least
+    the closed-form size of what the result must hold, and the flag to turn is named."""
+    import time
+
+    import gearmbs.cli as cli
+
+    monkeypatch.setattr(cli, "machine_memory", lambda: (16 * GIB, 16 * GIB))
+    t0 = time.perf_counter()
+    err = _one_line_exit_2(argv + ["--out", str(tmp_path / "o")], capsys, knob)
+    assert time.perf_counter() - t0 < 2.0  # refused up front, nothing ran
+    assert lower_bound <= _figure(err) <= 50 * lower_bound  # the measured models: 4 to 40x
+
+
+def test_a_transient_of_hours_is_refused_with_the_estimate(tmp_path, capsys):
+    """Before: --transient 1e9 just ran (about 5 h in one numba call, deaf to Ctrl-C)."""
+    err = _one_line_exit_2(["simulate", "--transient", "1000000000", "--out", str(tmp_path)],
+                           capsys, "would take about")  # fmt: skip
+    assert "--transient" in err or "--periods" in err
+
+
+@pytest.mark.parametrize("elements, action, extra, lower_bound", [
+    (100000, "modes", [], 2 * 8 * (6 * 2 * 100001.0) ** 2),     # dense M and K
+    (8, "campbell", ["--num", "10000000"], 8 * 1e7 * 6 * 18),    # a frequency per mode
+    (8, "simulate", ["--periods", "100000000"], 8 * 1e8 * 256 * 6 * 18),  # one sample per step
+])  # fmt: skip
+def test_gearbox_runs_beyond_the_machine_are_refused(tmp_path, capsys, monkeypatch, elements,
+                                                     action, extra, lower_bound):
+    import gearmbs.cli as cli
+
+    monkeypatch.setattr(cli, "machine_memory", lambda: (16 * GIB, 16 * GIB))
+    cfg = tmp_path / "g.toml"
+    cfg.write_text(GEARBOX.read_text().replace("elements = 8", f"elements = {elements}"))
+    err = _one_line_exit_2(["gearbox", str(cfg), action] + extra + ["--out", str(tmp_path / "o")],
+                           capsys, "needs about")  # fmt: skip
+    assert lower_bound <= _figure(err) <= 50 * lower_bound  # the measured models: 4 to 40x
+
+
+def test_mesh_stiffness_samples_beyond_the_machine_are_refused(tmp_path, capsys, monkeypatch):
+    import gearmbs.cli as cli
+
+    monkeypatch.setattr(cli, "machine_memory", lambda: (16 * GIB, 16 * GIB))
+    cfg = tmp_path / "pair.toml"
+    cfg.write_text("samples = 100000000\n" + PAIR.read_text())
+    err = _one_line_exit_2(["mesh-stiffness", str(cfg), "--out", str(tmp_path / "o")], capsys,
+                           "samples")  # fmt: skip
+    assert _figure(err) >= 8 * 1e8 * 4  # at least angle, k, pairs and TE per sample
+
+
+def test_the_default_runs_pass_the_guards():
+    """The control: the README's default runs need little and are not refused."""
+    import gearmbs.cli as cli
+
+    for argv in (["simulate"], ["sweep"], ["response"]):
+        args = cli.make_parser().parse_args(argv)
+        nbytes, seconds, _ = cli.estimate_run(args)
+        assert nbytes < 256 * 2**20 and (seconds is None or seconds < 60)
