@@ -5,7 +5,7 @@ errors that name the key (unknown keys get a suggestion). It imports neither exu
 numba; :mod:`gearmbs.lateral` assembles its matrices and :mod:`gearmbs.mbs.gearbox`
 builds it into exudyn.
 
-Conventions (see ``shared/notes/lateral-torsional.md``): SI units, angles in degrees in
+Conventions (the README's "Gearboxes" section): SI units, angles in degrees in
 the description (radians inside), every shaft along +z, transverse plane (x, y), all
 rotation angles about +z. The input carrier turns counter-clockwise; each mesh reverses
 the sense. Line of centres of a mesh at ``orientation`` from +x, from the driving to the

@@ -401,3 +401,27 @@ def test_an_interrupt_turned_into_another_error_is_reported_as_interrupted(tmp_p
     assert cli.main(SIM + ["--out", str(out)]) == 130
     assert read_manifest(out)["status"] == "interrupted"
     assert "USER FUNCTION" not in capsys.readouterr().err
+
+
+# ---- words that belong to the project ----------------------------------------------------
+
+
+def test_docstrings_and_help_cite_no_work_items_or_files_outside_the_repository():
+    """Module docstrings (the validation modules' --help) cite the literature or the
+    repository's own files, never our issue numbers or notes outside the repository."""
+    import ast
+    import re
+
+    root = Path(__file__).resolve().parents[1]
+    bad = re.compile(r"\bissues? #?\d+|shared/notes|\.\./shared")
+    found = []
+    for path in sorted(root.glob("gearmbs/**/*.py")) + sorted(root.glob("validation/*.py")):
+        tree = ast.parse(path.read_text())
+        for node in [tree] + [n for n in ast.walk(tree)
+                              if isinstance(n, (ast.FunctionDef, ast.ClassDef))]:  # fmt: skip
+            doc = ast.get_docstring(node) or ""
+            found += [f"{path.relative_to(root)}: {m.group()}" for m in bad.finditer(doc)]
+    help_text = cli.make_parser().format_help() + "".join(
+        sp.format_help() for sp in cli.make_parser()._subparsers._group_actions[0].choices.values())
+    found += [f"gearmbs --help: {m.group()}" for m in bad.finditer(help_text)]
+    assert found == []

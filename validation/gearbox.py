@@ -1,4 +1,6 @@
-"""Validation of the lateral-torsional gearbox models (issue 7).
+"""Validation of the lateral-torsional gearbox models against closed forms (Timoshenko
+beam frequencies of a simply supported shaft, the Jeffcott rotor's whirl) and an independent
+NumPy assembly.
 
 ``python -m validation.gearbox --out validation/gearbox-report`` writes ``report.md``,
 ``results.json`` and plots. Each check compares against a closed form or an independent

@@ -1,4 +1,5 @@
-"""Validation of the mesh stiffness and transmission error from geometry (issue 10).
+"""Validation of the mesh stiffness and transmission error from geometry: the
+potential-energy method (Ma et al. 2014) against ISO 6336-1 Method B and published examples.
 
 ``python -m validation.geometry --out validation/geometry-report`` writes ``report.md``,
 ``results.json`` and figures: convergence of the energy integrals and of the sampling,

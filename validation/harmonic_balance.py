@@ -1,4 +1,5 @@
-"""Validation of harmonic balance, continuation and Floquet stability (issue 9).
+"""Validation of harmonic balance, continuation and Floquet stability against the linear
+closed form, shooting on time integration and the Mathieu stability chart.
 
 ``python -m validation.harmonic_balance --out validation/hb-report`` writes ``report.md``,
 ``results.json`` and the branch figure (about a minute). Fast subset:
