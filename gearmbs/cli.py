@@ -759,7 +759,9 @@ def make_parser():
     k.set_defaults(func=cmd_mesh_stiffness)
     for sp in sub.choices.values():
         sp.add_argument("--overwrite", action="store_true",
-                        help="replace the files of another run in --out (by default refused)")  # fmt: skip
+                        help="remove the files another run's manifest lists in --out before "
+                        "writing (by default refused; files no manifest lists are never "
+                        "removed)")  # fmt: skip
     return ap
 
 

@@ -108,7 +108,8 @@ def load_npz(path):
             arrays = {k: data[k] for k in data.files if k != "metadata"}
             meta = json.loads(str(data["metadata"]))
     except (ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise GearParameterError("path", str(path), f"an .npz file written by gearmbs ({exc})") from None
+        raise GearParameterError("path", str(path),
+                                 f"an .npz file written by gearmbs ({exc})") from None
     if not isinstance(meta, dict):
         raise GearParameterError("path", str(path), "an .npz file written by gearmbs (its metadata "
                                  "is not a JSON object)")  # fmt: skip

@@ -243,7 +243,8 @@ def test_check_manifest_opens_only_regular_files_inside_the_folder(tmp_path):
     (tmp_path / "outside.csv").write_text("x\n1\n")
     (out / "zero").symlink_to("/dev/zero")
     files = {name: {"bytes": 1, "sha256": "0"} for name in
-             ("/dev/zero", "zero", "sub", "../outside.csv", str(tmp_path / "outside.csv"))}  # fmt: skip
+             ("/dev/zero", "zero", "sub", "../outside.csv",
+              str(tmp_path / "outside.csv"))}  # fmt: skip
     (out / MANIFEST).write_text(json.dumps({"status": "complete", "files": files}))
     problems = check_manifest(out)  # returns at once: nothing above is read
     assert len(problems) == 5
@@ -393,7 +394,7 @@ def test_an_interrupt_turned_into_another_error_is_reported_as_interrupted(tmp_p
         try:
             os.kill(os.getpid(), signal.SIGINT)
         except KeyboardInterrupt:
-            raise RuntimeError("Error in Python USER FUNCTION\n(multi-line exudyn message)") from None
+            raise RuntimeError("Error in Python USER FUNCTION\n(exudyn's message)") from None
         return 0
 
     monkeypatch.setattr(cli, "cmd_simulate", work)

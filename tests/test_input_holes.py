@@ -2,7 +2,6 @@
 likely unit slip is a named warning (issue 18, "input holes"). Every case here raised a
 traceback, ran on nonsense, or named the wrong key before."""
 
-import copy
 import math
 import warnings
 from pathlib import Path
