@@ -257,8 +257,8 @@ def gearbox_estimate(cfg, args):
 
     The assembly holds dense M, K, C, G and the eigen solver's copies (6 matrices of
     n x n float64, n = 6 per node); `campbell` keeps n frequencies and labels per speed;
-    `simulate` stores two samples per step of the exudyn sensors (7 columns each for the
-    position and velocity of every node carrying a sensor) and two n-wide histories.
+    `simulate` stores a sample per step of the exudyn sensors (7 columns each for the
+    position and velocity of every node) and two n-wide histories.
     """
     nodes = sum(s.elements + 1 for s in cfg.shafts) + len(cfg.gears) + len(cfg.bearings)
     n = 6 * nodes
@@ -268,9 +268,8 @@ def gearbox_estimate(cfg, args):
         nbytes += args.num * n * (8 * 3 + 64)
         knob = "fewer speeds (--num) or " + knob
     elif args.action == "simulate":
-        samples = 2 * (args.periods + args.transient) * args.steps_per_period + 1
-        carriers = len(cfg.shafts) + sum(g.shaft is None for g in cfg.gears)
-        nbytes += samples * 8 * (2 * 7 * carriers + 2 * n)
+        samples = (args.periods + args.transient) * args.steps_per_period + 1
+        nbytes += samples * 8 * (2 * 7 * nodes + 2 * n)
         knob = "fewer --periods, --transient or --steps-per-period, or " + knob
     elif args.action == "response":
         nbytes += HB_BYTES_PER_H2 * (2 * args.harmonics + 1) ** 2
