@@ -240,7 +240,7 @@ def estimate_run(args):
         classify = max(args.periods, 200) + args.transient  # classify integrates it again
         seconds = (args.transient * steps + recorded + classify * steps) / RK4_STEPS_PER_SECOND
         return (recorded * SIMULATE_BYTES_PER_STEP, seconds,
-                "fewer --periods (or --steps per period)")  # fmt: skip
+                "fewer --periods or --transient (or --steps)")  # fmt: skip
     if args.command == "sweep":
         per_value = args.periods * SWEEP_BYTES[0] + SWEEP_BYTES[1]
         seconds = args.num * (args.transient + args.periods) * steps / RK4_STEPS_PER_SECOND

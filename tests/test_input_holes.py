@@ -223,7 +223,7 @@ def test_a_transient_of_hours_is_refused_with_the_estimate(tmp_path, capsys):
     """Before: --transient 1e9 just ran (about 5 h in one numba call, deaf to Ctrl-C)."""
     err = _one_line_exit_2(["simulate", "--transient", "1000000000", "--out", str(tmp_path)],
                            capsys, "would take about")  # fmt: skip
-    assert "--transient" in err or "--periods" in err
+    assert "--transient" in err
 
 
 @pytest.mark.parametrize("elements, action, extra, lower_bound", [
