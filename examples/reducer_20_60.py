@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 import gearmbs as gm
-from gearmbs.assembly import assemble, campbell
+from gearmbs.gearbox.assembly import assemble, campbell
 from gearmbs.analysis.critical_speeds import critical_speeds, default_orders, mode_labels
 from gearmbs.analysis.dynamic_factor import iso_kv_for_mesh, linear_mesh_config, speed_sweep
 from gearmbs.gearbox import GearboxConfig, lumped_pair_config

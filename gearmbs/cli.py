@@ -8,7 +8,10 @@ its figures (PNG) and data (``.npz`` / CSV) to the folder given by ``--out``.
 
 import argparse
 import math
+import os
+import signal
 import sys
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 from .io import save_figure as _save_figure
@@ -37,6 +40,8 @@ def _phase(text):
     if tail == "":
         return factor * math.pi
     if tail.startswith("/"):
+        if float(tail[1:]) == 0:
+            raise ValueError(f"phase {text!r}: division by zero")
         return factor * math.pi / float(tail[1:])
     raise ValueError(f"phase {text!r}: a number, pi, -pi, x*pi or pi/x")
 
@@ -49,8 +54,11 @@ def _harmonics(text):
             continue
         amp, _, ph = item.partition(":")
         try:
-            out.append((float(amp), _phase(ph or "0")))
-        except ValueError as exc:
+            pair = (float(amp), _phase(ph or "0"))
+            if not all(map(math.isfinite, pair)):
+                raise ValueError(f"{item.strip()!r} is not finite")
+            out.append(pair)
+        except (ValueError, ZeroDivisionError) as exc:
             raise ValueError(
                 f"`--error` = {text!r} is not allowed: comma-separated "
                 f"amplitude:phase pairs such as '3.45:0,0.26:pi' ({exc})"
@@ -99,17 +107,182 @@ def _load_toml(path, known=CONFIG_KEYS):
 
 def _prepare_out(path):
     """Create the output folder, or say in one line why it cannot be used."""
+    import tempfile
+
+    if not str(path).strip():
+        raise CLIError("--out '': an empty folder name; give the output folder, e.g. --out results")
     p = Path(path)
+    if p.is_symlink() and not p.is_dir():
+        raise CLIError(f"--out {path}: a symbolic link to no folder")
     if p.exists() and not p.is_dir():
         raise CLIError(f"--out {path}: exists and is not a folder")
+    real = p.resolve()
+    if real == Path(real.anchor) or real == Path.home().resolve():
+        raise CLIError(f"--out {path}: the root or home folder is never a run folder; give a "
+                       "folder of its own, e.g. --out results")  # fmt: skip
     try:
         p.mkdir(parents=True, exist_ok=True)
-        probe = p / ".gearmbs-write-test"
-        probe.write_bytes(b"")
-        probe.unlink()
+        fd, probe = tempfile.mkstemp(prefix=".gearmbs-write-test.", dir=p)  # a new file, never a link
+        os.close(fd)
+        os.unlink(probe)
     except OSError as exc:
         raise CLIError(f"--out {path}: cannot write there ({exc.strerror or exc})") from None
     return p
+
+
+#: integer flags and their smallest allowed value
+INT_FLAGS = {"periods": 1, "transient": 0, "steps": 4, "num": 1, "workers": 1, "harmonics": 1,
+             "nu": 1, "sweep": 0, "steps_per_period": 4}  # fmt: skip
+#: float flags that must be finite (and those that must be > 0)
+FLOAT_FLAGS = ("zeta", "Omega", "F0", "b", "sigma", "start", "stop", "step", "max_speed",
+               "torque")  # fmt: skip
+POSITIVE_FLAGS = ("step", "max_speed")
+
+
+def check_args(args):
+    """Refuse nonsense flags before anything runs or any folder is touched (one line, exit 2)."""
+    for name, low in INT_FLAGS.items():
+        v = getattr(args, name, None)
+        if v is not None and v < low:
+            raise CLIError(f"--{name.replace('_', '-')} {v}: must be >= {low}")
+    for name in FLOAT_FLAGS:
+        v = getattr(args, name, None)
+        if v is None:
+            continue
+        if not math.isfinite(v):
+            raise CLIError(f"--{name.replace('_', '-')} {v}: must be a finite number")
+        if name in POSITIVE_FLAGS and v <= 0:
+            raise CLIError(f"--{name.replace('_', '-')} {v}: must be > 0")
+    if getattr(args, "error", None) is not None:
+        _harmonics(args.error)
+    if getattr(args, "preset", None) is not None:
+        from gearmbs.presets import PRESETS
+
+        if args.preset not in PRESETS:
+            raise CLIError(f"--preset = {args.preset!r} is not allowed: one of {sorted(PRESETS)}")
+    if (args.command == "response" or (args.command == "sweep" and args.num > 1)) \
+            and args.start == args.stop:  # fmt: skip
+        raise CLIError(f"--start and --stop are both {args.stop}: give a range")
+    if args.command in ("simulate", "sweep", "response"):
+        nbytes, seconds, knob = estimate_run(args)
+        guard_resources(f"`{args.command}`", nbytes, seconds, knob)
+
+
+#: bytes per recorded RK4 step of `simulate`: tau, u, du and the physical t, q, x, force
+#: (7 float64), the spectrum's complex FFT (16) and the figure's copies (about 4 more);
+#: measured 31 B per step for the arrays alone (8000 periods: 63 MiB)
+SIMULATE_BYTES_PER_STEP = 96
+#: fixed RK4 steps per second of the numba kernel (measured 3.3e7: 20000 periods of 256
+#: steps in 0.156 s on a 2-core machine); only for the time estimate
+RK4_STEPS_PER_SECOND = 3e7
+#: bytes per section point of a sweep (u and du'), plus 16 float64 summaries per value
+SWEEP_BYTES = (16, 16 * 8)
+#: bytes per (2H + 1)^2 of the harmonic balance (Jacobians, FFT matrices): measured
+#: 189 MiB for H = 400, 49 MiB for H = 200 (310 B per (2H + 1)^2)
+HB_BYTES_PER_H2 = 320
+#: bytes per sample of `mesh-stiffness` (both methods and the loaded TE): measured
+#: 114 MiB for 8192 samples (14.3 KiB each), 0.2 ms each
+MESH_BYTES_PER_SAMPLE, MESH_SECONDS_PER_SAMPLE = 16 * 1024, 2e-4
+#: longest run started without asking for fewer points (an hour): the numba kernels answer
+#: Ctrl-C only between calls, so a longer single integration could not be stopped cleanly
+MAX_SECONDS = 3600.0
+
+
+def machine_memory():
+    """``(available, total)`` bytes of RAM (Linux ``/proc/meminfo``; else sysconf)."""
+    try:
+        info = {}
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                k, _, v = line.partition(":")
+                info[k] = int(v.split()[0]) * 1024
+        return info.get("MemAvailable", info["MemFree"]), info["MemTotal"]
+    except (OSError, KeyError, ValueError, IndexError):
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+        return total, total
+
+
+def _size(nbytes):
+    for unit, scale in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+        if nbytes >= scale:
+            return f"{nbytes / scale:.3g} {unit}"
+    return f"{nbytes / 1024:.3g} KiB"
+
+
+def _duration(seconds):
+    for unit, scale in (("days", 86400), ("h", 3600), ("min", 60)):
+        if seconds >= scale:
+            return f"{seconds / scale:.3g} {unit}"
+    return f"{seconds:.3g} s"
+
+
+def guard_resources(what, nbytes, seconds, knob):
+    """Refuse a run whose memory estimate exceeds the machine's free memory, or whose time
+    estimate exceeds :data:`MAX_SECONDS`, naming the figures and the flag to turn; say the
+    time estimate of a run longer than a minute."""
+    avail, total = machine_memory()
+    if nbytes > avail:
+        raise CLIError(f"{what} needs about {_size(nbytes)} of memory and this machine has "
+                       f"{_size(avail)} free ({_size(total)} in all): {knob}")  # fmt: skip
+    if seconds is not None and seconds > MAX_SECONDS:
+        raise CLIError(f"{what} would take about {_duration(seconds)} (more than "
+                       f"{_duration(MAX_SECONDS)}): {knob}")  # fmt: skip
+    if seconds is not None and seconds > 60:
+        print(f"gearmbs: {what}: about {_duration(seconds)} (estimate), {_size(nbytes)} of memory",
+              file=sys.stderr)  # fmt: skip
+
+
+def estimate_run(args):
+    """Memory (bytes) and time (s) of a `simulate` or `sweep` from its flags, before it runs."""
+    steps = args.steps
+    if args.command == "simulate":
+        recorded = args.periods * steps + 1
+        classify = max(args.periods, 200) + args.transient  # classify integrates it again
+        seconds = (args.transient * steps + recorded + classify * steps) / RK4_STEPS_PER_SECOND
+        return (recorded * SIMULATE_BYTES_PER_STEP, seconds,
+                "fewer --periods or --transient (or --steps)")  # fmt: skip
+    if args.command == "sweep":
+        per_value = args.periods * SWEEP_BYTES[0] + SWEEP_BYTES[1]
+        seconds = args.num * (args.transient + args.periods) * steps / RK4_STEPS_PER_SECOND
+        seconds *= (2 if args.lyapunov else 1) / max(args.workers, 1)
+        return args.num * per_value, seconds, "fewer values (--num), --periods or --transient"
+    if args.command == "response":
+        hb = HB_BYTES_PER_H2 * (2 * args.harmonics + 1) ** 2
+        return hb, None, "fewer --harmonics"
+    return 0, None, ""
+
+
+def gearbox_estimate(cfg, args):
+    """Memory (bytes) of a gearbox command from the description, before anything is built.
+
+    The assembly holds dense M, K, C, G and the eigen solver's copies (6 matrices of
+    n x n float64, n = 6 per node); `campbell` keeps n frequencies and labels per speed;
+    `simulate` stores a sample per step of the exudyn sensors (7 columns each for the
+    position and velocity of every node) and two n-wide histories.
+    """
+    nodes = sum(s.elements + 1 for s in cfg.shafts) + len(cfg.gears) + len(cfg.bearings)
+    n = 6 * nodes
+    nbytes = 6 * 8 * n * n
+    knob = "fewer shaft elements (`elements` in the file)"
+    if args.action == "campbell":
+        nbytes += args.num * n * (8 * 3 + 64)
+        knob = "fewer speeds (--num) or " + knob
+    elif args.action == "simulate":
+        samples = (args.periods + args.transient) * (args.steps_per_period or 256) + 1
+        nbytes += samples * 8 * (2 * 7 * nodes + 2 * n)
+        knob = "fewer --periods, --transient or --steps-per-period, or " + knob
+    elif args.action == "response":
+        nbytes += HB_BYTES_PER_H2 * (2 * args.harmonics + 1) ** 2
+        knob = "fewer --harmonics, or " + knob
+    return nbytes, knob
+
+
+def _int_option(where, value, low):
+    """An integer option of a TOML file: refused (not truncated) unless a whole number >= low."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or value != int(value) or value < low:  # fmt: skip
+        raise CLIError(f"{where} = {value!r}: must be a whole number >= {low}")
+    return int(value)
 
 
 def build_params(args):
@@ -122,7 +295,15 @@ def build_params(args):
     preset = args.preset or cfg.get("preset")
     physical = None
     if preset:
-        physical = gm.presets.get(preset, **cfg.get("preset_overrides", {}))
+        where = "--preset" if args.preset else f"--config {args.config}: `preset`"
+        if not isinstance(preset, str) or preset not in gm.presets.PRESETS:
+            raise CLIError(f"{where} = {preset!r} is not allowed: one of "
+                           f"{sorted(gm.presets.PRESETS)}")  # fmt: skip
+        overrides = cfg.get("preset_overrides", {})
+        if not isinstance(overrides, dict):
+            raise CLIError(f"--config {args.config}: `preset_overrides` = {overrides!r} must be a "
+                           "table of the preset's keys ([preset_overrides] in TOML)")  # fmt: skip
+        physical = gm.presets.get(preset, **overrides)
         p = physical.dimensionless()
     else:
         p = gm.DimensionlessParams(
@@ -198,6 +379,12 @@ def cmd_simulate(args):
     c = classify(
         p, transient=args.transient, periods=max(args.periods, 200), steps_per_period=args.steps
     )
+    from gearmbs.io import save_csv
+
+    r.to_npz(out / "simulation.npz")  # the data first: an interrupt while drawing keeps it
+    spec = amplitude_spectrum(r)
+    save_csv(out / "spectrum.csv", {"order": spec.order, "amplitude": spec.amplitude})
+    save_csv(out / "history.csv", {"tau": r.tau, "u": r.u, "du": r.du}, header_comment=p.describe())
     fig = r.plot(
         title=__import__("textwrap").fill(p.describe(), 110) + f"\nresponse: {c.kind}"
         + (f" (period {c.period})" if c.period else "")
@@ -205,12 +392,6 @@ def cmd_simulate(args):
     )
     save_figure(fig, out / "simulation.png")
     plt.close(fig)
-    r.to_npz(out / "simulation.npz")
-    from gearmbs.io import save_csv
-
-    spec = amplitude_spectrum(r)
-    save_csv(out / "spectrum.csv", {"order": spec.order, "amplitude": spec.amplitude})
-    save_csv(out / "history.csv", {"tau": r.tau, "u": r.u, "du": r.du}, header_comment=p.describe())
     print(
         f"{c.kind}"
         + (f" (period {c.period})" if c.period else "")
@@ -274,25 +455,49 @@ def cmd_sweep(args):
             resume=resume,
         )
     except SweepInterrupted as exc:
-        part = exc.partial
-        part.to_npz(out / f"{stem}.npz")
-        part.to_csv(out / f"{stem}.csv")
         ctrl_c = isinstance(exc.cause, KeyboardInterrupt)
+        with signals_deferred():  # a second Ctrl-C must not cut the partial files short
+            where = _save_partial_sweep(exc.partial, out, stem)
+        part = exc.partial
         why = "interrupted" if ctrl_c else f"stopped by {type(exc.cause).__name__}: {exc.cause}"
         print(f"gearmbs: sweep {why} after {len(part.values)} of {len(part.planned)} values; "
-              f"partial results in {out}/{stem}.npz and .csv (marked partial); continue with "
-              "--resume", file=sys.stderr)  # fmt: skip
-        return 130 if ctrl_c else 1
+              f"{where}", file=sys.stderr)  # fmt: skip
+        return interrupt_exit_code() if ctrl_c else 1
     finally:
         if executor is not None:
             executor.shutdown(wait=False, cancel_futures=True)
+    b.to_npz(out / f"{stem}.npz")  # the data first: an interrupt while drawing keeps it
+    b.to_csv(out / f"{stem}.csv")
     save_figure(b.plot(), out / f"{stem}_bifurcation.png")
     save_figure(plot_frequency_response([b], [args.direction], measure="rms"),
                 out / f"{stem}_rms.png")  # fmt: skip
-    b.to_npz(out / f"{stem}.npz")
-    b.to_csv(out / f"{stem}.csv")
     print(f"wrote {out}/{stem}_bifurcation.png, {stem}_rms.png, {stem}.npz, {stem}.csv")
     return 0
+
+
+def _save_partial_sweep(part, out, stem):
+    """Save an interrupted sweep's values (marked partial); returns what was done, in words.
+
+    Nothing is saved when no value was finished, and a complete earlier result of the same
+    sweep in `out` is never replaced by a partial one.
+    """
+    from gearmbs.analysis.bifurcation import Bifurcation
+    from gearmbs.io import regular_file_in
+
+    path = out / f"{stem}.npz"
+    if len(part.values) == 0:
+        return "no value was finished, nothing saved"
+    if regular_file_in(out, path.name) is not None:
+        try:
+            earlier = Bifurcation.from_npz(path)
+        except Exception:  # unreadable: the partial replaces it
+            earlier = None
+        if earlier is not None and not earlier.partial and len(earlier.values) > len(part.values):
+            return (f"the complete results of the earlier run in {path} are kept (the partial "
+                    "one of this run is not saved)")  # fmt: skip
+    part.to_npz(path)
+    part.to_csv(out / f"{stem}.csv")
+    return (f"partial results in {path} and .csv (marked partial); continue with --resume")
 
 
 def cmd_response(args):
@@ -323,10 +528,10 @@ def cmd_response(args):
             sweeps.append(gm.frequency_response(p, v, name=args.param, direction=d,
                                                 periods=args.periods, transient=args.transient,
                                                 steps_per_period=args.steps))  # fmt: skip
-    fig, _ = br.plot(sweep=sweeps or None)
-    save_figure(fig, out / f"{stem}.png")
     br.to_csv(out / f"{stem}.csv")
     br.to_npz(out / f"{stem}.npz")
+    fig, _ = br.plot(sweep=sweeps or None)
+    save_figure(fig, out / f"{stem}.png")
     print(f"{len(br.values)} orbits in {br.wall_time:.2f} s; "
           f"{int(np.sum(~br.stable))} unstable; the branch ended: {br.stop_reason}")  # fmt: skip
     for sp in br.special:
@@ -391,14 +596,6 @@ def _rpm_grid(text):
     return np.linspace(a, b, n)
 
 
-def _write_text(path, text):
-    from gearmbs.io import atomic_path
-
-    with atomic_path(path) as tmp:
-        tmp.write_text(text)
-    return path
-
-
 def _gearbox_report(out, config_name, description, sections):
     """``report.md``: the description, the derived values, each table and figure of the run."""
     lines = [f"# gearmbs gearbox run: {config_name}", "",
@@ -411,7 +608,9 @@ def _gearbox_report(out, config_name, description, sections):
         lines += [f"![{f}]({f})" for f in figures] + [""]
     files = sorted(p.name for p in out.iterdir() if p.suffix in (".csv", ".npz", ".txt"))
     lines += ["## Files", ""] + [f"- [{f}]({f})" for f in files]
-    _write_text(out / "report.md", "\n".join(lines) + "\n")
+    from gearmbs.io import save_text
+
+    save_text(out / "report.md", "\n".join(lines) + "\n")
 
 
 def cmd_gearbox(args):
@@ -422,7 +621,7 @@ def cmd_gearbox(args):
                                                   energy_shares, mode_label)
     from gearmbs.gearbox.assembly import assemble, campbell
     from gearmbs.gearbox import GearboxConfig
-    from gearmbs.io import save_csv
+    from gearmbs.io import save_csv, save_text
     from gearmbs.plotting import plot_campbell
 
     out = Path(args.out)
@@ -434,14 +633,16 @@ def cmd_gearbox(args):
         return stage_command(cfg, args.action, out, args.periods, args.transient,
                              args.steps_per_period, args.max_speed, args.num)  # fmt: skip
     description = cfg.describe()
-    _write_text(out / "description.txt", description + "\n")
+    save_text(out / "description.txt", description + "\n")
     print(description)
     print()
     sections = []
     rpm_per = 60 / (2 * math.pi)
+    nbytes, knob = gearbox_estimate(cfg, args)
+    guard_resources(f"`gearbox {args.action}`", nbytes, None, knob)
     if args.action == "modes":
         a = assemble(cfg)
-        md = gm.assembly.modes(a)
+        md = gm.gearbox.assembly.modes(a)
         labels, mesh_share = [], []
         for j in range(md.omega.size):
             _, parts, mesh = energy_shares(a, md.shapes[:, j])
@@ -452,7 +653,7 @@ def cmd_gearbox(args):
                 "shares; mesh strain share)"]  # fmt: skip
         rows += [f"{j + 1:4d} {md.frequency_hz[j]:11.3f} {md.omega[j]:13.1f}  {labels[j]}"
                  for j in range(md.omega.size)]  # fmt: skip
-        _write_text(out / "modes.txt", "\n".join(rows) + "\n")  # every mode
+        save_text(out / "modes.txt", "\n".join(rows) + "\n")  # every mode
         rows = rows[:n + 1]
         if n < md.omega.size:
             rows.append(f"... {md.omega.size - n} more modes up to {md.frequency_hz[-1]:.6g} Hz "
@@ -486,10 +687,6 @@ def cmd_gearbox(args):
         from gearmbs.analysis.critical_speeds import mode_labels
 
         labels = mode_labels(a, min(12, cb.frequencies.shape[1]))
-        fig, _ = plot_campbell(cb, orders=orders, labels=labels, critical=cs,
-                               title=f"Campbell diagram of {Path(args.config).name} "
-                               "(solid: forward, dashed: backward whirl; o: critical speeds)")  # fmt: skip
-        save_figure(fig, out / "campbell.png")
         cols = {"speed_rpm": speeds * rpm_per, "speed_rad_s": speeds,
                 "speed_hz": speeds / (2 * np.pi)}  # fmt: skip
         for j in range(cb.frequencies.shape[1]):
@@ -497,6 +694,10 @@ def cmd_gearbox(args):
         save_csv(out / "campbell.csv", cols, "natural frequencies in Hz against input speed; "
                  "whirl per mode at the top speed: " + " ".join(cb.whirl[-1]))  # fmt: skip
         cs.to_csv(out / "critical_speeds.csv")
+        fig, _ = plot_campbell(cb, orders=orders, labels=labels, critical=cs,
+                               title=f"Campbell diagram of {Path(args.config).name} "
+                               "(solid: forward, dashed: backward whirl; o: critical speeds)")  # fmt: skip
+        save_figure(fig, out / "campbell.png")
         table = cs.table()
         print("critical speeds (input speed where an excitation order meets a natural frequency):")
         print(cs.table(max_rows=None if args.all else args.show))
@@ -561,15 +762,6 @@ def cmd_gearbox(args):
         crit = [r.rpm for r in cs if lo <= r.rpm <= hi]
         orders = default_orders(cfg)
         mesh_factor = [f for lab, f in orders if lab.startswith("mesh")][0]
-        figs = []
-        names = ["dte", "mesh_force"] + [q for q in wf.amplitude if q.startswith("bearing")][:1]
-        for q in names:
-            fname = "waterfall_" + q.replace(" ", "_") + ".png"
-            fig, _ = wf.plot(q, orders=orders, critical=crit,
-                             title=f"{run.direction} {a0:g} to {a1:g} rpm in {args.duration:g} s: "
-                             f"{q}")  # fmt: skip
-            save_figure(fig, out / fname)
-            figs.append(fname)
         cols = {"speed_rpm": wf.rpm, "speed_rad_s": wf.rpm / rpm_per,
                 "mesh_frequency_hz": mesh_factor * wf.rpm / 60}  # fmt: skip
         for q in wf.amplitude:
@@ -583,6 +775,15 @@ def cmd_gearbox(args):
                                          **{f"amplitude_{q.replace(' ', '_')}": v
                                             for q, v in wf.amplitude.items()}},
                  units=wf.units, direction=run.direction, window=wf.meta["window"])  # fmt: skip
+        figs = []
+        names = ["dte", "mesh_force"] + [q for q in wf.amplitude if q.startswith("bearing")][:1]
+        for q in names:
+            fname = "waterfall_" + q.replace(" ", "_") + ".png"
+            fig, _ = wf.plot(q, orders=orders, critical=crit,
+                             title=f"{run.direction} {a0:g} to {a1:g} rpm in {args.duration:g} s: "
+                             f"{q}")  # fmt: skip
+            save_figure(fig, out / fname)
+            figs.append(fname)
         trk = cols["mesh_order_dte_um"]
         k = int(np.nanargmax(trk))
         table = (f"{run.direction} {a0:g} -> {a1:g} rpm in {args.duration:g} s "
@@ -606,9 +807,9 @@ def cmd_gearbox(args):
             return _save_partial_branch(exc.partial, out, "response")
         except RuntimeError as exc:  # no orbit to start from
             raise CLIError(f"gearbox response --start {args.start:g}: {exc}") from None
+        br.to_csv(out / "response.csv")
         fig, _ = br.plot(title=f"{Path(args.config).name}: periodic orbits by harmonic balance")
         save_figure(fig, out / "response.png")
-        br.to_csv(out / "response.csv")
         print(f"{len(br.values)} orbits in {br.wall_time:.2f} s (input speed "
               f"{br.input_speed.min():.5g} to {br.input_speed.max():.5g} rad/s = "
               f"{br.input_speed.min() * rpm_per:.5g} to {br.input_speed.max() * rpm_per:.5g} rpm), "
@@ -651,8 +852,10 @@ def cmd_mesh_stiffness(args):
     pair, opts = geometry.pair_from_dict(cfg)
     torque = args.torque if args.torque is not None else opts.get("torque", 0.0)
     method = args.method or opts.get("method", "both")
-    samples = int(opts.get("samples", 256))
-    nh = int(opts.get("harmonics", 10))
+    samples = _int_option(f"--config {args.config}: `samples`", opts.get("samples", 256), 16)
+    nh = _int_option(f"--config {args.config}: `harmonics`", opts.get("harmonics", 10), 1)
+    guard_resources("`mesh-stiffness`", samples * MESH_BYTES_PER_SAMPLE,
+                    samples * MESH_SECONDS_PER_SAMPLE, "fewer `samples` in the file")  # fmt: skip
     methods = ["potential-energy", "iso6336"] if method == "both" else [method]
     out = Path(args.out)
     results = [pair.mesh_stiffness(m, torque=torque or None, samples=samples, harmonics=nh)
@@ -673,19 +876,19 @@ def cmd_mesh_stiffness(args):
               f"N/(mm um)), min {ms.min:.5g}, max {ms.max:.5g}, sigma = k1/km {ms.fluctuation:.4f}")  # fmt: skip
         for n in ms.notes:
             print(f"  note: {n}")
-    fig, _ = results[0].plot() if len(results) == 1 else __import__(
-        "gearmbs.plotting", fromlist=["x"]).plot_mesh_stiffness(results)  # fmt: skip
-    save_figure(fig, out / "mesh_stiffness.png")
     te = pair.transmission_error(torque, samples=samples)
     te.to_csv(out / "transmission_error.csv")
-    fig, _ = te.plot()
-    save_figure(fig, out / "transmission_error.png")
     summary["transmission_error"] = {"mean": te.mean, "peak_to_peak": te.peak_to_peak,
                                      "harmonics": [list(h) for h in te.harmonics(nh)]}  # fmt: skip
     print(f"loaded static TE at {torque:g} N m: mean {te.mean * 1e6:.4g} um, "
           f"peak-to-peak {te.peak_to_peak * 1e6:.4g} um")  # fmt: skip
-    with atomic_path(out / "mesh_stiffness.json") as tmp:
+    with atomic_path(out / "mesh_stiffness.json") as tmp:  # the data before the figures
         tmp.write_text(json.dumps(summary, indent=2, default=float))
+    fig, _ = results[0].plot() if len(results) == 1 else __import__(
+        "gearmbs.plotting", fromlist=["x"]).plot_mesh_stiffness(results)  # fmt: skip
+    save_figure(fig, out / "mesh_stiffness.png")
+    fig, _ = te.plot()
+    save_figure(fig, out / "transmission_error.png")
     print(f"mesh_stiffness.png, transmission_error.png, CSV and mesh_stiffness.json in {out}/")
     return 0
 
@@ -797,7 +1000,9 @@ def make_parser():
     k.set_defaults(func=cmd_mesh_stiffness)
     for sp in sub.choices.values():
         sp.add_argument("--overwrite", action="store_true",
-                        help="replace the files of another run in --out (by default refused)")  # fmt: skip
+                        help="remove the files another run's manifest lists in --out before "
+                        "writing (by default refused; files no manifest lists are never "
+                        "removed)")  # fmt: skip
     return ap
 
 
@@ -811,62 +1016,174 @@ def _claim_out(out, signature, overwrite):
     """Refuse an output folder holding another run's files, unless `overwrite`.
 
     Another run: a manifest with a different command, or files without a manifest. With
-    `overwrite` the previous run's listed files are removed first, so two runs' files
-    never mix.
+    `overwrite` the files the previous run's manifest lists are removed first (regular
+    files inside the folder only), so two runs' files never mix; files no manifest lists
+    are never removed: such a folder is refused even with `overwrite`. Returns the
+    previous manifest of the same command (its files are carried over), else None.
     """
-    from gearmbs.io import read_manifest, run_files
+    from gearmbs.io import ManifestError, load_manifest, remove_run_files, run_files
 
     files = run_files(out)
-    if not files:
-        return
-    prev = read_manifest(out)
+    try:
+        prev = load_manifest(out)
+    except ManifestError as exc:
+        if not files:
+            return None  # only a broken manifest: this run's replaces it
+        raise CLIError(f"--out {out}: {exc} gearmbs removes nothing on its word; choose "
+                       "another folder") from None  # fmt: skip
     if prev is not None and prev.get("command") == signature:
-        return  # the same run again (or resumed): it rewrites its own files
+        return prev  # the same run again (or resumed): it rewrites its own files
+    if not files:
+        return None
+    listed = set(prev.get("files", {})) if prev is not None else set()
+    unlisted = [f.name for f in files if f.name not in listed]
     what = (f"the files of another run (`{prev.get('command')}`, {prev.get('status')})"
             if prev is not None else f"{len(files)} files without a gearmbs manifest")  # fmt: skip
     if not overwrite:
         raise CLIError(f"--out {out}: holds {what}; choose another folder or pass --overwrite")
-    listed = set(prev.get("files", {})) if prev is not None else {f.name for f in files}
-    for f in files:
-        if f.name in listed:
-            f.unlink()
+    if unlisted:
+        shown = ", ".join(unlisted[:5]) + (", ..." if len(unlisted) > 5 else "")
+        raise CLIError(f"--out {out}: --overwrite removes only the files a gearmbs manifest "
+                       f"lists, and {len(unlisted)} files here are not listed ({shown}); move "
+                       "them or choose another folder (nothing was removed)")  # fmt: skip
+    remove_run_files(out, prev)
+    return None
+
+
+def _check_resume(out, args, prev, signature):
+    """Before anything in `out` is touched: refuse a ``--resume`` that cannot work."""
+    from gearmbs.analysis.bifurcation import Bifurcation
+    from gearmbs.io import regular_file_in
+
+    if prev is None or prev.get("command") != signature:
+        held = "no gearmbs run" if prev is None else f"the run `{prev.get('command')}`"
+        raise CLIError(f"--resume: {out} holds {held}, not `{signature}`; resume with the flags "
+                       "of the interrupted run (nothing was removed)")  # fmt: skip
+    name = f"sweep_{args.param}_{args.direction}.npz"
+    if regular_file_in(out, name) is None:
+        raise CLIError(f"--resume: no {out / name} to continue (run the sweep without --resume)")
+    try:
+        Bifurcation.from_npz(out / name)
+    except Exception as exc:  # any unreadable file: say so in one line, remove nothing
+        raise CLIError(f"--resume: {out / name} is not a readable gearmbs sweep "
+                       f"({type(exc).__name__}: {exc}); nothing was removed") from None  # fmt: skip
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that every interrupt path saves what was computed."""
+
+
+#: the signals (SIGINT, SIGTERM) received during the current command
+_SIGNALLED = []
+
+
+def _on_signal(signum, frame):
+    _SIGNALLED.append(signum)
+    raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+
+
+def interrupt_exit_code():
+    """130 after Ctrl-C, 143 after SIGTERM (128 + the signal number, as shells report)."""
+    return 128 + signal.SIGTERM if signal.SIGTERM in _SIGNALLED else 130
+
+
+def _set_handlers(handler):
+    """Set `handler` for SIGINT and SIGTERM; returns the previous ones ({} off the main thread)."""
+    prev = {}
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        try:
+            prev[sig] = signal.signal(sig, handler)
+        except ValueError:  # not the main thread: signals stay as they are
+            break
+    return prev
+
+
+def _restore_handlers(prev):
+    for sig, h in prev.items():
+        signal.signal(sig, h)
+
+
+@contextmanager
+def signals_deferred():
+    """Hold off Ctrl-C and SIGTERM (recorded, not raised) while results are being saved.
+
+    A second Ctrl-C while the partial results or the manifest are written would otherwise
+    leave them half done; the run ends as interrupted right after.
+    """
+    prev = _set_handlers(lambda signum, frame: _SIGNALLED.append(signum))
+    try:
+        yield
+    finally:
+        _restore_handlers(prev)
 
 
 def main(argv=None):
-    import time
-
     import gearmbs as gm
-    from gearmbs.io import write_manifest
+    from gearmbs.io import RunFolder
 
     argv = list(sys.argv[1:] if argv is None else argv)
     args = make_parser().parse_args(argv)
-    out, started, status = None, time.time(), "failed"
+    run, claimed, status = None, False, "failed"
     signature = _run_signature(argv)
+    _SIGNALLED.clear()
+    handlers = _set_handlers(_on_signal)
+
+    def interrupted():
+        nonlocal status
+        status = "interrupted"
+        print("gearmbs: interrupted" + (" (SIGTERM)" if signal.SIGTERM in _SIGNALLED else ""),
+              file=sys.stderr)  # fmt: skip
+        return interrupt_exit_code()
+
     try:
-        if getattr(args, "out", None):
+        check_args(args)
+        if hasattr(args, "out"):
             folder = _prepare_out(args.out)
-            _claim_out(folder, signature, getattr(args, "overwrite", False))
-            out = folder  # claimed: from here on this run's manifest is written
-            write_manifest(out, signature, started, status="running", files=[])
-        rc = args.func(args)
-        status = {0: "complete", 130: "interrupted"}.get(rc, "failed")
+            run = RunFolder(folder, signature).lock()
+            prev = _claim_out(folder, signature, getattr(args, "overwrite", False)) \
+                if not getattr(args, "resume", False) else None  # fmt: skip
+            if getattr(args, "resume", False):
+                from gearmbs.io import load_manifest
+
+                prev = load_manifest(folder)
+                _check_resume(folder, args, prev, signature)
+            run.carry_over(prev)
+            run.write("running")
+            claimed = True  # from here on this run's manifest is kept up to date
+        with run if run is not None else nullcontext():
+            rc = args.func(args)
+        if rc in (130, 143) or (_SIGNALLED and rc != 0):
+            status = "interrupted"
+        else:
+            status = {0: "complete"}.get(rc, "failed")
         return rc
+    except KeyboardInterrupt:
+        return interrupted()
     except (gm.GearParameterError, gm.DivergenceError, ValueError, CLIError) as exc:
+        if _SIGNALLED:  # e.g. exudyn turning Ctrl-C in a user function into its own error
+            return interrupted()
         print(f"gearmbs: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:  # a full disk, a file vanishing under us
+        if _SIGNALLED:
+            return interrupted()
         print(f"gearmbs: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        status = "interrupted"
-        print("gearmbs: interrupted", file=sys.stderr)
-        return 130
+    except Exception:
+        if _SIGNALLED:
+            return interrupted()
+        raise
     finally:
-        if out is not None and out.is_dir():
-            try:
-                write_manifest(out, signature, started, status=status)
-            except OSError:
-                pass
+        with signals_deferred():
+            if run is not None:
+                try:
+                    if claimed and run.folder.is_dir():
+                        run.write(status)
+                except (OSError, ValueError):
+                    pass
+                finally:
+                    run.unlock()
+        _restore_handlers(handlers)
 
 
 if __name__ == "__main__":

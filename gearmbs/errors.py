@@ -95,7 +95,7 @@ def check_count(name, value, minimum):
 
 def check_number(key, value, minimum=None, strict=False):
     """``value`` as a finite float (>= ``minimum``, or > it if ``strict``), else raise."""
-    if isinstance(value, bool):
+    if isinstance(value, (bool, str, bytes)):  # "0.3" is a slip in the file, not a number
         raise GearParameterError(key, value, "a number")
     try:
         v = float(value)

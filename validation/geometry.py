@@ -1,4 +1,6 @@
-"""Validation of the mesh stiffness and transmission error from geometry (issues 10, 16, 18).
+"""Validation of the mesh stiffness and transmission error from geometry: the
+potential-energy method (Ma et al. 2014) against ISO 6336-1 Method B and published examples,
+helical pairs (ISO 21771 geometry, ISO 6336-1 helical stiffness) and the load across the face.
 
 ``python -m validation.geometry --out validation/geometry-report`` writes ``report.md``,
 ``results.json`` and figures: convergence of the energy integrals and of the sampling,
@@ -7,7 +9,7 @@ numbers, the double-contact share against eps_alpha - 1, the loaded TE against F
 and the seed article's gears from geometry against the typical-value preset; helical
 gears (ISO's c' and c_gamma by hand, the fluctuation against the overlap ratio, K_H_beta
 of the face-width slices against ISO's formula, the lumped 12-coordinate pair's statics
-and tilt); issue 18's bore and zero-torque numbers. The fast subsets are in
+and tilt); the bore boundary and the zero-torque limit of tip relief. The fast subsets are in
 ``tests/test_geometry.py`` and ``tests/test_helical.py``. About 15 s.
 """
 
@@ -22,7 +24,7 @@ import numpy as np
 
 import gearmbs as gm
 from gearmbs import geometry as G
-from gearmbs.io import save_figure
+from gearmbs.io import save_figure, save_text
 from gearmbs.plotting import _plt, plot_mesh_stiffness, plot_transmission_error
 
 
@@ -118,7 +120,7 @@ def against_ross():
             "base": pair.mesh_stiffness(samples=512, root="base-circle").max / ref}  # fmt: skip
 
 
-# -- issue 16 (helical) and issue 18 (geometry) ------------------------------------------------
+# -- helical gears, the bore boundary, tip relief at zero load ------------------------------------------------
 def helical_pair(beta, b, mn=3e-3, x=(0.0, 0.0), bore=0.035):
     return G.GearPairGeometry(G.HelicalGear(20, mn, 20.0, beta, b, profile_shift=x[0], bore_diameter=bore),
                               G.HelicalGear(60, mn, 20.0, -beta, b, profile_shift=x[1], bore_diameter=bore))  # fmt: skip
@@ -218,8 +220,8 @@ def lumped_rows():
     return statics, tilt
 
 
-def issue18_rows():
-    """The numbers of issue 18 after the fixes (z 20/60, m 3 mm, b 30 mm, steel)."""
+def boundary_rows():
+    """Bore boundary and zero-torque tip relief (z 20/60, m 3 mm, b 30 mm, steel)."""
     import warnings
 
     bores = []
@@ -253,7 +255,7 @@ def run(out):
     hiso = helical_iso_case()
     hfl, hconv = helical_fluctuation()
     flrows = face_load_rows()
-    bores, relief = issue18_rows()
+    bores, relief = boundary_rows()
     lstat, ltilt = lumped_rows()
     p = pair(25, 40, tip_relief=(10e-6, 3e-3))
     ms = p.mesh_stiffness(torque=100.0)
@@ -374,7 +376,7 @@ def run(out):
               "| Omega | `seed_paper` (km 1.7e9, sigma 0.2) | `seed_paper_geometry` (bore 60 mm) |",
               "|---|---|---|"]  # fmt: skip
     lines += [f"| {r['Omega']:g} | {r['typical']} | {r['geometry']} |" for r in response]
-    lines += ["", "## Helical gears (issue 16)", "",
+    lines += ["", "## Helical gears", "",
               "### ISO 6336-1 Method B, hand-worked: z 20/60, m_n 3 mm, alpha_n 20, beta 15 deg, x 0/0, "
               "b 30 mm, T1 100 N m, steel", "",
               "By hand: beta_b = asin(sin beta cos alpha_n); z_n = z / (cos^2 beta_b cos beta); "
@@ -424,7 +426,7 @@ def run(out):
               "| k_t / k_s | K_H_beta lumped | closed form |", "|---|---|---|"]  # fmt: skip
     lines += [f"| {r['k_t/k_s']:g} | {r['K lumped']:.6f} | {r['K closed form']:.6f} |" for r in ltilt]
     lines += ["",
-              "## Issue 18: the bore, the tip relief at zero torque", "",
+              "## The bore, and the tip relief at zero torque", "",
               "z 20/60, m 3 mm, b 30 mm, E 206 GPa (ISO's steel reference, so E/E_st = 1). Sainsot's "
               "foundation clamps each rim at its bore on a rigid shaft; a solid blank (bore 0) is clamped "
               "on an assumed shaft seat of half its root diameter (before: the fit extrapolated to "
@@ -438,11 +440,11 @@ def run(out):
               "fix the no-torque call dropped every relieved pair, k = 0 wherever all were relieved).", ""]
     lines += ["", "![](mesh_stiffness.png)", "", "![](transmission_error.png)", "",
               "![](pe_vs_iso.png)", ""]  # fmt: skip
-    (out / "report.md").write_text("\n".join(lines))
-    (out / "results.json").write_text(json.dumps(
+    save_text(out / "report.md", "\n".join(lines))
+    save_text(out / "results.json", json.dumps(
         {"convergence": conv, "against_iso": iso_rows, "te": te_rows, "seed": seed_rows, "seed_response": response, "ross": ross,
          "helical_iso": hiso, "helical_fluctuation": hfl, "helical_slices": hconv, "face_load": flrows,
-         "issue18_bores": bores, "issue18_relief": relief, "lumped_statics": lstat,
+         "bores": bores, "zero_torque_relief": relief, "lumped_statics": lstat,
          "lumped_tilt": ltilt,
          "checks": [{"name": n, "measured": v, "tolerance": t} for n, v, t in checks]},
         indent=1, default=float))  # fmt: skip

@@ -1,4 +1,5 @@
-"""Validation of harmonic balance, continuation and Floquet stability (issue 9).
+"""Validation of harmonic balance, continuation and Floquet stability against the linear
+closed form, shooting on time integration and the Mathieu stability chart.
 
 ``python -m validation.harmonic_balance --out validation/hb-report`` writes ``report.md``,
 ``results.json`` and the branch figure (about a minute). Fast subset:
@@ -19,7 +20,7 @@ from scipy.optimize import brentq
 import gearmbs as gm
 from gearmbs import periodic
 from gearmbs.excitation import error_forcing_harmonics
-from gearmbs.io import save_figure
+from gearmbs.io import save_figure, save_text
 
 SOFT = gm.DimensionlessParams(zeta=0.05, Omega=0.5, F0=0.1, b=1.0, error=[(0.02, 0.0)])
 PD_CASE = gm.DimensionlessParams(zeta=0.02, Omega=1.5, F0=0.5, b=0.2, stiffness=[(0.3, 0.0)],
@@ -201,8 +202,8 @@ def gearbox_checks():
         "special": [(sp.kind, sp.value) for sp in br.special]}  # fmt: skip
 
 
-def issue18():
-    """Issue 18's HB items at full length: a lightly damped branch over its whole window,
+def robustness():
+    """The continuation's robustness at full length: a lightly damped branch over its whole window,
     the README command's default parameters, and the example gearbox as written (two
     flanks, angle phase) against its integration with angle and with time phase."""
     import dataclasses
@@ -257,7 +258,7 @@ def run(out):
     br, up, down, fold = folds_in_sweeps()
     pdbr, pd = period_doubling()
     gbr, _, _, gb = gearbox_checks()
-    i18 = issue18()
+    i18 = robustness()
     fig, _ = gbr.plot(title="Seed pair on bearing springs (lumped lateral-torsional, 5 DOF)")
     save_figure(fig, out / "gearbox_branch.png")
     fig, _ = br.plot(sweep=[up, down], title="Softening resonance: zeta 0.05, F0 0.1, b 1, e_1 0.02")
@@ -350,7 +351,7 @@ def run(out):
               f"is stable: median {gb['batch_ptp_rel_median']:.1e}, max {gb['batch_ptp_rel_max']:.1e} "
               f"(relative); at {gb['batch_unstable']} speeds past the period doubling the integration "
               "settles elsewhere, as the Floquet multipliers say it must.", "", "![](gearbox_branch.png)", "",
-              "## Issue 18 at full length", "",
+              "## Robustness at full length", "",
               f"Lightly damped (zeta 0.005, F0 0.1, b 0.5, e_1 0.01, Omega 0.6 to 1.4): "
               f"{i18['light']['points']} orbits in {i18['light']['cpu_s']:.1f} s CPU, ended: "
               f"{i18['light']['stop_reason']}. README defaults (`gearmbs response --start 0.5 "
@@ -361,11 +362,11 @@ def run(out):
               "angle phase, 105 coordinates) at Omega 0.6: HB against the compiled integration "
               f"{i18['gearbox_two_flanks']['angle']:.1e} of the p-p with angle phase (the steady-speed "
               f"approximation), {i18['gearbox_two_flanks']['time']:.1e} with time phase.", ""]
-    (out / "report.md").write_text("\n".join(lines))
-    (out / "results.json").write_text(json.dumps({"linear": lin, "convergence": conv, "shooting": shoot,
-                                                  "floquet": fl, "mathieu": ma, "folds": fold, "pd": pd,
-                                                  "gearbox": gb, "issue18": i18},
-                                                 indent=1, default=float))  # fmt: skip
+    save_text(out / "report.md", "\n".join(lines))
+    save_text(out / "results.json", json.dumps({"linear": lin, "convergence": conv, "shooting": shoot,
+                                                "floquet": fl, "mathieu": ma, "folds": fold, "pd": pd,
+                                                "gearbox": gb, "robustness": i18},
+                                               indent=1, default=float))  # fmt: skip
     return checks
 
 

@@ -1,4 +1,4 @@
-"""Planetary gear stages: sun, ring, carrier and N planets (issue 15).
+"""Planetary gear stages: sun, ring, carrier and N planets (Lin & Parker's lumped model).
 
 - :mod:`.description`: the ``[[planetary]]`` table as frozen dataclasses
   (:class:`PlanetaryStage`), mesh phases, speed ratios;

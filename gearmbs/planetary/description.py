@@ -4,7 +4,7 @@ Frozen dataclasses read from a ``[[planetary]]`` table (SI units, angles in degr
 validated with errors naming the key. Only the description: :mod:`gearmbs.planetary.lumped`
 builds the linear model of the literature, :mod:`gearmbs.mbs.planetary` the exudyn model.
 
-Conventions (``shared/notes/planetary.md``): transverse plane (x, y), rotations about +z,
+Conventions (``docs/planetary.md``; Lin & Parker 1999): transverse plane (x, y), rotations about +z,
 planet n at ``psi_n`` on the carrier from +x (counter-clockwise), carrier radius
 ``a = r_s + r_p`` (pitch radii), ``r_r = r_s + 2 r_p`` (no profile shift). Mesh phases
 are time phases: the stiffness and error series of mesh k run in

@@ -11,7 +11,7 @@ its angle ``phi`` sets the carrier frame, in which
   + r_bp (theta_n - phi)`` with ``t_sn`` normal to ``e_r(phi + psi_n - alpha_s)``, the
   ring-planet one ``d_rn = t_rn . (X_r - w_n) + r_br (theta_r - phi) - r_bp (theta_n - phi)``
   with ``t_rn`` normal to ``e_r(phi + psi_n + alpha_r)``: the deflections of the notes
-  (``shared/notes/planetary.md``) for ``phi = 0``, and exactly zero for any rigid rotation
+  (``docs/planetary.md``) for ``phi = 0``, and exactly zero for any rigid rotation
   of the whole stage;
 - the pin bearing acts on the pin-minus-planet vector resolved in the carrier frame
   (radial, tangential), pin errors included.

@@ -5,7 +5,7 @@ Carrier frame turning at the carrier speed ``Omega_c``; coordinates, in this ord
 ``u_j = r_j theta_j`` (base radius for sun and ring, carrier radius ``a`` for the carrier,
 the planet's base radius at the sun mesh for the planets) and the planets' radial and
 tangential displacements zeta_n, eta_n (Lin & Parker 1999). The deflections
-(``shared/notes/planetary.md``) are rows of the matrices of :func:`deflection_vectors`;
+(``docs/planetary.md``) are rows of the matrices of :func:`deflection_vectors`;
 the equations of motion
 
     M q'' + (C + Omega_c G) q' + (K - Omega_c^2 K_Omega) q = f
