@@ -30,16 +30,16 @@ def main():
     models = {uf: GearPairModel(ph, user_function=uf) for uf in ("python", "symbolic", "none")}
     # where the symbolic connector's time goes: the same connector without e(t)
     models["symbolic, no e(t)"] = GearPairModel(dataclasses.replace(ph, error=()))
-    gm.simulate_batch([d], PERIODS, 0, N)  # compile outside the timing
+    gm.simulate_batch([d], periods=PERIODS, transient=0, steps_per_period=N)  # compile outside the timing
     times = {k: [] for k in (*models, "sdof", "sdof x8")}
     for _ in range(args.repeats):
         for uf, m in models.items():
             times[uf].append(m.simulate(PERIODS, 0, N).wall_time)
         t0 = time.perf_counter()
-        gm.simulate_batch([d], PERIODS, 0, N)
+        gm.simulate_batch([d], periods=PERIODS, transient=0, steps_per_period=N)
         times["sdof"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
-        gm.simulate_batch([d] * 8, PERIODS, 0, N)
+        gm.simulate_batch([d] * 8, periods=PERIODS, transient=0, steps_per_period=N)
         times["sdof x8"].append((time.perf_counter() - t0) / 8)
     med = {k: statistics.median(v) for k, v in times.items()}
     sps = {k: steps / v for k, v in med.items()}

@@ -69,12 +69,12 @@ def sweep_rates(repeats):
     d = p.dimensionless()
     sdof = [d.with_value("Omega", w) for w in Omegas]
     steps = 400 * (300 + 100) * 256
-    simulate_lateral_batch(cfg, speeds[:2], 2, 2, 256, record="none")  # compile / cache load
+    simulate_lateral_batch(cfg, speeds[:2], periods=2, transient=2, steps_per_period=256, record="none")  # compile / cache load
     gm.simulate_batch(sdof[:2], periods=2, transient=2, steps_per_period=256)
     tl, ts, t1 = [], [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        simulate_lateral_batch(cfg, speeds, 100, 300, 256, record="none")
+        simulate_lateral_batch(cfg, speeds, periods=100, transient=300, steps_per_period=256, record="none")
         tl.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         gm.simulate_batch(sdof, periods=100, transient=300, steps_per_period=256)

@@ -54,7 +54,7 @@ def run_gearbox(points):
                                   stability=False)  # fmt: skip
     t_cont, c_cont = time.perf_counter() - t, time.process_time() - c
     t, c = time.perf_counter(), time.process_time()
-    mu = [br.params.multipliers(X, W, 256) for X, W in zip(br.coefficients, br.values)]
+    mu = [br.params.multipliers(X, W, steps_per_period=256) for X, W in zip(br.coefficients, br.values)]
     t_mu, c_mu = time.perf_counter() - t, time.process_time() - c
     n = len(br.values)
     print(f"gearbox_two_shafts.toml: {n} orbits, Omega {br.values[0]:.4f} to {br.values[-1]:.4f}, "

@@ -40,11 +40,11 @@ def main(argv=None):
                                                          {"kxx": 5e8, "kyy": 5e8}))  # fmt: skip
     r = gm.mbs.GearboxModel(pair).simulate(periods=P, transient=0, steps_per_period=N)
     exu_pair = steps / r.wall_time
-    simulate_lateral_batch(pair, None, 2, 0, N)  # compile
+    simulate_lateral_batch(pair, None, periods=2, transient=0, steps_per_period=N)  # compile
     import time
 
     t0 = time.perf_counter()
-    simulate_lateral_batch(pair, None, P, 0, N)
+    simulate_lateral_batch(pair, None, periods=P, transient=0, steps_per_period=N)
     sa_pair = steps / (time.perf_counter() - t0)
     print(f"{P} mesh periods x {N} steps ({steps} steps), {meshes} stage meshes")
     print("| model | stage steps/s | pair steps/s | stage/pair per mesh |")

@@ -60,7 +60,7 @@ def c_reference(params, repeats, poinc_u):
     if gcc is None:
         print("  C reference: skipped (no gcc on this machine)")
         return None
-    from gearmbs.sdof import excitation_tables, static_deflection
+    from gearmbs.pair.sdof import excitation_tables, static_deflection
 
     N = 256
     with tempfile.TemporaryDirectory() as d:
@@ -93,8 +93,8 @@ def solve_ivp_matched(params, res, subset):
     """Errors of RK4 and of solve_ivp at several rtol against the event-located reference."""
     from scipy.integrate import solve_ivp
 
-    from gearmbs.backlash import dead_zone
-    from gearmbs.sdof import forcing, static_deflection, stiffness
+    from gearmbs.pair.backlash import dead_zone
+    from gearmbs.pair.sdof import forcing, static_deflection, stiffness
 
     def ivp(p, rtol):
         def rhs(tau, y):

@@ -27,7 +27,7 @@ def run(shaft_stiffness, phys, periods=60, N=256):
     mbs = SC.AddSystem()
     d = phys.dimensionless()
     x0 = phys.l * gm.static_deflection(d) + gm.fourier_series(0.0, phys.error, phys.error_mean)
-    x0_t = gm.fourier_series(0.0, gm.excitation.derivative_harmonics(phys.error, phys.omega_e))
+    x0_t = gm.fourier_series(0.0, gm.pair.excitation.derivative_harmonics(phys.error, phys.omega_e))
     twist = phys.T1 / shaft_stiffness  # static shaft twist carrying T1
     # start at the operating speed (the mesh excitation runs at omega_e from t = 0), with
     # the SDOF reference's initial state: static deflection, u' = 0

@@ -14,11 +14,11 @@ from pathlib import Path
 import numpy as np
 
 import gearmbs as gm
-from gearmbs.assembly import campbell
+from gearmbs.gearbox.assembly import campbell
 from gearmbs.gearbox import GearboxConfig
 from gearmbs.io import save_csv
 from gearmbs.lateral import simulate_lateral, simulate_lateral_batch
-from gearmbs.plotting import _plt
+from gearmbs.plotting import pyplot as _plt
 
 HERE = Path(__file__).resolve().parent
 

@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 
 import gearmbs as gm
-from gearmbs.assembly import assemble, modes
+from gearmbs.gearbox.assembly import assemble, modes
 from gearmbs.gearbox import lumped_pair_config
 from gearmbs.lateral import simulate_lateral_batch
-from gearmbs.plotting import _plt
+from gearmbs.plotting import pyplot as _plt
 
 if __name__ == "__main__":
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "gearmbs-output")

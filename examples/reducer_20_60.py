@@ -68,7 +68,7 @@ if __name__ == "__main__":
     speeds = np.linspace(0.0, 35000 * RPM, 36)
     cb = campbell(a, speeds)
     orders = default_orders(cfg)
-    cs = critical_speeds(a, speeds, orders, campbell_data=cb)
+    cs = critical_speeds(a, speeds, orders=orders, campbell_data=cb)
     cs.to_csv(out / "critical_speeds.csv")
     fig, _ = plot_campbell(cb, orders=orders, labels=mode_labels(a, 12), critical=cs)
     save_figure(fig, out / "campbell.png", close=True)

@@ -515,7 +515,7 @@ def cmd_response(args):
     stem = f"response_{args.param}_hb"
     try:
         br = gm.frequency_response_hb(p, args.param, args.start, args.stop,
-                                      harmonics=args.harmonics, subharmonic=args.nu,
+                                      harmonics=args.harmonics, nu=args.nu,
                                       step=args.step, progress=True)  # fmt: skip
     except HBStartError as exc:
         raise CLIError(f"--start {args.start:g}: {exc}") from None
@@ -683,7 +683,7 @@ def cmd_gearbox(args):
         a = assemble(cfg)
         cb = campbell(a, speeds)
         orders = default_orders(cfg)
-        cs = critical_speeds(a, speeds, orders, campbell_data=cb)
+        cs = critical_speeds(a, speeds, orders=orders, campbell_data=cb)
         from gearmbs.analysis.critical_speeds import mode_labels
 
         labels = mode_labels(a, min(12, cb.frequencies.shape[1]))
@@ -758,7 +758,7 @@ def cmd_gearbox(args):
         wf = run.waterfall()
         a = assemble(cfg)
         lo, hi = sorted((a0, a1))
-        cs = critical_speeds(a, np.linspace(0.0, hi / rpm_per, 41), default_orders(cfg))
+        cs = critical_speeds(a, np.linspace(0.0, hi / rpm_per, 41), orders=default_orders(cfg))
         crit = [r.rpm for r in cs if lo <= r.rpm <= hi]
         orders = default_orders(cfg)
         mesh_factor = [f for lab, f in orders if lab.startswith("mesh")][0]

@@ -1,6 +1,7 @@
 """Figures from results: functions take results, return matplotlib figures, compute no physics."""
 
 import numpy as np
+from .deprecation import positional_for_now
 
 
 def pyplot():
@@ -23,7 +24,8 @@ def _has_display():
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def plot_result(result, kind="overview", periods_shown=20, title=None, spectrum=None):
+@positional_for_now("periods_shown", "title", "spectrum")
+def plot_result(result, kind="overview", *, periods_shown=20, title=None, spectrum=None):
     """Time history, spectrum and phase portrait (with Poincare points) of one run.
 
     Parameters
@@ -88,7 +90,8 @@ def plot_result(result, kind="overview", periods_shown=20, title=None, spectrum=
     return fig
 
 
-def plot_bifurcation(bif, ax=None, title=None):
+@positional_for_now("title")
+def plot_bifurcation(bif, ax=None, *, title=None):
     """Poincare u against the swept parameter; returns the figure."""
     plt = _plt()
     if ax is None:
@@ -113,7 +116,8 @@ def _wrap_title(ax, text, fontsize=9):
     return "\n".join(textwrap.wrap(text, chars)) if len(text) > chars else text
 
 
-def plot_frequency_response(curves, labels, measure="rms", ax=None, title=None):
+@positional_for_now("measure", "ax", "title")
+def plot_frequency_response(curves, labels, *, measure="rms", ax=None, title=None):
     """One line per sweep of `measure` (``rms``, ``peak_to_peak``, ``dte_rms``,
     ``dte_peak_to_peak``, ``dynamic_factor``); returns the figure."""
     plt = _plt()
@@ -138,7 +142,8 @@ def plot_frequency_response(curves, labels, measure="rms", ax=None, title=None):
     return fig
 
 
-def plot_overlay(tau, reference, other, labels=("SDOF", "exudyn"), title=None):
+@positional_for_now("labels", "title")
+def plot_overlay(tau, reference, other, *, labels=("SDOF", "exudyn"), title=None):
     """Two u(tau) histories and their difference (validation plots)."""
     plt = _plt()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 4.5), sharex=True, layout="constrained")
@@ -154,7 +159,8 @@ def plot_overlay(tau, reference, other, labels=("SDOF", "exudyn"), title=None):
     return fig
 
 
-def plot_phase_portraits(results, labels, ncols=3, title=None):
+@positional_for_now("ncols", "title")
+def plot_phase_portraits(results, labels, *, ncols=3, title=None):
     """Grid of phase portraits with Poincare points (Figs. 5 and 7).
 
     One legend below the panels (inside a panel it covered Poincare points); axes in um of
@@ -186,7 +192,8 @@ def plot_phase_portraits(results, labels, ncols=3, title=None):
     return fig
 
 
-def plot_campbell(campbell, ax=None, orders=(), max_modes=12, title=None, labels=None,
+@positional_for_now("orders", "max_modes", "title", "labels", "critical")
+def plot_campbell(campbell, ax=None, *, orders=(), max_modes=12, title=None, labels=None,
                   critical=None):
     """Campbell diagram: damped natural frequencies (Hz) against input speed (rpm).
 
@@ -243,7 +250,8 @@ def plot_campbell(campbell, ax=None, orders=(), max_modes=12, title=None, labels
     return fig, ax
 
 
-def plot_gearbox_result(result, periods_shown=10, orders=8, title=None):
+@positional_for_now("orders", "title")
+def plot_gearbox_result(result, periods_shown=10, *, orders=8, title=None):
     """DTE history and the spectra of the DTE and the bearing forces over mesh orders."""
     from .analysis.spectrum import signal_spectrum
 
@@ -275,7 +283,8 @@ def plot_gearbox_result(result, periods_shown=10, orders=8, title=None):
     return fig, axes
 
 
-def plot_mesh_stiffness(stiffness, harmonics=12, title=None):
+@positional_for_now("title")
+def plot_mesh_stiffness(stiffness, harmonics=12, *, title=None):
     """Mesh stiffness over one mesh cycle with the double-contact zones shaded, and its spectrum.
 
     `stiffness` is one :class:`~gearmbs.geometry.MeshStiffness` or a sequence of them
@@ -335,7 +344,8 @@ def plot_transmission_error(te, title=None):
     return fig, (ax, axl)
 
 
-def plot_branch(branch, sweep=None, measure="peak_to_peak", ax=None, title=None):
+@positional_for_now("measure", "ax", "title")
+def plot_branch(branch, sweep=None, *, measure="peak_to_peak", ax=None, title=None):
     """A harmonic-balance branch (stable solid, unstable dashed, special points marked),
     optionally over time-domain sweeps (a :class:`~gearmbs.Bifurcation` or a list of them)."""
     plt = _plt()
@@ -409,7 +419,8 @@ def plot_section(result, title=None):
     return fig, ax
 
 
-def plot_spectrum(spectrum, max_order=8, title=None):
+@positional_for_now("title")
+def plot_spectrum(spectrum, max_order=8, *, title=None):
     """Amplitude against frequency in mesh orders."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 3.2), layout="constrained")
@@ -433,7 +444,8 @@ def plot_energy_balance(balance, title=None):
     return fig, ax
 
 
-def plot_modes(modes, max_modes=30, title=None):
+@positional_for_now("title")
+def plot_modes(modes, max_modes=30, *, title=None):
     """Natural frequencies (Hz) as stems, coloured by mode kind."""
     plt = _plt()
     f = np.asarray(modes.omega, float)[:max_modes] / (2 * np.pi)
@@ -449,7 +461,8 @@ def plot_modes(modes, max_modes=30, title=None):
     return fig, ax
 
 
-def plot_speed_sweep(sweeps, iso=None, critical=None, title=None):
+@positional_for_now("critical", "title")
+def plot_speed_sweep(sweeps, iso=None, *, critical=None, title=None):
     """Response across input speed in engineering units: DTE, dynamic factor, bearing
     forces and contact loss against rpm (mesh frequency on the top axis).
 
@@ -517,7 +530,8 @@ def _merged_handles(axes):
     return handles, labels
 
 
-def plot_waterfall(waterfall, quantity="dte", orders=(), critical=None, title=None, ax=None,
+@positional_for_now("orders", "critical", "title", "ax", "max_frequency")
+def plot_waterfall(waterfall, quantity="dte", *, orders=(), critical=None, title=None, ax=None,
                    max_frequency=None):
     """Order map of a run-up: amplitude (colour, dB re the largest) over input speed (rpm)
     and frequency (Hz), with the excitation orders drawn as lines.

@@ -8,6 +8,7 @@ import math
 
 from .errors import GearParameterError
 from .pair.params import Gear, GearPairParams
+from .deprecation import positional_for_now
 
 #: Table 1 of the paper: static transmission error harmonics (m, rad), j = 1..3
 SEED_PAPER_ERROR = ((3.45e-6, 0.0), (0.26e-6, math.pi), (0.45e-6, 0.0))
@@ -87,7 +88,8 @@ def seed_paper(Omega=0.85, sigma=0.2, **overrides):
     return params.with_frequency_ratio(Omega) if "omega_e" not in overrides else params
 
 
-def seed_paper_geometry(Omega=0.85, method="potential-energy", harmonics=10, bore_diameter=0.0,
+@positional_for_now("harmonics", "bore_diameter")
+def seed_paper_geometry(Omega=0.85, method="potential-energy", *, harmonics=10, bore_diameter=0.0,
                         **overrides):  # fmt: skip
     """The seed article's gear pair with its mesh stiffness computed from Table 2's geometry.
 

@@ -19,6 +19,7 @@ from .analysis.classify import classify_many
 from .analysis.spectrum import amplitude_spectrum
 from .io import save_figure, save_npz, save_text
 from .pair.sdof import simulate
+from .deprecation import positional_for_now
 
 #: transient and recorded mesh periods for classification (the exponent's window)
 CLASSIFY = dict(transient=300, periods=400, steps_per_period=256)
@@ -363,7 +364,8 @@ def claims_markdown(claims):
     return "\n".join(lines) + "\n"
 
 
-def run(figures, out, log=print):
+@positional_for_now("log")
+def run(figures, out, *, log=print):
     """Run the named figures (keys of :data:`FIGURES`, or ``"all"``) into `out`."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -168,7 +168,7 @@ def test_bifurcation_independent_matches_batch(sweep_base):
         transient=50,
         steps_per_period=128,
     )
-    s = gm.simulate_batch([sweep_base.with_value("Omega", v) for v in values], 20, 50, 128)
+    s = gm.simulate_batch([sweep_base.with_value("Omega", v) for v in values], periods=20, transient=50, steps_per_period=128)
     np.testing.assert_array_equal(np.array(b.points), s.poincare_u)
     with ThreadPoolExecutor(2) as ex:
         b2 = bifurcation(
@@ -202,12 +202,12 @@ def test_continuation_up_and_down(sweep_base):
     np.testing.assert_allclose(up.values, values)
     np.testing.assert_allclose(down.values, values[::-1])
     # each step continues the previous final state: rerun step 2 by hand
-    first = gm.simulate_batch([sweep_base.with_value("Omega", values[0])], 10, 50, 128)
+    first = gm.simulate_batch([sweep_base.with_value("Omega", values[0])], periods=10, transient=50, steps_per_period=128)
     second = gm.simulate_batch(
         [sweep_base.with_value("Omega", values[1])],
-        10,
-        50,
-        128,
+        periods=10,
+        transient=50,
+        steps_per_period=128,
         initial_state=[(first.final_u[0], first.final_du[0])],
     )
     np.testing.assert_array_equal(up.points[1], second.poincare_u[0])
@@ -270,7 +270,7 @@ def test_dask_local_cluster(sweep_base):
             executor=client,
             chunks=3,
         )
-    s = gm.simulate_batch([sweep_base.with_value("Omega", v) for v in values], 10, 20, 64)
+    s = gm.simulate_batch([sweep_base.with_value("Omega", v) for v in values], periods=10, transient=20, steps_per_period=64)
     np.testing.assert_array_equal(np.array(b.points), s.poincare_u)
 
 
@@ -312,7 +312,7 @@ def test_a_slowly_converging_orbit_is_not_a_long_period():
     """Linear, lightly damped: the section spirals into one point turning 2 pi / 11 per period."""
     from gearmbs.analysis import period_residuals
 
-    s = gm.simulate_batch([SPIRAL], 200, 300, 256)
+    s = gm.simulate_batch([SPIRAL], periods=200, transient=300, steps_per_period=256)
     r = period_residuals(s.poincare_u[0], s.poincare_du[0])
     # a fixed tolerance on the first n would say 11 here (points 11 apart nearly coincide)
     assert r[10] < 1e-4 < r[0]

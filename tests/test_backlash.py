@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from gearmbs.backlash import (
+from gearmbs.pair.backlash import (
     contact_region,
     dead_zone,
     dead_zone_branch,

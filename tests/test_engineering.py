@@ -299,7 +299,7 @@ def test_figures_keep_text_inside_and_legends_off_the_data():
     import matplotlib.pyplot as plt
 
     from gearmbs import plotting as P
-    from gearmbs.assembly import Campbell
+    from gearmbs.gearbox.assembly import Campbell
     from gearmbs.analysis.dynamic_factor import SpeedSweep, iso_kv
     from gearmbs.gearbox.runup import Waterfall
 

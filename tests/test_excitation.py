@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from gearmbs import GearParameterError
-from gearmbs.excitation import (
+from gearmbs.pair.excitation import (
     as_harmonics,
     derivative_harmonics,
     error_forcing_harmonics,

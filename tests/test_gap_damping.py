@@ -44,7 +44,7 @@ def test_exudyn_torsional_connectors_honour_gap_damping(user_function):
     # variables (the SDOF solver integrates q = x - e; with a damper that jumps at contact
     # changes the two discretisations differ at first order, 1e-3 at 128 steps)
     ph = gm.presets.seed_paper(Omega=1.3, T1=300.0, gap_damping=False)  # period 2, impacting
-    ref = simulate_lateral(lumped_pair_config(ph, RIGID, phase="time"), 10, 20, 128)
+    ref = simulate_lateral(lumped_pair_config(ph, RIGID, phase="time"), 10, transient=20, steps_per_period=128)
     e = gm.mbs.GearPairModel(ph, user_function=user_function).simulate(
         10, 20, 128, initial_state=_start(ref))
     on = gm.mbs.GearPairModel(dataclasses.replace(ph, gap_damping=True),
@@ -65,7 +65,7 @@ def test_lateral_models_honour_gap_damping(flanks, phase):
     s = simulate_lateral(cfg, periods=6, transient=20, steps_per_period=128)
     on = simulate_lateral(lumped_pair_config(dataclasses.replace(p, gap_damping=True), ANISO,
                                              orientation=35, flanks=flanks, phase=phase),
-                          6, 20, 128)  # fmt: skip
+                          6, transient=20, steps_per_period=128)  # fmt: skip
     amp = np.ptp(s.delta)
     assert np.abs(e.delta - s.delta).max() < 1e-6 * amp
     assert np.abs(on.delta - s.delta).max() > 1e-3 * amp
@@ -74,8 +74,8 @@ def test_lateral_models_honour_gap_damping(flanks, phase):
 
 def test_lateral_pure_torsion_without_gap_damping_is_the_sdof_model():
     p = gm.presets.seed_paper(Omega=1.3, T1=300.0, gap_damping=False)
-    one = simulate_lateral(lumped_pair_config(p, RIGID, phase="time"), 10, 20, 128)
-    two = simulate_lateral(lumped_pair_config(p, RIGID, phase="time", flanks="two"), 10, 20, 128)
+    one = simulate_lateral(lumped_pair_config(p, RIGID, phase="time"), 10, transient=20, steps_per_period=128)
+    two = simulate_lateral(lumped_pair_config(p, RIGID, phase="time", flanks="two"), 10, transient=20, steps_per_period=128)
     assert np.abs(two.u - one.u).max() < 1e-9 * np.ptp(one.u)
     t = gm.mbs.GearPairModel(p).simulate(10, 20, 128, initial_state=_start(one))
     assert np.abs(t.u - one.u).max() < 1e-9 * np.ptp(one.u)
@@ -90,7 +90,7 @@ def test_energy_balance_without_gap_damping():
     cfg = lumped_pair_config(p, ({"kxx": 8e8, "kyy": 5e8, "cxx": 2e3, "cyy": 2e3}, ANISO[1]))
     # the damper's jumps make both RK4 and the quadrature first order at contact changes:
     # measured 1.1e-2, 5.0e-3, 5.8e-4, 4.1e-4, 1.4e-4 at 128..2048 steps
-    r = [gm.analysis.gearbox_energy_balance(simulate_lateral(cfg, 10, 100, N)).relative_residual
+    r = [gm.analysis.gearbox_energy_balance(simulate_lateral(cfg, 10, transient=100, steps_per_period=N)).relative_residual
          for N in (128, 1024)]  # fmt: skip
     assert r[1] < 1e-3 and r[1] < r[0] / 5
 

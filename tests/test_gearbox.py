@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import gearmbs as gm
-from gearmbs.assembly import assemble, campbell, modes
-from gearmbs.beam import (pinned_shaft_frequencies, simply_supported_frequencies,
+from gearmbs.gearbox.assembly import assemble, campbell, modes
+from gearmbs.gearbox.beam import (pinned_shaft_frequencies, simply_supported_frequencies,
                           timoshenko_element)
 from gearmbs.gearbox import GearboxConfig, disc_on_shaft_config, lumped_pair_config
 from gearmbs.lateral import lumped_pair_matrices, secular_roots, simulate_lateral
@@ -145,7 +145,7 @@ def test_element_matrices_symmetric_and_gyroscopic_skew():
 
 def test_cantilever_tip_deflection_is_exact():
     # Timoshenko cantilever: w = P L^3 / (3 E I) + P L / (kappa G A), one element exactly
-    from gearmbs.beam import cowper_shear_coefficient, section
+    from gearmbs.gearbox.beam import cowper_shear_coefficient, section
 
     L, do, E, G = 0.2, 0.05, 2.1e11, 8.077e10
     _, K, _ = timoshenko_element(L, do, E=E, G=G)
@@ -178,13 +178,13 @@ def test_timoshenko_shaft_converges_to_closed_form():
 
 
 def _single_shaft(E=2.1e11, density=7850.0, k=None, L=0.6, disc=(10.0, 0.05, 0.025), elements=8):
-    return disc_on_shaft_config(L, 0.03, disc, k, elements, E, density)
+    return disc_on_shaft_config(L, 0.03, disc=disc, bearing_stiffness=k, elements=elements, E=E, density=density)
 
 
 def test_jeffcott_rotor():
     # light shaft (4e-4 kg against the 10 kg disc: 2e-5 on w), central disc, pinned ends:
     # w^2 = k_s / m with the Timoshenko stiffness
-    from gearmbs.beam import cowper_shear_coefficient, section
+    from gearmbs.gearbox.beam import cowper_shear_coefficient, section
 
     L, E, G, m = 0.6, 2.1e11, 2.1e11 / 2.6, 10.0
     cfg = _single_shaft(density=1.0, L=L)
@@ -297,7 +297,7 @@ def test_standalone_pure_torsion_equals_the_torsional_models():
     assert np.max(np.abs(r.u - s.u)) < 2e-6 * np.ptp(s.u)
     t = gm.mbs.GearPairModel(p).simulate(10, 20, 128, initial_state=start)
     assert np.max(np.abs(r.u - t.u)) < 1e-9 * np.ptp(s.u)
-    two = simulate_lateral(lumped_pair_config(p, RIGID, phase="time", flanks="two"), 10, 20, 128)
+    two = simulate_lateral(lumped_pair_config(p, RIGID, phase="time", flanks="two"), 10, transient=20, steps_per_period=128)
     assert np.max(np.abs(two.u - r.u)) < 1e-9 * np.ptp(r.u)
 
 
@@ -346,7 +346,7 @@ def test_two_flanks_differ_from_one_with_lateral_motion_and_backside_contact():
     alpha = math.radians(20)
     for flanks, radial in (("single", 1.0), ("two", -1.0)):
         cfg = lumped_pair_config(p, ANISO, phase="time", flanks=flanks)
-        r = simulate_lateral(cfg, 20, 100, 128)
+        r = simulate_lateral(cfg, 20, transient=100, steps_per_period=128)
         F = r.mesh_force
         assert np.min(r.q) < -p.b  # back-side contact happens
         acc = np.gradient(r.velocities[:, [0, 1]], r.t, axis=0)
@@ -366,7 +366,7 @@ def test_angle_phase_equals_time_phase_to_the_order_of_the_speed_ripple():
     for ph in ("angle", "time"):
         d = lumped_pair_config(p, ANISO, phase=ph).to_dict()
         d["operation"].update(drive="speed")
-        runs[ph] = simulate_lateral(d, 10, 50, 128)
+        runs[ph] = simulate_lateral(d, 10, transient=50, steps_per_period=128)
     a, t = runs["angle"], runs["time"]
     dphi = p.gear1.z * np.max(np.abs(a.theta["gear1"] - a.theta_ref[0] - p.input_speed * a.t))
     diff = np.max(np.abs(a.delta - t.delta)) / np.ptp(t.delta)
@@ -376,7 +376,7 @@ def test_angle_phase_equals_time_phase_to_the_order_of_the_speed_ripple():
 def test_energy_balance_of_a_lateral_run():
     p = gm.presets.seed_paper(Omega=1.3, T1=300.0)
     cfg = lumped_pair_config(p, ({"kxx": 8e8, "kyy": 5e8, "cxx": 2e3, "cyy": 2e3}, ANISO[1]))
-    eb = gm.analysis.gearbox_energy_balance(simulate_lateral(cfg, 10, 100, 128))
+    eb = gm.analysis.gearbox_energy_balance(simulate_lateral(cfg, 10, transient=100, steps_per_period=128))
     # quadrature (Simpson on kinked contact histories) bounds the residual
     assert eb.relative_residual < 3e-4
     assert eb.dissipated > 0 and eb.excitation_work > 0
@@ -447,7 +447,7 @@ def test_lyapunov_exponent_equals_the_sdof_one_in_pure_torsion():
     for kw in (dict(b=0.0), dict()):
         p = gm.presets.seed_paper(Omega=0.85, **kw)
         cfg = lumped_pair_config(p, RIGID, phase="time")
-        b = gm.lateral.simulate_lateral_batch(cfg, None, 200, 300, 128, record="none",
+        b = gm.lateral.simulate_lateral_batch(cfg, None, periods=200, transient=300, steps_per_period=128, record="none",
                                               lyapunov=True)  # fmt: skip
         lam = gm.largest_lyapunov(p.dimensionless(), periods=200, transient=300,
                                   steps_per_period=128) * p.omega0  # fmt: skip
@@ -510,7 +510,7 @@ def test_builders_in_a_system_the_caller_owns():
     for k, (gear, bearing) in enumerate(zip(cfg.gears, cfg.bearings)):
         w = cfg.speed(gear.name)
         body = gm.mbs.add_gear_body(mbs, gear, position=(0.1 * k, 0, 0), spin=w,
-                                    initial=q0[6 * k:6 * k + 6])  # fmt: skip
+                                    initial_state=q0[6 * k:6 * k + 6])  # fmt: skip
         gm.mbs.add_bearing(mbs, body.node, bearing)
         for c in (2, 3, 4):
             mk = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=body.node, coordinate=c))

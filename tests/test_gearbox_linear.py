@@ -19,8 +19,8 @@ import pytest
 import scipy.linalg as sla
 
 import gearmbs as gm
-from gearmbs.assembly import SoftModeWarning, assemble, campbell, modes
-from gearmbs.beam import simply_supported_frequencies, section, timoshenko_element
+from gearmbs.gearbox.assembly import SoftModeWarning, assemble, campbell, modes
+from gearmbs.gearbox.beam import simply_supported_frequencies, section, timoshenko_element
 from gearmbs.gearbox import GearboxConfig, lumped_pair_config
 from gearmbs.lateral import simulate_lateral
 

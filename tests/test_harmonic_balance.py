@@ -11,7 +11,7 @@ import pytest
 
 import gearmbs as gm
 from gearmbs.periodic import oscillator as hb
-from gearmbs.excitation import error_forcing_harmonics
+from gearmbs.pair.excitation import error_forcing_harmonics
 
 SOFT = gm.DimensionlessParams(zeta=0.05, Omega=0.5, F0=0.1, b=1.0, error=[(0.02, 0.0)])
 
@@ -49,7 +49,7 @@ def test_floquet_exponent_equals_the_lyapunov_exponent():
 def test_hb_against_shooting_and_simulation_on_an_impacting_orbit():
     p = SOFT.with_value("Omega", 0.95)
     o = gm.harmonic_balance(p, harmonics=40, samples=1024)
-    s = gm.periodic_orbit(p, method="shooting", initial=o, harmonics=40)
+    s = gm.periodic_orbit(p, method="shooting", initial_state=o, harmonics=40)
     assert s.residual < 1e-9
     # the two orbits at tau = 0 and over one period (HB truncation ~ 1e-5 here)
     assert np.allclose(s.state0, o.state0, atol=1e-4)
@@ -87,7 +87,7 @@ def test_softening_folds_inside_the_sweep_jumps(branch):
         if W > high - 0.005:
             continue
         i0 = lower[np.argmin(np.abs(branch.values[lower] - W))]
-        o = gm.harmonic_balance(SOFT, Omega=W, harmonics=25, initial=branch.orbit(i0),
+        o = gm.harmonic_balance(SOFT, Omega=W, harmonics=25, initial_state=branch.orbit(i0),
                                 stability=False)  # fmt: skip
         errs.append(abs(np.ptp(o.samples(2048)[1]) / pp - 1))
     assert np.median(errs) < 1e-3 and max(errs) < 5e-3, (np.median(errs), max(errs))
@@ -152,7 +152,7 @@ DAMPED = ({"kxx": 8e8, "kyy": 5e8, "cxx": 2e4, "cyy": 2e4},
 
 def test_gearbox_hb_with_rigid_bearings_is_the_sdof_orbit():
     from gearmbs.gearbox import lumped_pair_config
-    from gearmbs.periodic_gearbox import gearbox_harmonic_balance
+    from gearmbs.periodic.gearbox import gearbox_harmonic_balance
 
     for Om in (2.5, 3.5):
         P = gm.presets.seed_paper(Omega=Om)
@@ -169,7 +169,7 @@ def test_gearbox_hb_against_the_lateral_time_integration():
 
     from gearmbs.gearbox import lumped_pair_config
     from gearmbs.lateral import simulate_lateral
-    from gearmbs.periodic_gearbox import GearboxHB, gearbox_harmonic_balance
+    from gearmbs.periodic.gearbox import GearboxHB, gearbox_harmonic_balance
 
     Om = 2.5
     cfg = lumped_pair_config(gm.presets.seed_paper(Omega=Om), DAMPED)
@@ -200,17 +200,17 @@ def test_gearbox_branch_and_its_limits():
     with pytest.raises(gm.GearParameterError, match="Omega"):
         gm.frequency_response_hb(cfg, "sigma", 0.1, 0.2)
     with pytest.raises(gm.GearParameterError, match="initial"):
-        gm.frequency_response_hb(cfg, "Omega", 2.4, 2.8, initial=np.zeros(3))
+        gm.frequency_response_hb(cfg, "Omega", 2.4, 2.8, initial_state=np.zeros(3))
     # `initial` and `steps_per_period` reach the gearbox path: a branch started from its own
     # last orbit at 2.8 begins there, and the multipliers follow the RK4 steps given
     # (|mu| of an RK4 monodromy changes with the step; identical steps give identical mu)
     back = gm.frequency_response_hb(cfg, "Omega", br.values[-1], 2.7, harmonics=15, max_points=3,
-                                    initial=br.coefficients[-1], steps_per_period=64)  # fmt: skip
+                                    initial_state=br.coefficients[-1], steps_per_period=64)  # fmt: skip
     assert np.array_equal(back.coefficients[0], br.coefficients[-1]) or np.allclose(
         back.coefficients[0], br.coefficients[-1], rtol=1e-9, atol=1e-12)
-    mu64 = back.params.multipliers(back.coefficients[0], back.values[0], 64)
+    mu64 = back.params.multipliers(back.coefficients[0], back.values[0], steps_per_period=64)
     assert np.array_equal(np.sort(np.abs(back.multipliers[0])), np.sort(np.abs(mu64)))
-    mu256 = back.params.multipliers(back.coefficients[0], back.values[0], 256)
+    mu256 = back.params.multipliers(back.coefficients[0], back.values[0], steps_per_period=256)
     assert not np.allclose(np.abs(mu64), np.abs(mu256), rtol=1e-9, atol=0)
 
 
@@ -255,7 +255,7 @@ def test_branch_switching_at_period_doubling():
     assert child.values.min() < W < child.values.max()
     cand = np.flatnonzero(child.stable)
     i = cand[np.argmin(np.abs(child.values[cand] - W))]
-    o = gm.harmonic_balance(p, Omega=W, harmonics=30, subharmonic=2, initial=child.orbit(i))
+    o = gm.harmonic_balance(p, Omega=W, harmonics=30, nu=2, initial_state=child.orbit(i))
     assert o.stable
     tau, u_hb, _ = o.samples(1024)
     pp = np.ptp(u_hb)
@@ -281,7 +281,7 @@ def test_gearbox_hb_with_two_flanks_against_the_time_integration():
 
     from gearmbs.gearbox import lumped_pair_config
     from gearmbs.lateral import simulate_lateral
-    from gearmbs.periodic_gearbox import GearboxHB, gearbox_harmonic_balance
+    from gearmbs.periodic.gearbox import GearboxHB, gearbox_harmonic_balance
 
     Om = 2.5
     cfg = lumped_pair_config(gm.presets.seed_paper(Omega=Om), DAMPED, flanks="two")
@@ -311,7 +311,7 @@ def test_gearbox_hb_on_flexible_shafts_against_time_integration():
 
     from gearmbs.gearbox import GearboxConfig
     from gearmbs.lateral import simulate_lateral
-    from gearmbs.periodic_gearbox import GearboxHB, gearbox_harmonic_balance
+    from gearmbs.periodic.gearbox import GearboxHB, gearbox_harmonic_balance
 
     path = Path(__file__).resolve().parents[1] / "examples" / "gearbox_two_shafts.toml"
     d = tomllib.loads(path.read_text())
@@ -388,7 +388,7 @@ def test_lightly_damped_branch_reaches_its_window_end():
     assert br.verified.all()
     # the upper part is unstable (a multiplier outside the unit circle) by shooting too
     i = int(np.argmax(br.peak_to_peak))
-    s = gm.periodic_orbit(br.orbit(i).params, method="shooting", initial=br.orbit(i))
+    s = gm.periodic_orbit(br.orbit(i).params, method="shooting", initial_state=br.orbit(i))
     assert np.max(np.abs(s.multipliers)) > 1 and not br.stable[i]
 
 
@@ -560,7 +560,7 @@ def test_gearbox_ctrl_c_in_the_multipliers_keeps_the_branch(monkeypatch):
     every orbit of the continuation, the multipliers done so far equal to those of the
     uninterrupted branch and NaN after."""
     from gearmbs.gearbox import lumped_pair_config
-    from gearmbs.periodic_gearbox import GearboxHB
+    from gearmbs.periodic.gearbox import GearboxHB
 
     cfg = lumped_pair_config(gm.presets.seed_paper(Omega=2.5), DAMPED)
     full = gm.frequency_response_hb(cfg, "Omega", 2.4, 2.6, harmonics=10)

@@ -543,7 +543,7 @@ def test_load_per_slice_over_the_mesh_cycle():
     assert te.face_load_factor == pytest.approx(1.0, abs=1e-12)
     mis = p.transmission_error(T, samples=96, slices=24, misalignment=1e-4)
     ref = FL.face_load(
-        p.mesh_stiffness(samples=96, slices=24).mean, mis.force, b, 24, misalignment=1e-4
+        p.mesh_stiffness(samples=96, slices=24).mean, mis.force, b, slices=24, misalignment=1e-4
     )
     # the stiffness varying over the cycle moves K only at second order (measured 5e-4)
     assert mis.face_load_factor == pytest.approx(ref.face_load_factor, rel=0.01)

@@ -82,7 +82,7 @@ def test_symbolic_connector_evaluates_the_shared_formula():
             ph.error_mean,
             ph.error,
             math.cos,
-            gm.backlash.make_dead_zone(min, max),
+            gm.pair.backlash.make_dead_zone(min, max),
         )
         got = sym.Evaluate(m.mbs, t, 0, x, v, ph.km, ph.c, 0, 0, 0, 0, 0, 0, 0)
         assert got == pytest.approx(expected, rel=1e-12, abs=1e-9)
@@ -120,7 +120,7 @@ def test_add_mesh_into_a_user_system():
     ph = S(Omega=1.3)
     d = ph.dimensionless()
     x0 = ph.l * gm.static_deflection(d) + gm.fourier_series(0.0, ph.error, ph.error_mean)
-    x0_t = gm.fourier_series(0.0, gm.excitation.derivative_harmonics(ph.error, ph.omega_e))
+    x0_t = gm.fourier_series(0.0, gm.pair.excitation.derivative_harmonics(ph.error, ph.omega_e))
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     markers, nodes = [], []

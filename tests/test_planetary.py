@@ -479,7 +479,7 @@ def test_exudyn_against_the_standalone_solver_at_equal_steps(tmp_path):
     r2 = simulate_stage(cfg, preload=False, **kw)
     F1, F2 = (np.array(list(r.mesh_force.values())) for r in (r1, r2))
     assert np.abs(F1 - F2).max() < 1e-7 * np.abs(F2).max()  # compiled kernel
-    F3 = np.array(list(simulate_stage(cfg, preload=False, solver="numpy", **kw).mesh_force.values()))
+    F3 = np.array(list(simulate_stage(cfg, preload=False, method="numpy", **kw).mesh_force.values()))
     assert np.abs(F1 - F3).max() < 1e-7 * np.abs(F3).max()  # the Python forces
     st = cfg.planetary[0]
     d = np.array(list(r2.delta.values()))
@@ -516,7 +516,7 @@ def test_rotational_harmonic_keeps_the_central_members_centred():
 
 def _energy_drift(cfg, steps_per_period, periods):
     import gearmbs as gm
-    from gearmbs.backlash import dead_zone
+    from gearmbs.pair.backlash import dead_zone
 
     b = gm.lateral.simulate_lateral_batch(cfg, None, periods=periods, transient=0,
                                           steps_per_period=steps_per_period, preload=False)  # fmt: skip
@@ -573,11 +573,11 @@ def test_compiled_solver_equals_the_python_forces():
                  op=dict(OP, input_speed=200.0),
                  planet=dict(pin_errors=[[5e-6, 0]] + [[0, 0]] * 4))  # fmt: skip
     kw = dict(periods=6, transient=0, steps_per_period=48)
-    r1, r2 = simulate_stage(cfg, solver="compiled", **kw), simulate_stage(cfg, solver="numpy", **kw)
+    r1, r2 = simulate_stage(cfg, method="compiled", **kw), simulate_stage(cfg, method="numpy", **kw)
     F1, F2 = (np.array(list(r.mesh_force.values())) for r in (r1, r2))
     assert np.abs(F1 - F2).max() < 1e-9 * np.abs(F2).max()
     with pytest.raises(GearParameterError):
-        simulate_stage(cfg, solver="fortran", **kw)
+        simulate_stage(cfg, method="fortran", **kw)
 
 
 def test_cli_modes_and_clear_errors_elsewhere(tmp_path):
@@ -592,7 +592,7 @@ def test_cli_modes_and_clear_errors_elsewhere(tmp_path):
     assert "rotational" in text and "translational" in text and "planet" in text
     cfg = GearboxConfig.from_toml(toml)
     with pytest.raises(GearParameterError) as exc:
-        gm.assembly.assemble(cfg)
+        gm.gearbox.assembly.assemble(cfg)
     assert exc.value.name == "config.planetary"
 
 
@@ -664,7 +664,7 @@ def test_harmonic_balance_orbit_solves_the_time_equations():
     y0, v0 = orbit.state(np.array([0.0]))
     errs = []
     for spp in (48, 96):
-        t, y, _ = lumped_time_response(cfg, 3, spp, y0=(y0[0], v0[0]))
+        t, y, _ = lumped_time_response(cfg, 3, steps_per_period=spp, y0=(y0[0], v0[0]))
         yh, _ = orbit.state(t)
         errs.append(np.abs(y - yh).max() / np.abs(yh - yh.mean(0)).max())
     assert errs[1] < 1e-4 and errs[0] / errs[1] > 10

@@ -280,7 +280,7 @@ def test_lanes_give_the_one_lane_results_to_the_bit(tangent):
 
 
 def test_batched_excitation_tables_equal_the_single_ones_to_the_bit():
-    from gearmbs.sdof import excitation_tables, excitation_tables_batch
+    from gearmbs.pair.sdof import excitation_tables, excitation_tables_batch
 
     base = gm.DimensionlessParams(zeta=0.05, Omega=1.0, F0=1.6, b=5.0, stiffness=[(0.2, 0.0)],
                                   error=[(3.45, 0.0), (0.26, math.pi), (0.45, 0.0)])  # fmt: skip

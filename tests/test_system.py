@@ -56,7 +56,7 @@ def test_gearbox_sections_match_the_oscillator_in_the_rigid_bearing_limit():
         assert sec.separations[i] == ref.separations[0]
     # classification, here from each solver's own start, at ratios with one attractor
     robust = [0.6, 0.8]
-    cg = gm.analysis.classify_system(cfg, "Omega", robust, transient=200, periods=40)
+    cg = gm.analysis.classify_system(cfg, "Omega", values=robust, transient=200, periods=40)
     cs = gm.analysis.classify_many([phys.dimensionless().with_value("Omega", v) for v in robust],
                                    transient=200, periods=40)  # fmt: skip
     assert [(c.kind, c.period, c.impact) for c in cg] == [(c.kind, c.period, c.impact) for c in cs]

@@ -19,13 +19,13 @@ import numpy as np
 
 import gearmbs as gm
 from gearmbs.analysis import gearbox_energy_balance
-from gearmbs.assembly import assemble, campbell, modes
-from gearmbs.beam import cowper_shear_coefficient, section, simply_supported_frequencies
-from gearmbs.beam import pinned_shaft_frequencies
+from gearmbs.gearbox.assembly import assemble, campbell, modes
+from gearmbs.gearbox.beam import cowper_shear_coefficient, section, simply_supported_frequencies
+from gearmbs.gearbox.beam import pinned_shaft_frequencies
 from gearmbs.gearbox import GearboxConfig, disc_on_shaft_config, lumped_pair_config
 from gearmbs.lateral import lumped_pair_matrices, secular_roots, simulate_lateral
 from gearmbs.io import save_figure, save_text
-from gearmbs.plotting import _plt
+from gearmbs.plotting import pyplot as _plt
 
 ROOT = Path(__file__).resolve().parents[1]
 SEED = gm.presets.seed_paper()
@@ -202,7 +202,7 @@ def shafts(plots):
 
 
 def _single_shaft(E=2.1e11, density=7850.0, k=None, L=0.6, disc=(10.0, 0.05, 0.025), elements=8):
-    return disc_on_shaft_config(L, 0.03, disc, k, elements, E, density)
+    return disc_on_shaft_config(L, 0.03, disc=disc, bearing_stiffness=k, elements=elements, E=E, density=density)
 
 
 def nonlinear(plots, quick):
@@ -261,7 +261,7 @@ def nonlinear(plots, quick):
     cfg = lumped_pair_config(p, BEARINGS["anisotropic"], orientation=35, phase="angle")
     Pc = 100 if quick else 400
     lam = _lyap(cfg, Pc, T)
-    s = simulate_lateral(cfg, Pc, T, 256)
+    s = simulate_lateral(cfg, Pc, transient=T, steps_per_period=256)
     e = gm.mbs.GearboxModel(cfg).simulate(periods=Pc, transient=T, steps_per_period=256)
     stats = {}
     for name, r in (("standalone", s), ("exudyn", e)):
@@ -282,7 +282,7 @@ def nonlinear(plots, quick):
 
 
 def _lyap(cfg, P, T):
-    return float(gm.lateral.simulate_lateral_batch(cfg, None, P, T, 256, record="none",
+    return float(gm.lateral.simulate_lateral_batch(cfg, None, periods=P, transient=T, steps_per_period=256, record="none",
                                                    lyapunov=True).lyapunov[0])  # fmt: skip
 
 
@@ -295,8 +295,8 @@ def _controlled(cfg):
 def options():
     out = []
     p = gm.presets.seed_paper(Omega=1.3, T1=300.0)
-    one = simulate_lateral(lumped_pair_config(p, RIGID, phase="time"), 100, 100, 256)
-    two = simulate_lateral(lumped_pair_config(p, RIGID, phase="time", flanks="two"), 100, 100, 256)
+    one = simulate_lateral(lumped_pair_config(p, RIGID, phase="time"), 100, transient=100, steps_per_period=256)
+    two = simulate_lateral(lumped_pair_config(p, RIGID, phase="time", flanks="two"), 100, transient=100, steps_per_period=256)
     out.append(Check("two flanks = one flank in pure torsion",
                      float(np.max(np.abs(two.delta - one.delta)) / np.ptp(one.delta)), 1e-12,
                      "rigid bearings: q_c = -q_d, so F_d - F_c is the one-line force"))  # fmt: skip
@@ -310,7 +310,7 @@ def options():
             I1 = p.gear1.inertia
             kc = I1 * (f * 0.3 * p.omega0) ** 2
             d["operation"].update(controller_stiffness=kc, controller_damping=2 * math.sqrt(kc * I1))
-            res[ph] = simulate_lateral(d, 100, 100, 256)
+            res[ph] = simulate_lateral(d, 100, transient=100, steps_per_period=256)
         a, t = res["angle"], res["time"]
         dphi = p.gear1.z * np.max(np.abs(a.theta["gear1"] - a.theta_ref[0] - p.input_speed * a.t))
         diff = float(np.max(np.abs(a.delta - t.delta)) / np.ptp(t.delta))
@@ -325,7 +325,7 @@ def options():
                                      BEARINGS["anisotropic"][1]), phase=ph)  # fmt: skip
         rows = []
         for N in (128, 256, 512):
-            eb = gearbox_energy_balance(simulate_lateral(cfg, 50, 200, N))
+            eb = gearbox_energy_balance(simulate_lateral(cfg, 50, transient=200, steps_per_period=N))
             rows.append(eb.relative_residual)
         out.append(Check(f"energy balance over 50 periods ({ph} phase)", rows[-1], 1e-4,
                          "residual / dissipated at 128, 256, 512 steps: "

@@ -25,7 +25,7 @@ import numpy as np
 import gearmbs as gm
 from gearmbs import geometry as G
 from gearmbs.io import save_figure, save_text
-from gearmbs.plotting import _plt, plot_mesh_stiffness, plot_transmission_error
+from gearmbs.plotting import pyplot as _plt, plot_mesh_stiffness, plot_transmission_error
 
 
 def pair(z1, z2, m=4e-3, b=0.02, bore_ratio=0.5, **kw):

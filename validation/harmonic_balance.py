@@ -19,7 +19,7 @@ from scipy.optimize import brentq
 
 import gearmbs as gm
 from gearmbs import periodic
-from gearmbs.excitation import error_forcing_harmonics
+from gearmbs.pair.excitation import error_forcing_harmonics
 from gearmbs.io import save_figure, save_text
 
 SOFT = gm.DimensionlessParams(zeta=0.05, Omega=0.5, F0=0.1, b=1.0, error=[(0.02, 0.0)])
@@ -53,7 +53,7 @@ def hb_vs_shooting():
     rows = []
     for H in (10, 20, 40, 60):
         o = gm.harmonic_balance(p, harmonics=H, samples=max(128, 16 * H))
-        s = gm.periodic_orbit(p, method="shooting", initial=o, harmonics=H, steps_per_period=1024)
+        s = gm.periodic_orbit(p, method="shooting", initial_state=o, harmonics=H, steps_per_period=1024)
         tau, u, _ = o.samples(1024)
         rows.append({"H": H, "max_u_difference": float(np.max(np.abs(s.evaluate(tau)[0] - u))),
                      "mu_hb": float(np.max(np.abs(o.multipliers))),
@@ -118,7 +118,7 @@ def folds_in_sweeps(step=1e-3):
             near = np.argsort(np.abs(br.values - W))
             start = next(k for k in near if br.stable[k])
             try:
-                o = gm.harmonic_balance(SOFT, Omega=W, harmonics=25, initial=br.orbit(start))
+                o = gm.harmonic_balance(SOFT, Omega=W, harmonics=25, initial_state=br.orbit(start))
             except RuntimeError:  # Newton from a far branch point: not this comparison's orbit
                 continue
             if o.stable and abs(np.ptp(o.samples(2048)[1]) / pp - 1) < 0.05:  # the same branch
@@ -159,7 +159,7 @@ def gearbox_checks():
 
     from gearmbs.gearbox import lumped_pair_config
     from gearmbs.lateral import simulate_lateral, simulate_lateral_batch
-    from gearmbs.periodic_gearbox import GearboxHB, gearbox_harmonic_balance
+    from gearmbs.periodic.gearbox import GearboxHB, gearbox_harmonic_balance
 
     rigid = ({"kxx": 0, "kyy": 0, "rigid": True}, {"kxx": 0, "kyy": 0, "rigid": True})
     lim = 0.0
@@ -188,7 +188,7 @@ def gearbox_checks():
     for W, pp in zip(Om_b, batch.peak_to_peak()):  # the HB orbit at each batch speed
         k = int(np.argmin(np.abs(br.values - W)))
         Xw, muw, hbw = gearbox_harmonic_balance(cfg, float(W), harmonics=25,
-                                                initial=br.coefficients[k])  # fmt: skip
+                                                initial_state=br.coefficients[k])  # fmt: skip
         if np.max(np.abs(muw)) >= 1:  # past the doubling the integration leaves this orbit
             unstable += 1
             continue
@@ -212,7 +212,7 @@ def robustness():
 
     from gearmbs.gearbox import GearboxConfig
     from gearmbs.lateral import simulate_lateral
-    from gearmbs.periodic_gearbox import GearboxHB, gearbox_harmonic_balance
+    from gearmbs.periodic.gearbox import GearboxHB, gearbox_harmonic_balance
 
     res = {}
     light = gm.DimensionlessParams(zeta=0.005, Omega=0.6, F0=0.1, b=0.5, error=[(0.01, 0.0)])

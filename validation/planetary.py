@@ -224,7 +224,7 @@ def nonlinear(quick):
 
 
 def energy():
-    from gearmbs.backlash import dead_zone
+    from gearmbs.pair.backlash import dead_zone
 
     cfg = _config(4, TEETH[4], planet=dict(pin_errors=[[20e-6, 0], [0, 0], [0, 0], [0, 0]]),
                   op=dict(input="stage.sun", load="stage.carrier", input_torque=50.0,
@@ -261,7 +261,7 @@ def harmonic_balance():
     orbit = stage_orbit(sy, harmonics=12)
     rows = []
     for spp in (64, 128):
-        t, y, _ = lumped_time_response(sy, 120, spp)
+        t, y, _ = lumped_time_response(sy, 120, steps_per_period=spp)
         yh, _ = orbit.state(t)
         rows.append(float(np.abs(y - yh).max() / np.abs(yh - yh.mean(0)).max()))
     out = [Check("harmonic balance = time integration from the static start (same model)",
@@ -280,7 +280,7 @@ def harmonic_balance():
             z = base.copy()
             eps = 1e-4 * scale_y * (1.0 if j < n else sy.omega)
             z[j] += sgn * eps
-            _, y, v = lumped_time_response(sy, 1, 128, y0=(z[:n], z[n:]))
+            _, y, v = lumped_time_response(sy, 1, steps_per_period=128, y0=(z[:n], z[n:]))
             cols.append(np.concatenate([y[-1], v[-1]]))
         Phi[:, j] = (cols[0] - cols[1]) / (2 * eps)
     mu_fd = np.sort(np.abs(np.linalg.eigvals(Phi)))[::-1][:6]

@@ -338,7 +338,8 @@ def _label(pu, pdu, lam, tol, max_period, rtol):
                                   "not a closed curve")  # fmt: skip
 
 
-def classify_system(system, name=None, values=None, *, transient=300, periods=200,
+@positional_for_now("values")
+def classify_system(system, name=None, *, values=None, transient=300, periods=200,
                     steps_per_period=256, max_period=16, rtol=1e-4, lyapunov_tol=None):
     """Classify the response of any :class:`gearmbs.system.System` (a gearbox, ...).
 

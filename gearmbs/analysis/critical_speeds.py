@@ -16,6 +16,7 @@ import numpy as np
 
 from ..gearbox.assembly import GROUPS, assemble, campbell, modes, state_space_modes
 from ..errors import GearParameterError
+from ..deprecation import positional_for_now
 
 RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
 
@@ -68,7 +69,8 @@ def energy_shares(assembly, shape):
     return groups, parts, mesh
 
 
-def mode_label(kind, parts, mesh, top=2):
+@positional_for_now("top")
+def mode_label(kind, parts, mesh, *, top=2):
     """``"coupled: input 62 %, output 35 %; mesh 48 %"``: kind, the parts moving most, and
     the largest mesh strain-energy share when it is over 10 %."""
     ranked = sorted(parts.items(), key=lambda kv: -kv[1])[:top]
@@ -219,7 +221,8 @@ def _save_mixed(path, cols, comment):
     return path
 
 
-def critical_speeds(system, speeds, orders=None, refine=0, campbell_data=None):
+@positional_for_now("orders", "refine", "campbell_data")
+def critical_speeds(system, speeds, *, orders=None, refine=0, campbell_data=None):
     """Critical speeds: where each excitation order crosses a natural frequency.
 
     Parameters

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import GearParameterError
+from ..deprecation import positional_for_now, renamed
 
 RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
 RANGES = ("sub-critical", "main resonance", "intermediate", "super-critical")
@@ -84,7 +85,8 @@ class IsoKv:
     details: dict = field(default_factory=dict)
 
 
-def iso_kv(N, c_prime, specific_load, contact_ratio, f_pb_eff, f_f_eff, C_a=0.0):
+@positional_for_now("C_a")
+def iso_kv(N, c_prime, specific_load, contact_ratio, f_pb_eff, f_f_eff, *, C_a=0.0):
     """K_v of ISO 6336-1 Method B at resonance ratios `N`.
 
     Parameters
@@ -129,7 +131,9 @@ def iso_kv(N, c_prime, specific_load, contact_ratio, f_pb_eff, f_f_eff, C_a=0.0)
     return IsoKv(N, Kv, rng, NS, Bp, Bf, Bk, cv)
 
 
-def iso_kv_for_mesh(config, rpm, mesh=None, f_pb_eff=None, f_f_eff=None, C_a=0.0,
+@positional_for_now("mesh", "f_pb_eff", "f_f_eff", "C_a", "application_factor")
+@renamed(rpm="speeds_rpm")
+def iso_kv_for_mesh(config, speeds_rpm, *, mesh=None, f_pb_eff=None, f_f_eff=None, C_a=0.0,
                     application_factor=1.0):  # fmt: skip
     """ISO 6336-1 K_v of a gearbox mesh at input speeds `rpm`.
 
@@ -162,9 +166,9 @@ def iso_kv_for_mesh(config, rpm, mesh=None, f_pb_eff=None, f_f_eff=None, C_a=0.0
         f_pb_eff = e1 if f_pb_eff is None else f_pb_eff
         f_f_eff = e1 if f_f_eff is None else f_f_eff
     ratio = abs(cfg.speed_ratio(cfg.carrier(m.driving)) / cfg.speed_ratio(cfg.input_carrier))
-    n1 = np.atleast_1d(np.asarray(rpm, float)) * ratio
+    n1 = np.atleast_1d(np.asarray(speeds_rpm, float)) * ratio
     w = Ft * application_factor / b_mm
-    out = iso_kv(n1 / nE1, det["c_prime"], w, det["contact_ratio"], f_pb_eff, f_f_eff, C_a)
+    out = iso_kv(n1 / nE1, det["c_prime"], w, det["contact_ratio"], f_pb_eff, f_f_eff, C_a=C_a)
     out.n_E1 = nE1
     out.details = {"c_prime": det["c_prime"], "c_gamma_alpha": det["c_gamma_alpha"],
                    "m_red_kg_per_mm": m_red, "specific_load_N_per_mm": w,
@@ -228,14 +232,16 @@ class SpeedSweep:
         return cols
 
 
-def speed_sweep(config, rpm, periods=20, transient=200, steps_per_period=None, mesh=0,
+@positional_for_now("periods", "transient", "steps_per_period", "mesh", "label", "chunk")
+@renamed(rpm="speeds_rpm")
+def speed_sweep(config, speeds_rpm, *, periods=20, transient=200, steps_per_period=None, mesh=0,
                 label="nonlinear", chunk=8):  # fmt: skip
     """Steady response at each input speed by the compiled standalone solver.
 
     Parameters
     ----------
     config : dict or GearboxConfig
-    rpm : array_like
+    speeds_rpm : array_like
         Input speeds (rpm).
     periods, transient : int
         Recorded and discarded periods of the first mesh at each speed (each speed starts
@@ -256,9 +262,9 @@ def speed_sweep(config, rpm, periods=20, transient=200, steps_per_period=None, m
     from ..gearbox.solver import max_frequency, mesh_frequency_at, simulate_lateral_batch
 
     cfg = GearboxConfig.from_dict(config)
-    rpm = np.atleast_1d(np.asarray(rpm, float))
-    if rpm.ndim != 1 or np.any(~np.isfinite(rpm)) or np.any(rpm <= 0):
-        raise GearParameterError("rpm", rpm, "positive finite input speeds (rpm)")
+    speeds_rpm = np.atleast_1d(np.asarray(speeds_rpm, float))
+    if speeds_rpm.ndim != 1 or np.any(~np.isfinite(speeds_rpm)) or np.any(speeds_rpm <= 0):
+        raise GearParameterError("speeds_rpm", speeds_rpm, "positive finite input speeds (rpm)")
     m = cfg.meshes[mesh]
     F0 = cfg.static_mesh_force(m)
     if F0 <= 0:
@@ -269,8 +275,8 @@ def speed_sweep(config, rpm, periods=20, transient=200, steps_per_period=None, m
     bmax, bamp = {}, {}  # bearings with forces (rigid ones have none)
     a = assemble(cfg)
     w_max = max_frequency(a) if steps_per_period is None else None
-    for i in range(0, rpm.size, int(chunk)):
-        part = rpm[i:i + chunk] * RPM
+    for i in range(0, speeds_rpm.size, int(chunk)):
+        part = speeds_rpm[i:i + chunk] * RPM
         N = steps_per_period
         if N is None:
             T = 2 * math.pi / mesh_frequency_at(cfg, cfg.meshes[0], part.min())
@@ -291,7 +297,7 @@ def speed_sweep(config, rpm, periods=20, transient=200, steps_per_period=None, m
                 bamp.setdefault(b, []).append((r.max() - r.min()) / 2)
     fmax = np.array(out["fmax"])
     ratio = cfg.gear(m.driving).teeth * abs(cfg.speed_ratio(cfg.carrier(m.driving)))
-    return SpeedSweep(rpm, ratio * rpm / 60.0, F0, np.array(out["ptp"]), np.array(out["rms"]),
+    return SpeedSweep(speeds_rpm, ratio * speeds_rpm / 60.0, F0, np.array(out["ptp"]), np.array(out["rms"]),
                       fmax / F0, fmax, np.array(out["loss"]),
                       {b: np.array(v) for b, v in bmax.items()},
                       {b: np.array(v) for b, v in bamp.items()}, label)  # fmt: skip

@@ -6,6 +6,7 @@ import numpy as np
 
 from ..errors import GearParameterError
 from ..results import Result
+from ..deprecation import positional_for_now
 
 
 @dataclass
@@ -35,7 +36,8 @@ class Spectrum(Result):
         return float(self.order[i]), float(self.amplitude[i])
 
 
-def amplitude_spectrum(result, signal="u", window="hann"):
+@positional_for_now("window")
+def amplitude_spectrum(result, signal="u", *, window="hann"):
     """Windowed amplitude spectrum of a recorded response (after its transient).
 
     Parameters
@@ -61,10 +63,11 @@ def amplitude_spectrum(result, signal="u", window="hann"):
     >>> round(amplitude_spectrum(r).peak()[0], 6)
     1.0
     """
-    return signal_spectrum(getattr(result, signal), result.steps_per_period, window)
+    return signal_spectrum(getattr(result, signal), result.steps_per_period, window=window)
 
 
-def signal_spectrum(y, steps_per_period, window="hann"):
+@positional_for_now("window")
+def signal_spectrum(y, steps_per_period, *, window="hann"):
     """Amplitude spectrum of a signal sampled `steps_per_period` times per mesh period
     (see :func:`amplitude_spectrum`; e.g. a bearing-force component of a gearbox run)."""
     if window not in ("hann", "rect"):

@@ -18,6 +18,7 @@ from .beam import disc_matrices, shaft_matrices
 from ..errors import GearParameterError
 from .description import GearboxConfig
 from ..results import Result
+from ..deprecation import positional_for_now
 
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 #: coordinate groups used to name mode kinds
@@ -634,7 +635,8 @@ def whirl_direction(shape, nodes, sense_of):
     return "forward" if total > 0 else "backward"
 
 
-def campbell(assembly, speeds, damped=False):
+@positional_for_now("damped")
+def campbell(assembly, speeds, *, damped=False):
     """Complex eigenvalues of ``M q'' + (C + G(Omega)) q' + K q = 0`` at each input speed.
 
     Parameters

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 from ..errors import GearParameterError, check_keys, warn_unusual
 from ..errors import check_number as _num
 from ..pair.excitation import as_harmonics, series_minimum
+from ..deprecation import positional_for_now
 
 #: readers of extra top-level tables, registered by the family that models them
 #: (``[[planetary]]`` by :mod:`gearmbs.planetary`): name -> (read(entries), check(config))
@@ -1223,7 +1224,8 @@ class GearboxConfig:
         return "\n".join(lines)
 
 
-def lumped_pair_config(params, bearings, orientation=0.0, flanks="single", phase="time",
+@positional_for_now("orientation", "flanks", "phase", "masses")
+def lumped_pair_config(params, bearings, *, orientation=0.0, flanks="single", phase="time",
                        masses=None):  # fmt: skip
     """A :class:`GearboxConfig` of the torsional pair `params` with its gears on bearings.
 
@@ -1261,7 +1263,8 @@ def lumped_pair_config(params, bearings, orientation=0.0, flanks="single", phase
     ))  # fmt: skip
 
 
-def disc_on_shaft_config(length=0.6, outer_diameter=0.03, disc=(10.0, 0.05, 0.025),
+@positional_for_now("disc", "bearing_stiffness", "elements", "E", "density", "input_speed")
+def disc_on_shaft_config(length=0.6, outer_diameter=0.03, *, disc=(10.0, 0.05, 0.025),
                          bearing_stiffness=None, elements=8, E=2.1e11, density=7850.0,
                          input_speed=100.0):  # fmt: skip
     """A :class:`GearboxConfig` of one disc at mid-span of a shaft on two end bearings.

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..pair.backlash import make_flank_contact
 from ..errors import GearParameterError, check_keys
+from ..deprecation import positional_for_now
 
 _contact = make_flank_contact(np.maximum)
 
@@ -204,7 +205,8 @@ class LumpedHelicalPair:
                 "reaction_torque": float(residual[11]), "axial_force": Rb[:, 2].copy(),
                 "tilting_moment": np.hypot(Rb[:, 3], Rb[:, 4])}  # fmt: skip
 
-    def contact_statics(self, torque, lead_crowning=0.0, lead_slope=0.0, misalignment=0.0,
+    @positional_for_now("lead_slope", "misalignment", "max_iterations")
+    def contact_statics(self, torque, lead_crowning=0.0, *, lead_slope=0.0, misalignment=0.0,
                         max_iterations=200):  # fmt: skip
         """Static response with each slice touching through the dead zone's flank contact.
 

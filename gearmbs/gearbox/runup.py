@@ -27,6 +27,7 @@ from ..pair.backlash import dead_zone, make_flank_contact
 from ..errors import DivergenceError, GearParameterError
 from ..pair.excitation import derivative_harmonics
 from ..pair.mesh import make_contact_force, make_two_flank_forces, mesh_excitation
+from ..deprecation import positional_for_now
 
 RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
 
@@ -67,12 +68,14 @@ class RunUp:
     def rpm(self):
         return self.speed / RPM
 
-    def waterfall(self, window=None, overlap=0.5, quantities=None):
+    @positional_for_now("quantities")
+    def waterfall(self, window=None, overlap=0.5, *, quantities=None):
         """The order map of the run (:func:`waterfall`)."""
         return waterfall(self, window=window, overlap=overlap, quantities=quantities)
 
 
-def run_up(config, start_rpm, stop_rpm, duration, steps_per_period=32, record_every=1,
+@positional_for_now("steps_per_period", "record_every", "controller_frequency")
+def run_up(config, start_rpm, stop_rpm, duration, *, steps_per_period=32, record_every=1,
            controller_frequency=None):  # fmt: skip
     """Integrate a linear speed ramp of the input from `start_rpm` to `stop_rpm`.
 
@@ -291,14 +294,16 @@ class Waterfall:
             out[i] = math.sqrt(4.0 * X2 / (n * np.sum(w * w))) if np.any(sel) else np.nan
         return out
 
-    def plot(self, quantity="dte", orders=(), critical=None, title=None):
+    @positional_for_now("critical", "title")
+    def plot(self, quantity="dte", orders=(), *, critical=None, title=None):
         """Colour map with the order lines (:func:`gearmbs.plotting.plot_waterfall`)."""
         from ..plotting import plot_waterfall
 
         return plot_waterfall(self, quantity, orders=orders, critical=critical, title=title)
 
 
-def waterfall(run, window=None, overlap=0.5, quantities=None):
+@positional_for_now("overlap", "quantities")
+def waterfall(run, window=None, *, overlap=0.5, quantities=None):
     """Order map of a :class:`RunUp`.
 
     Parameters

@@ -22,6 +22,7 @@ from ..pair.excitation import derivative_harmonics, fourier_series
 from ..jit import kernel
 from ..pair.mesh import make_contact_force, make_two_flank_forces, mesh_excitation, step_numpy
 from ..results import Result
+from ..deprecation import positional_for_now
 
 _radial = make_radial_dead_zone(math.sqrt, max)
 
@@ -276,7 +277,8 @@ def stage_tables(mesh, steps_per_period):
                      fourier_series(ph, derivative_harmonics(mesh.error, 1.0))])  # fmt: skip
 
 
-def initial_state(assembly, input_speed=None, preload=True):
+@positional_for_now("preload")
+def initial_state(assembly, input_speed=None, *, preload=True):
     """Full coordinates and velocities at the start: static preload, every carrier at its
     ratio of `input_speed` (rad/s; default the nominal one)."""
     if input_speed is None:
@@ -351,7 +353,9 @@ def check_rk4_step(assembly, steps_per_period, input_speed):
             "and torsional modes); raise steps_per_period or use fewer/longer elements")  # fmt: skip
 
 
-def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
+@positional_for_now("periods", "transient", "steps_per_period", "record", "lyapunov", "preload",
+                    "lanes")
+def simulate_lateral_batch(config, speeds=None, *, periods=100, transient=300,
                            steps_per_period=256, record="delta", lyapunov=False,
                            preload=True, lanes=None):  # fmt: skip
     """Integrate the gearbox at several input speeds in parallel (compiled RK4).
@@ -436,7 +440,7 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     for k, s in enumerate(speeds):
         D[k] = a.reduced(Clin + a.gyroscopic(s))
         f[k] = a.reduced(a.f)
-        qf, vf = initial_state(a, s, preload)
+        qf, vf = initial_state(a, s, preload=preload)
         q0[k], v0[k] = qf[free], vf[free]
         for m, mm in enumerate(cfg.meshes):
             omega_e[k, m] = mesh_frequency_at(cfg, mm, s)
@@ -556,9 +560,10 @@ class LateralBatch(Result):
                              input_speed=float(self.speeds[k]))  # fmt: skip
 
 
-def simulate_lateral(config, periods=100, transient=300, steps_per_period=256, lyapunov=False,
+@positional_for_now("transient", "steps_per_period", "lyapunov", "preload")
+def simulate_lateral(config, periods=100, *, transient=300, steps_per_period=256, lyapunov=False,
                      preload=True):  # fmt: skip
     """One run of the standalone lateral-torsional solver; returns a :class:`GearboxResult`."""
-    b = simulate_lateral_batch(config, None, periods, transient, steps_per_period, "state",
-                               lyapunov, preload)  # fmt: skip
+    b = simulate_lateral_batch(config, None, periods=periods, transient=transient, steps_per_period=steps_per_period, record="state",
+                               lyapunov=lyapunov, preload=preload)  # fmt: skip
     return b.result(0)

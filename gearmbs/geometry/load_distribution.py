@@ -25,6 +25,7 @@ import numpy as np
 from ..pair.backlash import make_flank_contact
 from ..errors import GearParameterError
 from ..results import Result
+from ..deprecation import positional_for_now
 
 _contact = make_flank_contact(np.maximum)
 
@@ -147,7 +148,8 @@ class FaceLoad(Result):
         return float(np.sum(self.contact) * self.face_width / len(self.z))
 
 
-def face_load(stiffness, force, face_width, slices=40, lead_crowning=0.0, lead_slope=0.0,
+@positional_for_now("slices", "lead_crowning", "lead_slope", "misalignment", "tooth_height")
+def face_load(stiffness, force, face_width, *, slices=40, lead_crowning=0.0, lead_slope=0.0,
               misalignment=0.0, tooth_height=None):  # fmt: skip
     """Load distribution of a mesh of `stiffness` (N/m, whole face) carrying `force` (N).
 
@@ -192,7 +194,8 @@ def face_load(stiffness, force, face_width, slices=40, lead_crowning=0.0, lead_s
     return FaceLoad(z, load, gap, delta, F, b)
 
 
-def pair_face_load(pair, torque, slices=40, lead_crowning=0.0, lead_slope=0.0, misalignment=0.0,
+@positional_for_now("slices", "lead_crowning", "lead_slope", "misalignment", "method")
+def pair_face_load(pair, torque, *, slices=40, lead_crowning=0.0, lead_slope=0.0, misalignment=0.0,
                    method="potential-energy"):  # fmt: skip
     """:func:`face_load` of a :class:`gearmbs.geometry.GearPairGeometry` under `torque`
     (N m on gear 1): force ``T / rb1`` along the transverse line of action, stiffness the
@@ -204,8 +207,8 @@ def pair_face_load(pair, torque, slices=40, lead_crowning=0.0, lead_slope=0.0, m
     else:
         k = pair.mesh_stiffness(method, torque=T).mean
     h = pair.g1.tip_radius - pair.g1.root_radius
-    return face_load(k, T / pair.g1.base_radius, pair.face_width, slices, lead_crowning,
-                     lead_slope, misalignment, tooth_height=h)  # fmt: skip
+    return face_load(k, T / pair.g1.base_radius, pair.face_width, slices=slices, lead_crowning=lead_crowning,
+                     lead_slope=lead_slope, misalignment=misalignment, tooth_height=h)  # fmt: skip
 
 
 def iso_face_load_factor(c_gamma_beta, misalignment_effective, force, face_width):

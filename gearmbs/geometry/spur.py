@@ -44,6 +44,7 @@ from ..pair.excitation import fourier_series
 from ..errors import check_count as _count
 from ..errors import check_number as _number
 from ..results import Result
+from ..deprecation import positional_for_now
 
 #: ISO 6336-1 Table (Eq. 82): constants of the flexibility polynomial q', mm um / N
 ISO_Q_CONSTANTS = (0.04723, 0.15551, 0.25791, -0.00635, -0.11654, -0.00193, -0.24188,
@@ -1302,7 +1303,9 @@ class GearPairGeometry:
             notes.extend(found)
         return k.copy(), {n: v.copy() for n, v in comps.items()}
 
-    def mesh_stiffness(self, method="potential-energy", torque=None, samples=256, harmonics=10,
+    @positional_for_now("samples", "harmonics", "points", "shape", "application_factor", "root",
+                        "slices")
+    def mesh_stiffness(self, method="potential-energy", torque=None, *, samples=256, harmonics=10,
                        points=40, shape="constant", application_factor=1.0, root="trochoid",
                        slices=None):  # fmt: skip
         """Mesh stiffness over one base pitch of gear 1, along the transverse line of action.
@@ -1376,7 +1379,8 @@ class GearPairGeometry:
                                  notes=tuple(notes))  # fmt: skip
         raise GearParameterError("method", method, "'potential-energy' or 'iso6336'")
 
-    def iso6336(self, torque=None, application_factor=1.0, solid_blank=None, rim_thickness=None,
+    @positional_for_now("solid_blank", "rim_thickness", "web_thickness")
+    def iso6336(self, torque=None, application_factor=1.0, *, solid_blank=None, rim_thickness=None,
                 web_thickness=None):  # fmt: skip
         """ISO 6336-1 Method B single stiffness c' and mesh stiffness c_gamma_alpha (N/(mm um)).
 
@@ -1455,7 +1459,8 @@ class GearPairGeometry:
 
         return contact_approach(kp, np.where(active, self.relief_gap(s), np.inf), force)
 
-    def transmission_error(self, torque, samples=256, points=40, root="trochoid", slices=None,
+    @positional_for_now("points", "root", "slices", "lead_crowning", "lead_slope", "misalignment")
+    def transmission_error(self, torque, samples=256, *, points=40, root="trochoid", slices=None,
                            lead_crowning=0.0, lead_slope=0.0, misalignment=0.0):  # fmt: skip
         """Loaded static transmission error under `torque` on gear 1 (N m).
 

@@ -25,6 +25,7 @@ from ..pair.backlash import contact_indicator_symbolic, dead_zone_slope, make_de
 from ..errors import GearParameterError
 from ..pair.excitation import derivative_harmonics
 from ..pair.mesh import mesh_force_expression
+from ..deprecation import positional_for_now
 
 esym = exu.symbolic
 
@@ -118,7 +119,8 @@ def _user_function(values, cos, dead_zone, contact):
     return mesh_force
 
 
-def add_mesh(mbs, marker_gear1, marker_gear2, params, user_function="symbolic", driven_sense=1):
+@positional_for_now("user_function", "driven_sense")
+def add_mesh(mbs, marker_gear1, marker_gear2, params, *, user_function="symbolic", driven_sense=1):
     """Add the nonlinear gear mesh of Eq. 1 between two rotation coordinates.
 
     Parameters

@@ -46,6 +46,7 @@ from ..pair.excitation import derivative_harmonics
 from ..gearbox.description import GearboxConfig
 from ..gearbox.solver import GearboxResult, controller_gains, check_rk4_step, initial_state
 from ..pair.mesh import make_two_flank_forces, mesh_excitation, mesh_force_at_phase, step_python
+from ..deprecation import positional_for_now, renamed
 
 MESHES = ("python", "linear")
 
@@ -66,7 +67,9 @@ class GearBody:
 GEAR_MODELS = ("matrix", "rigid-body")
 
 
-def add_gear_body(mbs, gear, node=None, position=(0.0, 0.0, 0.0), spin=0.0, initial=None,
+@positional_for_now("node", "position", "spin", "initial", "model")
+@renamed(initial="initial_state")
+def add_gear_body(mbs, gear, *, node=None, position=(0.0, 0.0, 0.0), spin=0.0, initial_state=None,
                   model="matrix"):  # fmt: skip
     """Add a gear as a rigid disc: on an existing node (a shaft station) or a new one.
 
@@ -79,7 +82,7 @@ def add_gear_body(mbs, gear, node=None, position=(0.0, 0.0, 0.0), spin=0.0, init
     spin : float
         Initial speed about +z (rad/s) of a new node; with ``model="matrix"`` also the
         speed of the disc's gyroscopic matrix.
-    initial : (6,), optional
+    initial_state : (6,), optional
         Initial coordinates (displacements, small tilts, spin angle) of a new node.
     model : {"matrix", "rigid-body"}
         ``"rigid-body"``: exudyn's ``ObjectRigidBody`` (exact rigid-body dynamics, a
@@ -94,7 +97,7 @@ def add_gear_body(mbs, gear, node=None, position=(0.0, 0.0, 0.0), spin=0.0, init
     if node is None:
         node = mbs.AddNode(NodeRigidBodyRxyz(
             referenceCoordinates=[*position, 0.0, 0.0, 0.0],
-            initialCoordinates=list(initial) if initial is not None else [0.0] * 6,
+            initialCoordinates=list(initial_state) if initial_state is not None else [0.0] * 6,
             initialVelocities=[0, 0, 0, 0, 0, spin]))  # fmt: skip
     Id, Ip = gear.diametral_inertia, gear.polar_inertia
     if model == "rigid-body":
@@ -107,7 +110,9 @@ def add_gear_body(mbs, gear, node=None, position=(0.0, 0.0, 0.0), spin=0.0, init
     return GearBody(node, body)
 
 
-def add_shaft(mbs, shaft, stations, position=(0.0, 0.0), spin=0.0, initial=None, held=()):
+@positional_for_now("position", "spin", "initial", "held")
+@renamed(initial="initial_state")
+def add_shaft(mbs, shaft, stations, *, position=(0.0, 0.0), spin=0.0, initial_state=None, held=()):
     """Add a flexible shaft: nodes at the axial `stations` (m) and its FE matrices.
 
     Returns ``(nodes, generic_object)``. The spin `spin` (rad/s) multiplies the element
@@ -119,7 +124,7 @@ def add_shaft(mbs, shaft, stations, position=(0.0, 0.0), spin=0.0, initial=None,
     """
     nodes = []
     for k, z in enumerate(stations):
-        ic = list(initial[k]) if initial is not None else [0.0] * 6
+        ic = list(initial_state[k]) if initial_state is not None else [0.0] * 6
         nodes.append(mbs.AddNode(NodeRigidBodyRxyz(
             referenceCoordinates=[position[0], position[1], z, 0.0, 0.0, 0.0],
             initialCoordinates=ic, initialVelocities=[0, 0, 0, 0, 0, spin])))  # fmt: skip
@@ -136,7 +141,8 @@ def add_shaft(mbs, shaft, stations, position=(0.0, 0.0), spin=0.0, initial=None,
     return nodes, obj, G
 
 
-def add_bearing(mbs, node, bearing, ground_marker=None):
+@positional_for_now("ground_marker")
+def add_bearing(mbs, node, bearing, *, ground_marker=None):
     """Add a bearing to ground at a ``NodeRigidBodyRxyz`` node.
 
     Linear: stiffness/damping matrices on (x, y) and ``kzz`` on z. With a clearance, a
@@ -185,7 +191,8 @@ def _mesh_lines(config, m, held, loaded="drive"):
     return v, vc, s
 
 
-def lateral_mesh_force(config, mesh, theta_ref=0.0, held=(), loaded="drive"):
+@positional_for_now("theta_ref", "held", "loaded")
+def lateral_mesh_force(config, mesh, *, theta_ref=0.0, held=(), loaded="drive"):
     """The Python ``forceUserFunction(mbs, t, itemNumber, q, q_t)`` of the lateral mesh.
 
     Returns ``-F v`` (one flank) or ``-F_d v - F_c v_c`` (two flanks) over the 12
@@ -237,7 +244,8 @@ def _check_loaded(loaded):
     return loaded
 
 
-def add_lateral_mesh(mbs, node1, node2, config, mesh, user_function="python", theta_ref=0.0,
+@positional_for_now("user_function", "theta_ref", "held", "loaded")
+def add_lateral_mesh(mbs, node1, node2, config, mesh, *, user_function="python", theta_ref=0.0,
                      held=(), loaded="drive"):  # fmt: skip
     """Add the lateral-torsional mesh between two gear nodes (``NodeRigidBodyRxyz``).
 
@@ -277,7 +285,7 @@ def add_lateral_mesh(mbs, node1, node2, config, mesh, user_function="python", th
             nodeNumbers=[node1, node2], massMatrix=zero,
             stiffnessMatrix=exu.MatrixContainer(km * vv), dampingMatrix=exu.MatrixContainer(c * vv),
             forceVector=list(km * loaded_flank_offset(m, loaded) * w)))  # fmt: skip
-    force = lateral_mesh_force(config, m, theta_ref, held, loaded)
+    force = lateral_mesh_force(config, m, theta_ref=theta_ref, held=held, loaded=loaded)
     return mbs.AddObject(ObjectGenericODE2(nodeNumbers=[node1, node2], massMatrix=zero,
                                            forceUserFunction=force))  # fmt: skip
 
@@ -352,7 +360,7 @@ class GearboxModel:
         gnode = mbs.AddNode(NodePointGround())
         mbs.AddObject(ObjectGround())
         self.ground_marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=gnode, coordinate=0))
-        q0, v0 = initial_state(a, input_speed, self.preload)
+        q0, v0 = initial_state(a, input_speed, preload=self.preload)
         if not spin:
             v0[:] = 0.0
         self._q0, self._v0 = q0, v0
@@ -365,8 +373,8 @@ class GearboxModel:
             stations = [a.nodes[i].z for i in idx]
             w = v0[6 * idx[0] + 5]
             held = [6 * k + c for k, i in enumerate(idx) for c in range(6) if 6 * i + c in a.locked]
-            nodes, obj, G = add_shaft(mbs, s, stations, pos[s.name], w,
-                                      initial=[q0[6 * i:6 * i + 6] for i in idx], held=held)  # fmt: skip
+            nodes, obj, G = add_shaft(mbs, s, stations, position=pos[s.name], spin=w,
+                                      initial_state=[q0[6 * i:6 * i + 6] for i in idx], held=held)  # fmt: skip
             for i, nd in zip(idx, nodes):
                 self.nodes[i] = nd
             self.shaft_objects[s.name] = obj
@@ -376,7 +384,7 @@ class GearboxModel:
             i = a.gear_node[g.name]
             if g.shaft is None:
                 gb = add_gear_body(mbs, g, position=(*pos[g.name], 0.0), spin=v0[6 * i + 5],
-                                   initial=q0[6 * i:6 * i + 6], model=self.gear_model)  # fmt: skip
+                                   initial_state=q0[6 * i:6 * i + 6], model=self.gear_model)  # fmt: skip
                 self.nodes[i] = gb.node
             else:
                 gb = add_gear_body(mbs, g, node=self.nodes[i], spin=v0[6 * i + 5],
@@ -386,7 +394,7 @@ class GearboxModel:
         self.bearing_objects = {}
         for b in cfg.bearings:
             i = a.gear_node[b.gear] if b.gear else _node_of(a, b.shaft, b.position)
-            self.bearing_objects[b.name] = add_bearing(mbs, self.nodes[i], b, self.ground_marker)
+            self.bearing_objects[b.name] = add_bearing(mbs, self.nodes[i], b, ground_marker=self.ground_marker)
             if b.rigid:
                 locked -= {6 * i, 6 * i + 1}
         for k in sorted(locked):
@@ -401,8 +409,8 @@ class GearboxModel:
             held = [6 * j + c for j, node in enumerate((i1, i2)) for c in range(6)
                     if 6 * node + c in a.locked]  # fmt: skip
             self.mesh_objects[mspec.name] = add_lateral_mesh(
-                mbs, self.nodes[i1], self.nodes[i2], cfg, mspec, mesh or self.mesh_kind, ref, held,
-                mv.loaded)
+                mbs, self.nodes[i1], self.nodes[i2], cfg, mspec, user_function=mesh or self.mesh_kind, theta_ref=ref, held=held,
+                loaded=mv.loaded)
         s_in, s_out = cfg.sense(cfg.input_carrier), cfg.sense(cfg.load_carrier)
         mk_in = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.nodes[a.input_dof // 6], coordinate=5))
         mk_out = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.nodes[a.load_dof // 6], coordinate=5))
@@ -501,7 +509,8 @@ class GearboxModel:
 
     # ---- time integration -----------------------------------------------------------------
 
-    def simulate(self, periods=100, transient=300, steps_per_period=256):
+    @positional_for_now("steps_per_period")
+    def simulate(self, periods=100, transient=300, *, steps_per_period=256):
         """Integrate with exudyn's RK44 at fixed steps (per period of the first mesh).
 
         Returns a :class:`gearmbs.lateral.GearboxResult` of the recorded part.

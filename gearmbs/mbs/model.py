@@ -260,7 +260,7 @@ class GearPairModel:
         self.load1 = mbs.AddLoad(LoadCoordinate(markerNumber=self.rotor1.marker, load=params.T1))
         self.load2 = mbs.AddLoad(LoadCoordinate(markerNumber=self.rotor2.marker,
                                                 load=-s2 * params.T2))  # fmt: skip
-        self.mesh = add_mesh(mbs, self.rotor1.marker, self.rotor2.marker, params, user_function,
+        self.mesh = add_mesh(mbs, self.rotor1.marker, self.rotor2.marker, params, user_function=user_function,
                              driven_sense=s2)  # fmt: skip
         out = exu.OutputVariableType
         self._sensors = [

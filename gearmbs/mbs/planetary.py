@@ -32,6 +32,7 @@ from ..planetary.description import CENTRAL
 from ..planetary.dynamics import PlanetaryResult, StageForces, check_stage_step, static_solution
 from ..planetary.lumped import (PlanetaryCampbell, PlanetaryModes, gyroscopic_modes,
                                 m_orthogonal_complement, mode_kinds, rigid_rotations)  # fmt: skip
+from ..deprecation import positional_for_now
 
 
 def linear_stage_config(config, damped=False):
@@ -224,7 +225,8 @@ class PlanetaryModel:
 
     # ---- time integration -------------------------------------------------------------------
 
-    def simulate(self, periods=100, transient=300, steps_per_period=256):
+    @positional_for_now("steps_per_period")
+    def simulate(self, periods=100, transient=300, *, steps_per_period=256):
         """Integrate with exudyn's RK44 at fixed steps (per mesh period ``2 pi / omega_m``).
 
         Returns a :class:`gearmbs.planetary.dynamics.PlanetaryResult`: ``mesh_force``,

@@ -36,6 +36,7 @@ from ..pair.mesh import make_contact_force, make_two_flank_forces, mesh_excitati
 from .oscillator import (Branch, BranchInterrupted, FourierBasis, continuation,
                          fourier_extremes, leave_period_doubling, newton_solve, odd_harmonics,
                          resample_coefficients, sample_count, special_points)
+from ..deprecation import positional_for_now, renamed
 
 
 
@@ -312,7 +313,8 @@ class GearboxHB:
         lo, hi = fourier_extremes(coef)
         return (hi - lo, float(np.std(rel)), float(coef[0]), lo, hi, float(np.max(np.abs(F)) / Fm))
 
-    def multipliers(self, X, Omega, steps_per_period=512):
+    @positional_for_now("steps_per_period")
+    def multipliers(self, X, Omega, *, steps_per_period=512):
         """Floquet multipliers of the full linearised system along the orbit X (RK4).
 
         The variational equation is ``z' = (L + sum_f g_f r_f(t)) z``: the linear
@@ -480,7 +482,7 @@ def _branch(sys_, Y, stability, steps_per_period, t0, reason, progress=False):
     if stability:
         try:
             for i, (X, W) in enumerate(zip(C, values)):
-                mu[i] = sys_.multipliers(X, W, steps_per_period)
+                mu[i] = sys_.multipliers(X, W, steps_per_period=steps_per_period)
                 if progress and (i + 1) % 25 == 0:
                     print(f"  Floquet multipliers: {i + 1} of {len(values)}", flush=True)
         except KeyboardInterrupt:
@@ -510,10 +512,15 @@ def _unbounded(sys_, max_amplitude):
     return until
 
 
-def gearbox_frequency_response_hb(config, start, stop, harmonics=15, samples=None, subharmonic=1,
+@positional_for_now("harmonics", "samples", "subharmonic", "step", "min_step", "max_step",
+                    "max_points", "tol", "stability", "steps_per_period", "progress", "initial",
+                    "switch", "max_amplitude")
+@renamed(subharmonic="nu")
+@renamed(initial="initial_state")
+def gearbox_frequency_response_hb(config, start, stop, *, harmonics=15, samples=None, nu=1,
                                   step=0.01, min_step=1e-5, max_step=None, max_points=5000,
                                   tol=1e-10, stability=True, steps_per_period=256,
-                                  progress=False, initial=None, switch=1,
+                                  progress=False, initial_state=None, switch=1,
                                   max_amplitude=None):  # fmt: skip
     """Branch of periodic orbits of a one-mesh gearbox over the mesh frequency ratio Omega.
 
@@ -527,8 +534,8 @@ def gearbox_frequency_response_hb(config, start, stop, harmonics=15, samples=Non
     :class:`gearmbs.periodic.BranchInterrupted` carrying the branch so far.
     """
     t0 = time.perf_counter()
-    sys_ = GearboxHB(config, harmonics, samples, subharmonic)
-    X = gearbox_start_orbit(sys_, float(start), initial, tol)
+    sys_ = GearboxHB(config, harmonics, samples, nu)
+    X = gearbox_start_orbit(sys_, float(start), initial=initial_state, tol=tol)
     info = {}
     Y = continuation(sys_.residual, X, start, stop, name="Omega", step=step, min_step=min_step,
                      max_step=max_step, max_points=max_points, tol=tol, progress=progress,
@@ -591,7 +598,9 @@ def _gearbox_doubling(branch, point, step, min_step, max_step, max_points, tol, 
     return child
 
 
-def gearbox_start_orbit(sys_, Omega, initial=None, tol=1e-10, transient=300):
+@positional_for_now("initial", "tol", "transient")
+@renamed(initial="initial_state")
+def gearbox_start_orbit(sys_, Omega, *, initial_state=None, tol=1e-10, transient=300):
     """Coefficients of a periodic orbit of `sys_` (a :class:`GearboxHB`) at `Omega` to start
     a branch: Newton from `initial`, else from the static deflection, else from a time
     integration of the gearbox at that speed (`transient` mesh periods, the compiled
@@ -602,9 +611,9 @@ def gearbox_start_orbit(sys_, Omega, initial=None, tol=1e-10, transient=300):
     from ..gearbox.solver import simulate_lateral
     from .oscillator import HBStartError
 
-    X = sys_.initial(Omega) if initial is None else np.asarray(initial, dtype=float)
+    X = sys_.initial(Omega) if initial_state is None else np.asarray(initial_state, dtype=float)
     if X.shape != (sys_.size,):
-        raise GearParameterError("initial", f"an array of shape {X.shape}",
+        raise GearParameterError("initial_state", f"an array of shape {X.shape}",
                                  f"{sys_.size} coefficients (lines x (2H + 1))")  # fmt: skip
     X1, ok, _ = newton_solve(lambda Z: sys_.residual(Z, Omega), X, tol, 60)
     if ok:
@@ -636,18 +645,22 @@ def gearbox_start_orbit(sys_, Omega, initial=None, tol=1e-10, transient=300):
                        f"{transient} periods); start elsewhere, raise `harmonics`, or give `initial`")
 
 
-def gearbox_harmonic_balance(config, Omega, harmonics=15, samples=None, subharmonic=1,
-                             initial=None, tol=1e-11, stability=True, steps_per_period=256):  # fmt: skip
+@positional_for_now("harmonics", "samples", "subharmonic", "initial", "tol", "stability",
+                    "steps_per_period")
+@renamed(initial="initial_state")
+@renamed(subharmonic="nu")
+def gearbox_harmonic_balance(config, Omega, *, harmonics=15, samples=None, nu=1,
+                             initial_state=None, tol=1e-11, stability=True, steps_per_period=256):  # fmt: skip
     """One periodic orbit of a one-mesh gearbox at the mesh frequency ratio `Omega`.
 
     Returns ``(coefficients, multipliers or None, GearboxHB)``: the coefficients of
     ``u = delta / l`` (and, with two flanks, then of ``delta_c / l``).
     """
-    sys_ = GearboxHB(config, harmonics, samples, subharmonic)
-    X = sys_.initial(Omega) if initial is None else np.asarray(initial, float)
+    sys_ = GearboxHB(config, harmonics, samples, nu)
+    X = sys_.initial(Omega) if initial_state is None else np.asarray(initial_state, float)
     X, ok, _ = newton_solve(lambda Y: sys_.residual(Y, Omega), X, tol, 60)
     if not ok:
         raise RuntimeError(f"gearbox harmonic balance did not converge at Omega = {Omega:g}; "
                            "follow the branch with gearbox_frequency_response_hb")  # fmt: skip
-    mu = sys_.multipliers(X, Omega, steps_per_period) if stability else None
+    mu = sys_.multipliers(X, Omega, steps_per_period=steps_per_period) if stability else None
     return X, mu, sys_

@@ -32,6 +32,7 @@ from ..pair.mesh import make_contact_force
 from ..errors import check_count as _int
 from ..pair.sdof import (as_dimensionless, excitation_tables, forcing, physical_bound,
                          static_deflection, stiffness)
+from ..deprecation import positional_for_now, renamed
 
 class HBStartError(RuntimeError):
     """No periodic orbit to start a branch from (Newton failed from every start tried)."""
@@ -175,7 +176,8 @@ def _monodromy(p, nu, u0, du0, steps_per_period):
                        steps_per_period, not p.gap_damping)  # fmt: skip
 
 
-def floquet_multipliers(p, orbit_or_state, nu=1, steps_per_period=512):
+@positional_for_now("nu", "steps_per_period")
+def floquet_multipliers(p, orbit_or_state, *, nu=1, steps_per_period=512):
     """Floquet multipliers of the orbit through `orbit_or_state` (a PeriodicOrbit or (u, u')).
 
     With ``gap_damping = False`` the damper switches at contact and the vector field jumps;
@@ -269,7 +271,11 @@ def event_monodromy(p, X, nu=1, steps_per_period=512):
     return M
 
 
-def harmonic_balance(p, Omega=None, harmonics=15, samples=None, subharmonic=1, initial=None,
+@positional_for_now("harmonics", "samples", "subharmonic", "initial", "tol", "max_iter",
+                    "stability", "steps_per_period")
+@renamed(initial="initial_state")
+@renamed(subharmonic="nu")
+def harmonic_balance(p, Omega=None, *, harmonics=15, samples=None, nu=1, initial_state=None,
                      tol=1e-11, max_iter=60, stability=True, steps_per_period=512):  # fmt: skip
     """One periodic solution of Eq. 13 by harmonic balance (AFT, Newton, exact Jacobian).
 
@@ -283,9 +289,9 @@ def harmonic_balance(p, Omega=None, harmonics=15, samples=None, subharmonic=1, i
     samples : int, optional
         Time samples per period for the nonlinear terms (default ``max(8 H, 64)``, a power
         of two); must exceed 2H.
-    subharmonic : int
+    nu : int
         nu: the fundamental is ``Omega / nu`` (period nu mesh periods).
-    initial : PeriodicOrbit, array of coefficients, or None
+    initial_state : PeriodicOrbit, array of coefficients, or None
         Start of Newton; default the linear response about the static deflection.
     stability : bool
         Also the Floquet multipliers (compiled monodromy, `steps_per_period` RK4 steps).
@@ -294,10 +300,10 @@ def harmonic_balance(p, Omega=None, harmonics=15, samples=None, subharmonic=1, i
     if Omega is not None:
         p = p.with_value("Omega", Omega)
     H = _int("harmonics", harmonics, 0)
-    nu = _int("subharmonic", subharmonic, 1)
+    nu = _int("nu", nu, 1)
     N = sample_count(samples, H)
     basis = FourierBasis(H, N)
-    X = _initial(p, H, nu, initial)
+    X = _initial(p, H, nu, initial_state)
     X, ok, _ = newton_solve(lambda Y: _residual(p, Y, basis, nu), X, tol, max_iter)
     res = float(np.linalg.norm(_residual(p, X, basis, nu, jacobian=False)))
     orbit = PeriodicOrbit(p, nu, X, np.array([]), "harmonic-balance", res, ok)
@@ -307,7 +313,7 @@ def harmonic_balance(p, Omega=None, harmonics=15, samples=None, subharmonic=1, i
             f"residual {res:.3g}); start from a nearby solution (`initial`), or use "
             "frequency_response_hb to follow the branch, or periodic_orbit(method='shooting')")
     if stability:
-        mu = floquet_multipliers(p, orbit, nu, steps_per_period)
+        mu = floquet_multipliers(p, orbit, nu=nu, steps_per_period=steps_per_period)
         orbit = PeriodicOrbit(p, nu, X, mu, "harmonic-balance", res, ok)
     return orbit
 
@@ -355,10 +361,12 @@ def resample_coefficients(X, nu_from, nu_to, H):
     return out
 
 
-def shooting(p, initial, nu=1, steps_per_period=512, tol=1e-11, max_iter=40):
+@positional_for_now("nu", "steps_per_period", "tol", "max_iter")
+@renamed(initial="initial_state")
+def shooting(p, initial_state, *, nu=1, steps_per_period=512, tol=1e-11, max_iter=40):
     """Periodic orbit by shooting on the compiled RK4 flow: Newton on ``phi_T(x0) - x0 = 0``."""
     p, _ = as_dimensionless(p)
-    x = np.array(initial.state0 if isinstance(initial, PeriodicOrbit) else initial, dtype=float)
+    x = np.array(initial_state.state0 if isinstance(initial_state, PeriodicOrbit) else initial_state, dtype=float)
     for _ in range(max_iter):
         u, v, M = _monodromy(p, nu, x[0], x[1], steps_per_period)
         r = np.array([u, v]) - x
@@ -371,7 +379,9 @@ def shooting(p, initial, nu=1, steps_per_period=512, tol=1e-11, max_iter=40):
                        "start closer to the orbit (e.g. from harmonic_balance)")
 
 
-def periodic_orbit(p, Omega=None, method="hb", nu=1, harmonics=15, initial=None,
+@positional_for_now("method", "nu", "harmonics", "initial", "steps_per_period", "samples")
+@renamed(initial="initial_state")
+def periodic_orbit(p, Omega=None, *, method="hb", nu=1, harmonics=15, initial_state=None,
                    steps_per_period=512, samples=None):  # fmt: skip
     """A periodic orbit by harmonic balance (``"hb"``) or by shooting (``"shooting"``).
 
@@ -383,13 +393,13 @@ def periodic_orbit(p, Omega=None, method="hb", nu=1, harmonics=15, initial=None,
     if Omega is not None:
         p = p.with_value("Omega", Omega)
     if method in ("hb", "harmonic-balance"):
-        return harmonic_balance(p, harmonics=harmonics, subharmonic=nu, initial=initial,
+        return harmonic_balance(p, harmonics=harmonics, nu=nu, initial_state=initial_state,
                                 steps_per_period=steps_per_period, samples=samples)  # fmt: skip
     if method != "shooting":
         raise GearParameterError("method", method, "'hb' or 'shooting'")
-    if initial is None:
-        initial = harmonic_balance(p, harmonics=harmonics, subharmonic=nu, stability=False)
-    x, mu, defect = shooting(p, initial, nu, steps_per_period)
+    if initial_state is None:
+        initial_state = harmonic_balance(p, harmonics=harmonics, nu=nu, stability=False)
+    x, mu, defect = shooting(p, initial_state, nu=nu, steps_per_period=steps_per_period)
     from ..pair.sdof import simulate
 
     r = simulate(p, periods=nu, transient=0, steps_per_period=steps_per_period, initial_state=tuple(x))
@@ -496,7 +506,8 @@ class Branch:
         arrays["multipliers_imag"] = self.multipliers.imag
         return save_npz(path, arrays, **self.to_dict())
 
-    def plot(self, sweep=None, measure="peak_to_peak", ax=None, title=None):
+    @positional_for_now("ax", "title")
+    def plot(self, sweep=None, measure="peak_to_peak", *, ax=None, title=None):
         from ..plotting import plot_branch
 
         return plot_branch(self, sweep=sweep, measure=measure, ax=ax, title=title)
@@ -567,10 +578,15 @@ def _measures(p, X, basis, nu):
             float(np.max(np.abs(force)) / F0))  # fmt: skip
 
 
-def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, samples=None,
-                          subharmonic=1, step=0.01, min_step=1e-5, max_step=None,
+@positional_for_now("harmonics", "samples", "subharmonic", "step", "min_step", "max_step",
+                    "max_points", "tol", "stability", "steps_per_period", "initial", "progress",
+                    "switch", "max_amplitude")
+@renamed(initial="initial_state")
+@renamed(subharmonic="nu")
+def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, *, harmonics=15, samples=None,
+                          nu=1, step=0.01, min_step=1e-5, max_step=None,
                           max_points=5000, tol=1e-10, stability=True, steps_per_period=None,
-                          initial=None, progress=False, switch=1, max_amplitude=None):  # fmt: skip
+                          initial_state=None, progress=False, switch=1, max_amplitude=None):  # fmt: skip
     """Branch of periodic orbits from `start` to `stop` of parameter `name` (arc length).
 
     Parameters
@@ -585,7 +601,7 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
         [min, max] of the two), turning around folds on the way. The orbit at `start` is
         solved by Newton from `initial`, or from the linear response, or else from a time
         integration at `start` (:func:`start_orbit`); :class:`HBStartError` if none converges.
-    harmonics, samples, subharmonic : int
+    harmonics, samples, nu : int
         As :func:`harmonic_balance`.
     step, min_step, max_step : float
         Initial, smallest and largest arc-length step (in the scaled variables).
@@ -594,7 +610,7 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
     steps_per_period : int, optional
         RK4 steps per mesh period of the monodromy (default 512 for the pair, 256 for a
         gearbox).
-    initial : PeriodicOrbit or array, optional
+    initial_state : PeriodicOrbit or array, optional
         Start of Newton at `start` (for a gearbox: its coefficient vector).
     switch : int
         At each period doubling, follow the emerging branch of twice the period (with
@@ -622,23 +638,23 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
         from .gearbox import gearbox_frequency_response_hb
 
         return gearbox_frequency_response_hb(p, start, stop, harmonics=harmonics, samples=samples,
-                                             subharmonic=subharmonic, step=step, min_step=min_step,
+                                             nu=nu, step=step, min_step=min_step,
                                              max_step=max_step, max_points=max_points, tol=tol,
                                              stability=stability, progress=progress,
                                              steps_per_period=steps_per_period or 256,
-                                             initial=initial, switch=switch,
+                                             initial_state=initial_state, switch=switch,
                                              max_amplitude=max_amplitude)  # fmt: skip
     p, _ = as_dimensionless(p)
     steps_per_period = _int("steps_per_period", steps_per_period or 512, 4)
     t0 = time.perf_counter()
     H = _int("harmonics", harmonics, 0)
-    nu = _int("subharmonic", subharmonic, 1)
+    nu = _int("nu", nu, 1)
     N = sample_count(samples, H)
     basis = FourierBasis(H, N)
     def R(X, lam, jac=True):
         return _residual(p.with_value(name, lam), X, basis, nu, jac)
 
-    X, _ = start_orbit(p.with_value(name, start), H, nu, basis.N, initial, tol)
+    X, _ = start_orbit(p.with_value(name, start), H, nu=nu, samples=basis.N, initial=initial_state, tol=tol)
     info = {}
     Y = continuation(R, X, start, stop, name=name, step=step, min_step=min_step,
                      max_step=max_step, max_points=max_points, tol=tol, progress=progress,
@@ -670,7 +686,7 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, harmonics=15, sa
     if info.get("interrupted"):
         raise BranchInterrupted(br)
     if stability:
-        br.special = [refine_period_doubling(br, sp, steps_per_period) if sp.kind == "period-doubling"
+        br.special = [refine_period_doubling(br, sp, steps_per_period=steps_per_period) if sp.kind == "period-doubling"
                       else sp for sp in br.special]  # fmt: skip
     levels = _int("switch", switch, 0)
     if levels and stability:
@@ -710,7 +726,8 @@ def converged_multipliers(p, X, nu, steps_per_period=512, rtol=1e-9, max_steps=3
     return mu, N, change
 
 
-def refine_period_doubling(branch, point, steps_per_period=512, tol=1e-9, max_iter=40):
+@positional_for_now("steps_per_period", "tol", "max_iter")
+def refine_period_doubling(branch, point, *, steps_per_period=512, tol=1e-9, max_iter=40):
     """A period-doubling `point` of `branch` located by bisection on its critical multiplier.
 
     Between the branch points that bracket it, the orbit is solved by Newton at the
@@ -829,14 +846,16 @@ def _unbounded(p, name, basis, max_amplitude=None):
     return until
 
 
-def start_orbit(p, harmonics, nu=1, samples=None, initial=None, tol=1e-11, steps_per_period=256):
+@positional_for_now("nu", "samples", "initial", "tol", "steps_per_period")
+@renamed(initial="initial_state")
+def start_orbit(p, harmonics, *, nu=1, samples=None, initial_state=None, tol=1e-11, steps_per_period=256):
     """Fourier coefficients of a periodic orbit at `p` to start a branch from.
 
     Newton on the harmonic balance from `initial`, else from the linear response about
     the static deflection, else from a time integration (the transient decays to 1e-6 of
     its start, at least 300 and at most 5000 mesh periods) expanded in `harmonics`
     harmonics of ``Omega / nu``. Returns ``(coefficients, source)`` with `source` in
-    ``"initial"``, ``"linear"``, ``"time-integration"``; raises :class:`HBStartError`.
+    ``"initial_state"``, ``"linear"``, ``"time-integration"``; raises :class:`HBStartError`.
     """
     from ..errors import DivergenceError
     from ..pair.sdof import simulate
@@ -847,9 +866,9 @@ def start_orbit(p, harmonics, nu=1, samples=None, initial=None, tol=1e-11, steps
     def f(Y):
         return _residual(p, Y, basis, nu)
 
-    X, ok, _ = newton_solve(f, _initial(p, H, nu, initial), tol, 60)
+    X, ok, _ = newton_solve(f, _initial(p, H, nu, initial_state), tol, 60)
     if ok:
-        return X, "initial" if initial is not None else "linear"
+        return X, "initial_state" if initial_state is not None else "linear"
     T = 2 * math.pi / p.Omega
     transient = 5000 if p.zeta <= 0 else int(min(5000, max(300, math.ceil(14 / (p.zeta * T)))))
     N = steps_per_period
@@ -875,7 +894,9 @@ def start_orbit(p, harmonics, nu=1, samples=None, initial=None, tol=1e-11, steps
                        f"integration{why}); start elsewhere, raise `harmonics`, or give `initial`")
 
 
-def branch_at_period_doubling(branch, point, step=0.01, min_step=1e-5, max_step=None,
+@positional_for_now("step", "min_step", "max_step", "max_points", "tol", "steps_per_period",
+                    "switch", "max_amplitude")
+def branch_at_period_doubling(branch, point, *, step=0.01, min_step=1e-5, max_step=None,
                               max_points=1000, tol=1e-10, steps_per_period=512, switch=0,
                               max_amplitude=None):  # fmt: skip
     """The branch of period ``2 nu`` that emerges at a period-doubling `point` of `branch`.
@@ -942,8 +963,8 @@ def branch_at_period_doubling(branch, point, step=0.01, min_step=1e-5, max_step=
     if switch:
         for sp in child.special:
             if sp.kind == "period-doubling" and sp.index > 1:
-                c = branch_at_period_doubling(child, sp, step, min_step, max_step, max_points,
-                                              tol, steps_per_period, switch - 1)  # fmt: skip
+                c = branch_at_period_doubling(child, sp, step=step, min_step=min_step, max_step=max_step, max_points=max_points,
+                                              tol=tol, steps_per_period=steps_per_period, switch=switch - 1)  # fmt: skip
                 if c is not None:
                     child.children.append(c)
     return child

@@ -35,6 +35,7 @@ from ..pair.mesh import make_contact_force, mesh_excitation
 from .description import CENTRAL
 from .lumped import (deflection_vectors, m_orthogonal_complement, radii, rigid_rotations,
                      stage_matrices)  # fmt: skip
+from ..deprecation import positional_for_now, renamed
 
 _dz = make_dead_zone(min, max)
 _contact_np = make_contact_force(dead_zone)
@@ -310,7 +311,8 @@ class LoadSharing:
     pin_forces: np.ndarray = None
 
 
-def load_sharing(sun_forces, ring_forces=None, pin_forces=None):
+@positional_for_now("pin_forces")
+def load_sharing(sun_forces, ring_forces=None, *, pin_forces=None):
     """:class:`LoadSharing` from the planets' sun mesh forces (N each)."""
     F = np.asarray(sun_forces, float)
     tot = F.sum()
@@ -345,7 +347,8 @@ class StaticSolution:
     iterations: int
 
 
-def static_solution(config, carrier_speed=None, max_iter=50):
+@positional_for_now("max_iter")
+def static_solution(config, carrier_speed=None, *, max_iter=50):
     """Static equilibrium under the mean torques, mean errors and pin errors.
 
     Newton's method on the lumped model with the meshes' force from the package's
@@ -432,7 +435,7 @@ def static_solution(config, carrier_speed=None, max_iter=50):
     d = V @ x
     F = _contact_np(km, em, 0.0, d, 0.0, 0.0, b)
     pins = np.column_stack([kp * (Pr @ x + E[:, 1]), kp * (Pt @ x + E[:, 0])])
-    sharing = load_sharing(F[:N], F[N:], pins) if F[:N].sum() != 0 else None
+    sharing = load_sharing(F[:N], F[N:], pin_forces=pins) if F[:N].sum() != 0 else None
     return StaticSolution(x, sf.from_lumped(x), d, sharing, it)
 
 
@@ -581,8 +584,10 @@ def check_stage_step(forces, steps_per_period):
 SOLVERS = ("compiled", "numpy")
 
 
-def simulate_stage(config, periods=100, transient=300, steps_per_period=256, preload=True,
-                   input_speed=None, solver="compiled"):  # fmt: skip
+@positional_for_now("transient", "steps_per_period", "preload", "input_speed", "solver")
+@renamed(solver="method")
+def simulate_stage(config, periods=100, *, transient=300, steps_per_period=256, preload=True,
+                   input_speed=None, method="compiled"):  # fmt: skip
     """Integrate the nonlinear stage with classical RK4 at fixed steps (standalone).
 
     Same forces as the exudyn model (:meth:`StageForces.planet`), diagonal mass matrix;
@@ -591,8 +596,8 @@ def simulate_stage(config, periods=100, transient=300, steps_per_period=256, pre
     :mod:`gearmbs.planetary._kernel`) or ``"numpy"`` (the Python forces step by step; the
     tests hold the two together). Returns :class:`PlanetaryResult`.
     """
-    if solver not in SOLVERS:
-        raise GearParameterError("solver", solver, f"one of {SOLVERS}")
+    if method not in SOLVERS:
+        raise GearParameterError("method", method, f"one of {SOLVERS}")
     for name, v, lo in (("periods", periods, 1), ("transient", transient, 0),
                         ("steps_per_period", steps_per_period, 4)):  # fmt: skip
         if isinstance(v, bool) or int(v) != v or v < lo:
@@ -612,7 +617,7 @@ def simulate_stage(config, periods=100, transient=300, steps_per_period=256, pre
     Q = np.zeros((rec, sf.n))
     Vv = np.zeros((rec, sf.n))
     inv_m = 1.0 / sf.mass_diagonal
-    if solver == "compiled":
+    if method == "compiled":
         return _simulate_compiled(sf, q, v, h, steps, first, N)
     f = sf.generalized_forces
     t0 = time.perf_counter()
@@ -666,7 +671,9 @@ class PlanetaryBatch:
         return self.results[k]
 
 
-def simulate_stage_batch(config, speeds=None, periods=100, transient=300, steps_per_period=256,
+@positional_for_now("periods", "transient", "steps_per_period", "record", "lyapunov", "preload",
+                    "lanes")
+def simulate_stage_batch(config, speeds=None, *, periods=100, transient=300, steps_per_period=256,
                          record="delta", lyapunov=False, preload=True, lanes=None):  # fmt: skip
     """:func:`simulate_stage` at each input speed (rad/s; default the nominal one), the
     stage branch of :func:`gearmbs.lateral.simulate_lateral_batch` (same arguments;
@@ -681,7 +688,7 @@ def simulate_stage_batch(config, speeds=None, periods=100, transient=300, steps_
     speeds = np.atleast_1d(np.asarray([nominal] if speeds is None else speeds, float))
     if speeds.ndim != 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
         raise GearParameterError("speeds", speeds, "positive finite input speeds (rad/s)")
-    results = [simulate_stage(cfg, periods, transient, steps_per_period, preload, input_speed=w)
+    results = [simulate_stage(cfg, periods, transient=transient, steps_per_period=steps_per_period, preload=preload, input_speed=w)
                for w in speeds]  # fmt: skip
     return PlanetaryBatch(speeds, results, st.mesh_names)
 

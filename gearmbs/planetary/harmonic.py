@@ -23,6 +23,7 @@ from ..pair.mesh import make_contact_force, mesh_excitation
 from .dynamics import StageForces, static_solution
 from .lumped import (deflection_vectors, m_orthogonal_complement, mesh_damping, radii,
                      rigid_rotations, stage_matrices)  # fmt: skip
+from ..deprecation import positional_for_now, renamed
 
 _force = make_contact_force(dead_zone)
 
@@ -134,7 +135,9 @@ def _basis(t, H, w):
     return np.column_stack(cols), np.column_stack(dcols)
 
 
-def stage_orbit(config, harmonics=15, samples=None, tol=1e-10, max_iter=40, initial=None):
+@positional_for_now("samples", "tol", "max_iter", "initial")
+@renamed(initial="initial_state")
+def stage_orbit(config, harmonics=15, *, samples=None, tol=1e-10, max_iter=40, initial_state=None):
     """The mesh-periodic orbit of a stage by harmonic balance, with Floquet multipliers.
 
     Starts from the static solution; Newton on the Galerkin residual of the reduced
@@ -160,9 +163,9 @@ def stage_orbit(config, harmonics=15, samples=None, tol=1e-10, max_iter=40, init
     exc = sy.excitation(t)
     n = sy.n
     Y = np.zeros((2 * H + 1, n))
-    if initial is not None:  # coefficients of a neighbouring orbit (continuation)
-        m = min(len(initial), len(Y))
-        Y[:m] = np.asarray(initial)[:m]
+    if initial_state is not None:  # coefficients of a neighbouring orbit (continuation)
+        m = min(len(initial_state), len(Y))
+        Y[:m] = np.asarray(initial_state)[:m]
     else:
         Y[0] = np.linalg.lstsq(sy.Z, static_solution(sy.forces).x, rcond=None)[0]
     scale = np.abs(sy.f).max() + np.abs(sy.K @ Y[0]).max()
@@ -192,13 +195,14 @@ def stage_orbit(config, harmonics=15, samples=None, tol=1e-10, max_iter=40, init
     return orbit
 
 
-def floquet_multipliers(orbit, steps=None):
+@renamed(steps="steps_per_period")
+def floquet_multipliers(orbit, steps_per_period=None):
     """Eigenvalues of the monodromy of ``M z'' + (C + dF/dd' V V^T) z' + (K + dF/dd V V^T) z = 0``
     along the orbit (RK4 over one period, `steps` default 32 per harmonic)."""
     sy = orbit.system
     H = orbit.coefficients.shape[0] // 2
     n = sy.n
-    ns = int(steps or 32 * max(H, 4))
+    ns = int(steps_per_period or 32 * max(H, 4))
     T = 2 * math.pi / orbit.omega
     h = T / ns
     Minv = np.linalg.inv(sy.M)
@@ -225,7 +229,8 @@ def floquet_multipliers(orbit, steps=None):
     return np.linalg.eigvals(Phi)
 
 
-def lumped_time_response(config, periods, steps_per_period=64, y0=None):
+@positional_for_now("steps_per_period", "y0")
+def lumped_time_response(config, periods, *, steps_per_period=64, y0=None):
     """RK4 of the same carrier-frame lumped model from the static solution (or `y0`):
     ``(t, y, y')`` of the last period (``steps_per_period + 1`` samples)."""
     sy = config if isinstance(config, StageSystem) else StageSystem(config)
@@ -289,7 +294,8 @@ class StageBranch:
     mesh_names: tuple
 
 
-def stage_frequency_response(config, start, stop, step=0.01, harmonics=12, samples=None,
+@positional_for_now("step", "harmonics", "samples", "tol")
+def stage_frequency_response(config, start, stop, *, step=0.01, harmonics=12, samples=None,
                              tol=1e-10):  # fmt: skip
     """Orbits from `start` to `stop` of the mesh frequency ratio Omega, each started from
     the previous one (natural continuation: no folds, no tooth separation; a failing
@@ -317,8 +323,8 @@ def stage_frequency_response(config, start, stop, step=0.01, harmonics=12, sampl
     orbits, prev = [], None
     for W in values:
         op = dataclasses.replace(cfg.operation, input_speed=W * w0 / per_input)
-        o = stage_orbit(dataclasses.replace(cfg, operation=op), harmonics, samples, tol,
-                        initial=prev)  # fmt: skip
+        o = stage_orbit(dataclasses.replace(cfg, operation=op), harmonics, samples=samples, tol=tol,
+                        initial_state=prev)  # fmt: skip
         orbits.append(o)
         prev = o.coefficients
     ts = [np.linspace(0.0, 2 * math.pi / o.omega, 8 * harmonics + 1) for o in orbits]

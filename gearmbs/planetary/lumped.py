@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GearParameterError
+from ..deprecation import positional_for_now
 
 BLOCKS = ("carrier", "ring", "sun")
 
@@ -286,7 +287,8 @@ def gyroscopic_modes(M, K, D, R):
     return lam[order], vec[:, order]
 
 
-def lumped_campbell(stage, speeds, damped=False):
+@positional_for_now("damped")
+def lumped_campbell(stage, speeds, *, damped=False):
     """Modes at carrier speeds `speeds` (rad/s) from ``M, Omega_c G, K - Omega_c^2 K_Omega``.
 
     The central members' bearings must be isotropic (in the carrier frame an anisotropic

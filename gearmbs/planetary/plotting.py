@@ -4,6 +4,7 @@ Each function takes results and returns ``(fig, ax)``; no physics here.
 """
 
 import numpy as np
+from ..deprecation import positional_for_now
 
 
 def _plt():
@@ -22,7 +23,8 @@ def _plt():
 KIND_COLOURS = {"rotational": "C0", "translational": "C1", "planet": "C2", "coupled": "C7"}
 
 
-def plot_campbell(cb, mesh_order=None, ax=None):
+@positional_for_now("ax")
+def plot_campbell(cb, mesh_order=None, *, ax=None):
     """Frequencies (Hz) against carrier speed (rad/s), coloured by the kind at each speed;
     `mesh_order` (mesh frequency per unit carrier speed) draws the mesh-frequency line."""
     plt = _plt()
@@ -43,7 +45,8 @@ def plot_campbell(cb, mesh_order=None, ax=None):
     return fig, ax
 
 
-def plot_mesh_forces(res, periods=5, ax=None):
+@positional_for_now("ax")
+def plot_mesh_forces(res, periods=5, *, ax=None):
     """The sun-planet and ring-planet mesh forces of every planet over the last periods."""
     plt = _plt()
     fig, ax = (ax[0].figure, ax) if ax is not None else plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
@@ -60,7 +63,8 @@ def plot_mesh_forces(res, periods=5, ax=None):
     return fig, ax
 
 
-def plot_load_shares(static, dynamic=None, ax=None):
+@positional_for_now("ax")
+def plot_load_shares(static, dynamic=None, *, ax=None):
     """Bar chart of each planet's share of the load (static and time-averaged dynamic)."""
     plt = _plt()
     fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(5.5, 3.5))
