@@ -16,7 +16,7 @@ import numpy as np
 
 from .beam import disc_matrices, shaft_matrices
 from ..errors import GearParameterError
-from .description import GearboxConfig
+from .description import GearboxConfig, is_helical
 
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 #: coordinate groups used to name mode kinds
@@ -53,6 +53,9 @@ class MeshVectors:
 
     ``delta = v.q`` (drive flank), ``delta_c = vc.q`` (coast flank); ``phase_dof`` is the
     driving gear's rotation coordinate, ``phase_sign`` its running sense.
+    ``slice_v``, ``slice_vc`` (slices, n) and ``gap`` (slices,): the face-width slices of a
+    helical or sliced mesh (``None`` for a spur mesh of one slice), ``v`` and ``vc`` their
+    means.
 
     ``loaded`` is the flank that carries the mean load, ``"drive"`` or ``"coast"``
     (reversed load: a negative torque, or the input on the mesh's driven gear). The
@@ -75,6 +78,27 @@ class MeshVectors:
     me: float
     loaded: str = "drive"
     two_flanks: bool = False
+    slice_v: np.ndarray = None
+    slice_vc: np.ndarray = None
+    gap: np.ndarray = None
+
+    @property
+    def slices(self):
+        """Face-width slices (1: the mesh is its line :attr:`line`)."""
+        return 1 if self.slice_v is None else len(self.slice_v)
+
+    @property
+    def lines(self):
+        """``(slices, n)``: the loaded flank's line of each slice (:attr:`line` for one),
+        each carrying ``km / slices``; :attr:`line` is their mean."""
+        if self.slice_v is None:
+            return self.line[None, :]
+        return self.slice_vc if self.two_flanks and self.loaded == "coast" else self.slice_v
+
+    @property
+    def gaps(self):
+        """``(slices,)`` initial gaps of the loaded flank's slices (m)."""
+        return np.zeros(1) if self.gap is None else self.gap
 
     @property
     def line(self):
@@ -195,7 +219,9 @@ class Assembly:
                 rows.append(row)
             if b.kzz > 0:
                 rows.append(eye[6 * i + 2])
-        rows += [mv.line for mv in self.meshes]
+            if b.ktilt > 0:
+                rows += [eye[6 * i + 3], eye[6 * i + 4]]
+        rows += [w for mv in self.meshes for w in mv.lines]
         A = np.array([r / np.linalg.norm(r) for r in rows if np.any(r)]).reshape(-1, self.n)
         if A.shape[0] == 0:
             return T[self.free]
@@ -215,7 +241,10 @@ class Assembly:
         (:class:`MeshVectors`)."""
         out = np.zeros(self.n)
         for mv, m in zip(self.meshes, self.config.meshes):
-            out += mv.km * mv.offset(m) * mv.line
+            if mv.slices == 1:
+                out += mv.km * (mv.offset(m) + mv.gaps[0]) * mv.line
+            else:
+                out += (mv.km / mv.slices) * ((mv.offset(m) + mv.gaps) @ mv.lines)
         return out
 
     def static_state(self):
@@ -240,8 +269,18 @@ class Assembly:
     def mesh_forces(self, q):
         """Linear mesh forces at the state q (N), loaded flanks in contact, in the drive
         convention: ``F_d - F_c`` (negative when the coast flank carries the load)."""
-        return np.array([mv.sign * mv.km * (mv.line @ q - mv.offset(m))
+        return np.array([mv.sign * mv.km * np.mean(mv.lines @ q - mv.offset(m) - mv.gaps)
+                         if mv.slices > 1 else mv.sign * mv.km * (mv.line @ q - mv.offset(m))
                          for mv, m in zip(self.meshes, self.config.meshes)])  # fmt: skip
+
+    def slice_forces(self, q, mesh=0):
+        """Linear force on each face-width slice of mesh `mesh` (index or name) at the state
+        `q` (N, loaded flank in contact, drive convention as :meth:`mesh_forces`): ``(km /
+        n) (w_j.q - offset - g_j)``; they sum to the mesh force."""
+        if isinstance(mesh, str):
+            mesh = [mv.name for mv in self.meshes].index(mesh)
+        mv, m = self.meshes[mesh], self.config.meshes[mesh]
+        return mv.sign * (mv.km / mv.slices) * (mv.lines @ q - mv.offset(m) - mv.gaps)
 
 
 def _stations(shaft, config):
@@ -287,6 +326,55 @@ def _loaded_flanks(K, f, locked, input_dof, specs, lines):
     return ["coast" if Fj < -tol else "drive" for Fj in F]
 
 
+class AxialSupportWarning(UserWarning):
+    """A helical mesh's axial force or tilting moment goes into a held coordinate (no
+    axial or tilt bearing there): the model is right, but no bearing force reports it."""
+
+
+def _add_slices(mv, config, mesh, n, loaded):
+    """Fill the face-width slices of `mv` (global coordinates) from
+    :meth:`GearboxConfig.mesh_slices`; ``v`` and ``vc`` become their means."""
+    V12, Vc12, _, gap = config.mesh_slices(mesh, loaded)
+    i1, i2 = mv.nodes
+    at = np.r_[6 * i1:6 * i1 + 6, 6 * i2:6 * i2 + 6]
+    mv.slice_v = np.zeros((len(V12), n))
+    mv.slice_vc = np.zeros((len(V12), n))
+    for j in range(len(V12)):
+        np.add.at(mv.slice_v[j], at, V12[j])
+        np.add.at(mv.slice_vc[j], at, Vc12[j])
+    mv.gap = gap
+    mv.v, mv.vc = mv.slice_v.mean(axis=0), mv.slice_vc.mean(axis=0)
+
+
+def _warn_axial_holds(config, meshes, nodes, locked):
+    """Warn where a helical mesh pushes on a held uz, rx or ry (see
+    :class:`AxialSupportWarning`)."""
+    import warnings
+
+    held = set(locked)
+    for mv, m in zip(meshes, config.meshes):
+        if not is_helical(config, m):
+            continue
+        for gear, i in zip((m.driving, m.driven), mv.nodes):
+            carrier = nodes[i].carrier
+            mine = [nd.index for nd in nodes if nd.carrier == carrier]
+            uz = [6 * k + 2 for k in mine if 6 * k + 2 in held]
+            tilt = (6 * i + 3) in held
+            if not uz and not tilt:
+                continue
+            what = []
+            if uz and not any(b.kzz > 0 for b in config.bearings
+                              if b.shaft == carrier or b.gear == carrier):  # fmt: skip
+                what.append(f"its axial force F_t tan(beta) goes into the axial hold of {carrier!r} "
+                            "(give a bearing `kzz` to see it as a bearing force)")  # fmt: skip
+            if tilt:
+                what.append("its tilting moment goes into the held tilts of gear "
+                            f"{gear!r} (give its bearings `ktilt`)")  # fmt: skip
+            if what:
+                warnings.warn(f"meshes[{m.name}] is helical: " + "; ".join(what),
+                              AxialSupportWarning, stacklevel=3)
+
+
 def assemble(config):
     """Assemble the linear system of `config` (dict, TOML layout, or GearboxConfig)."""
     config = GearboxConfig.from_dict(config)
@@ -319,7 +407,9 @@ def assemble(config):
         M[sl, sl] += Md
         G[config.carrier(g.name)][sl, sl] += Gd
         if g.shaft is None:
-            locked += [6 * i + 2, 6 * i + 3, 6 * i + 4]
+            own = [b for b in config.bearings if b.gear == g.name and not b.rigid]
+            locked += [] if any(b.kzz > 0 for b in own) else [6 * i + 2]
+            locked += [] if any(b.ktilt > 0 for b in own) else [6 * i + 3, 6 * i + 4]
     bearings = []
     for b in config.bearings:
         i = gear_node[b.gear] if b.gear else _node_at(nodes, b.shaft, b.position)
@@ -331,6 +421,8 @@ def assemble(config):
         K[np.ix_(xy, xy)] += np.array(b.K)
         C[np.ix_(xy, xy)] += np.array(b.C)
         K[6 * i + 2, 6 * i + 2] += b.kzz
+        K[6 * i + 3, 6 * i + 3] += b.ktilt
+        K[6 * i + 4, 6 * i + 4] += b.ktilt
     for s in config.shafts:
         mine = [b for b in config.bearings if b.shaft == s.name]
         if not any(b.kzz > 0 for b in mine):
@@ -367,9 +459,17 @@ def assemble(config):
         mv = MeshVectors(m.name, v, vc, m.stiffness, config.mesh_damping(m), (i1, i2),
                          6 * i1 + 5, sense, config.gear(m.driving).teeth,
                          config.equivalent_mass(m), side, two)  # fmt: skip
-        K += mv.km * np.outer(mv.line, mv.line)
-        C += mv.c * np.outer(mv.line, mv.line)
+        if (m.slices or 1) > 1 or is_helical(config, m):
+            _add_slices(mv, config, m, n, side)
+        if mv.slices == 1:
+            K += mv.km * np.outer(mv.line, mv.line)
+            C += mv.c * np.outer(mv.line, mv.line)
+        else:  # K += (k / n) sum_j w_j w_j^T
+            W = mv.lines
+            K += (mv.km / mv.slices) * (W.T @ W)
+            C += (mv.c / mv.slices) * (W.T @ W)
         meshes.append(mv)
+    _warn_axial_holds(config, meshes, nodes, locked)
     if np.any(np.diag(M)[np.setdiff1d(np.arange(n), locked)] <= 0):
         raise GearParameterError("config", "a massless coordinate",
                                  "every free coordinate with mass (check inertias)")  # fmt: skip

@@ -15,12 +15,15 @@ TOML layout (more keys may be added, none of these renamed)::
 
     [[shafts]]    name, length, outer_diameter, inner_diameter, elements, E, G, poisson, density
     [[gears]]     name, shaft, position, teeth, pitch_diameter | module, pressure_angle,
-                  mass, polar_inertia, diametral_inertia, face_width
+                  mass, polar_inertia, diametral_inertia, face_width,
+                  helix_angle, normal_module
     [[bearings]]  name, shaft + position | gear, kxx, kyy, kxy, kyx, cxx, cyy, cxy, cyx,
-                  clearance, kzz, rigid
+                  clearance, kzz, rigid,
+                  ktilt
     [[meshes]]    name, driving, driven, stiffness, stiffness_harmonics, damping_ratio,
                   backlash, error_mean, error, orientation, flanks, phase, centre_distance,
-                  gap_damping
+                  gap_damping,
+                  slices, lead_crowning, lead_slope, misalignment
     [operation]   input, input_torque, input_speed, load, load_torque, drive,
                   controller_stiffness, controller_damping
 """
@@ -103,9 +106,51 @@ class Shaft:
         _set(self, "density", _num(f"{key}.density", self.density, 0.0, strict=True))
 
 
+def _slice_keys(mesh, key):
+    """Check a mesh's ``slices`` and lead keys (in place); the crowning against the tooth
+    height is checked by :class:`GearboxConfig`, which knows the gears."""
+    from ..errors import check_count
+
+    if mesh.slices is not None:
+        _set(mesh, "slices", check_count(f"{key}.slices", mesh.slices, 1))
+    _set(mesh, "lead_crowning", _num(f"{key}.lead_crowning", mesh.lead_crowning, 0.0))
+    _set(mesh, "lead_slope", _num(f"{key}.lead_slope", mesh.lead_slope))
+    _set(mesh, "misalignment", _num(f"{key}.misalignment", mesh.misalignment))
+
+
+def _helix_keys(gear, key):
+    """Check a gear's ``helix_angle`` (deg) and ``normal_module`` (m) (in place)."""
+    from ..geometry.spur import HELIX_MAX_DEG, HELIX_WARN_DEG
+
+    beta = _num(f"{key}.helix_angle", gear.helix_angle)
+    if abs(beta) >= HELIX_MAX_DEG:
+        raise GearParameterError(f"{key}.helix_angle", gear.helix_angle,
+                                 f"|beta| < {HELIX_MAX_DEG:g} degrees")  # fmt: skip
+    warn_unusual(f"{key}.helix_angle", beta, 0.0, HELIX_WARN_DEG, "degrees",
+                 "a helix angle (the axial force F_t tan(beta) exceeds the tangential one)")  # fmt: skip
+    _set(gear, "helix_angle", beta)
+    if gear.normal_module is not None:
+        _set(gear, "normal_module", _num(f"{key}.normal_module", gear.normal_module, 0.0,
+                                         strict=True))  # fmt: skip
+        if gear.module is not None:
+            raise GearParameterError(f"{key}.module", gear.module,
+                                     "left out when normal_module is given (module is the "
+                                     "transverse one)")  # fmt: skip
+
+
+def _normal_pitch_diameter(gear, key):
+    """``d = z m_n / cos(beta)`` (m), checked against a given ``pitch_diameter``."""
+    d = gear.teeth * gear.normal_module / math.cos(math.radians(gear.helix_angle))
+    if gear.pitch_diameter is not None and not math.isclose(gear.pitch_diameter, d, rel_tol=1e-9):
+        raise GearParameterError(f"{key}.pitch_diameter", gear.pitch_diameter,
+                                 f"teeth * normal_module / cos(helix_angle) = {d:g} when both "
+                                 "are given")  # fmt: skip
+    return d
+
+
 @dataclass(frozen=True)
 class GearSpec:
-    """A spur gear: a rigid disc on a shaft node, or carried directly by its bearings.
+    """A spur or helical gear: a rigid disc on a shaft node, or carried directly by its bearings.
 
     Parameters
     ----------
@@ -128,6 +173,12 @@ class GearSpec:
         Tooth geometry for meshes with ``stiffness = "iso6336" | "potential-energy"``
         (see :class:`gearmbs.geometry.SpurGear`); the bore defaults to the carrying
         shaft's outer diameter.
+    helix_angle : float
+        Reference helix angle beta (degrees, + right hand, - left hand; default 0, spur);
+        beyond 45 degrees a :class:`gearmbs.GearUnitWarning`, 75 and more refused. Then
+        `pressure_angle` is the normal one and `module` the transverse one.
+    normal_module : float, optional
+        m_n (m), instead of `module`: ``pitch_diameter = teeth m_n / cos(beta)``.
     """
 
     name: str
@@ -144,17 +195,22 @@ class GearSpec:
     profile_shift: float = 0.0
     tip_relief: object = None
     bore_diameter: float = None
+    helix_angle: float = 0.0
+    normal_module: float = None
 
     def __post_init__(self):
         key = f"gears[{self.name}]"
+        _helix_keys(self, key)
         t = self.teeth
         if (isinstance(t, bool) or not isinstance(t, numbers.Real) or not float(t).is_integer()
                 or t < 1):  # fmt: skip
             raise GearParameterError(f"{key}.teeth", t, "a positive integer")
         _set(self, "teeth", int(t))
-        if self.pitch_diameter is None and self.module is None:
+        if self.pitch_diameter is None and self.module is None and self.normal_module is None:
             raise GearParameterError(f"{key}.pitch_diameter", None,
                                      "a diameter in m (or give `module`)")  # fmt: skip
+        if self.normal_module is not None:
+            _set(self, "pitch_diameter", _normal_pitch_diameter(self, key))
         if self.module is not None:
             _set(self, "module", _num(f"{key}.module", self.module, 0.0, strict=True))
             d = self.module * self.teeth
@@ -190,8 +246,28 @@ class GearSpec:
 
     @property
     def base_radius(self):
-        """``r cos(alpha)`` (m)."""
-        return self.pitch_radius * math.cos(math.radians(self.pressure_angle))
+        """``r cos(alpha_t)`` (m)."""
+        return self.pitch_radius * math.cos(math.radians(self.transverse_pressure_angle))
+
+    @property
+    def transverse_pressure_angle(self):
+        """``alpha_t = atan(tan(alpha_n) / cos(beta))`` (degrees; `pressure_angle` for spur)."""
+        if self.helix_angle == 0.0:
+            return self.pressure_angle
+        return math.degrees(math.atan(math.tan(math.radians(self.pressure_angle))
+                                      / math.cos(math.radians(self.helix_angle))))  # fmt: skip
+
+    @property
+    def transverse_module(self):
+        """``m_t = d / z`` (m)."""
+        return self.pitch_diameter / self.teeth
+
+    @property
+    def helical_normal_module(self):
+        """``m_n = m_t cos(beta)`` (m): `normal_module` if given."""
+        if self.normal_module is not None:
+            return self.normal_module
+        return self.transverse_module * math.cos(math.radians(self.helix_angle))
 
 
 @dataclass(frozen=True)
@@ -203,7 +279,10 @@ class BearingSpec:
     deflection beyond the clearance circle only. ``kzz`` (N/m, default 0) holds the shaft
     axially (a thrust bearing); shafts with no ``kzz`` anywhere are held axially at their
     first bearing. ``rigid = true`` holds (x, y) there instead (the rigid-bearing limit;
-    the stiffness keys are then ignored). Located by ``shaft`` + ``position`` or by
+    the stiffness keys are then ignored). ``ktilt`` (N m/rad, default 0) resists the
+    tilts rx and ry (a bearing pair or a tapered-roller set). A gear carried directly by
+    its bearings has its z held unless one of them has ``kzz``, and its tilts held unless
+    one has ``ktilt``. Located by ``shaft`` + ``position`` or by
     ``gear`` (a gear carried directly by its bearings, or a gear on a shaft: the bearing
     then sits on the shaft at the gear).
     """
@@ -223,11 +302,13 @@ class BearingSpec:
     shaft: str = None
     position: float = None
     gear: str = None
+    ktilt: float = 0.0
 
     def __post_init__(self):
         key = f"bearings[{self.name}]"
         for n in ("kxx", "kyy", "cxx", "cyy", "clearance", "kzz"):
             _set(self, n, _num(f"{key}.{n}", getattr(self, n), 0.0))
+        _set(self, "ktilt", _num(f"{key}.ktilt", self.ktilt, 0.0))
         for n in ("kxy", "kyx", "cxy", "cyx"):
             _set(self, n, _num(f"{key}.{n}", getattr(self, n)))
         if not isinstance(self.rigid, bool):
@@ -287,6 +368,15 @@ class MeshSpec:
     gap_damping : bool
         Mesh damper active in the backlash gap too (true, the paper's Eq. 6) or only
         while a flank touches.
+    slices : int, optional
+        Face-width slices, contact springs of ``stiffness / slices`` each across the face
+        (:func:`gearmbs.gearbox.helical.slice_vectors`); default 1 for spur gears and
+        :meth:`gearmbs.geometry.GearPairGeometry.default_slices` for helical ones.
+    lead_crowning, lead_slope, misalignment : float
+        C_beta (m, at the face ends, at most the tooth height 2.25 m_n), lead slope
+        f_H_beta (m over the face) and misalignment (rad, about the normal to the plane
+        of action): the slices' initial gaps on the loaded flank
+        (:func:`gearmbs.geometry.load_distribution.lead_gap`).
     """
 
     name: str
@@ -303,9 +393,14 @@ class MeshSpec:
     phase: str = "angle"
     centre_distance: float = None
     gap_damping: bool = True
+    slices: int = None
+    lead_crowning: float = 0.0
+    lead_slope: float = 0.0
+    misalignment: float = 0.0
 
     def __post_init__(self):
         key = f"meshes[{self.name}]"
+        _slice_keys(self, key)
         if isinstance(self.stiffness, str):
             raise GearParameterError(f"{key}.stiffness", self.stiffness,
                                      "a number (N/m), or 'iso6336' / 'potential-energy' in a "
@@ -435,9 +530,39 @@ def _geometry_placeholder(entry, index, from_geometry):
     return entry
 
 
+def _check_helical_mesh(key, mesh, g1, g2):
+    """Opposite hands of an external mesh, and crowning within the tooth height."""
+    b1, b2 = g1.helix_angle, g2.helix_angle
+    if b1 * b2 > 0:
+        raise GearParameterError(f"gears[{g2.name}].helix_angle", b2,
+                                 f"the opposite hand of {g1.name!r} ({b1:g} deg) in the external "
+                                 f"mesh {mesh.name!r}: {-b1:g}")  # fmt: skip
+    if b1 != -b2:
+        raise GearParameterError(f"gears[{g2.name}].helix_angle", b2,
+                                 f"-{g1.name}.helix_angle = {-b1:g} deg (mesh {mesh.name!r})")  # fmt: skip
+    h = 2.25 * g1.helical_normal_module
+    if mesh.lead_crowning > h:
+        raise GearParameterError(f"{key}.lead_crowning", mesh.lead_crowning,
+                                 f"<= the tooth height 2.25 m_n = {h:g} m")  # fmt: skip
+
+
+def is_helical(cfg, mesh):
+    """True if the gears of `mesh` are helical (``helix_angle != 0``)."""
+    return cfg.gear(mesh.driving).helix_angle != 0.0
+
+
+def _with_slices(cfg, mesh):
+    # default slices: 1 for spur, from the face width and overlap ratio for helical
+    if mesh.slices is not None:
+        return mesh
+    n = mesh_pair_geometry(cfg, mesh).default_slices() if is_helical(cfg, mesh) else 1
+    return dataclasses.replace(mesh, slices=n)
+
+
 def mesh_pair_geometry(cfg, mesh):
-    """The :class:`gearmbs.geometry.GearPairGeometry` of a mesh of `cfg` (gears need face widths)."""
-    from ..geometry.spur import GearPairGeometry, SpurGear
+    """The :class:`gearmbs.geometry.GearPairGeometry` of a mesh of `cfg` (gears need face widths):
+    of :class:`gearmbs.geometry.HelicalGear` s if the gears are helical."""
+    from ..geometry.spur import GearPairGeometry, SpurGear, gear_from_dict
 
     gears = []
     for role in ("driving", "driven"):
@@ -454,6 +579,15 @@ def mesh_pair_geometry(cfg, mesh):
             from ..geometry.spur import TipRelief
 
             tr = TipRelief(**tr)
+        if is_helical(cfg, mesh):
+            table = dict(teeth=g.teeth, normal_module=g.helical_normal_module,
+                         pressure_angle=g.pressure_angle, helix_angle=g.helix_angle,
+                         face_width=g.face_width, profile_shift=g.profile_shift,
+                         bore_diameter=bore)  # fmt: skip
+            if tr is not None:
+                table["tip_relief"] = tr
+            gears.append(gear_from_dict(table, key))
+            continue
         try:
             gears.append(SpurGear(teeth=g.teeth, module=g.pitch_diameter / g.teeth,
                                   pressure_angle=g.pressure_angle, face_width=g.face_width,
@@ -646,6 +780,8 @@ class GearboxConfig:
                 raise GearParameterError(f"{key}.centre_distance", m.centre_distance,
                                          f"the sum of the pitch radii, {a:.6g} m "
                                          "(profile-shifted pairs are not modelled)")  # fmt: skip
+            _check_helical_mesh(key, m, g1, g2)
+        object.__setattr__(self, "meshes", tuple(_with_slices(self, m) for m in self.meshes))
         self._carriers_and_senses()
         op = self.operation
         for role in ("input", "load"):
@@ -755,7 +891,7 @@ class GearboxConfig:
         m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
         g1, g2 = self.gear(m.driving), self.gear(m.driven)
         s = self.sense(self.carrier(m.driving))
-        alpha = math.radians(g1.pressure_angle)
+        alpha = math.radians(g1.transverse_pressure_angle)
         psi = math.radians(m.orientation)
         lx, ly = math.sin(alpha), s * math.cos(alpha)
         n = (math.cos(psi) * lx - math.sin(psi) * ly, math.sin(psi) * lx + math.cos(psi) * ly)
@@ -773,6 +909,9 @@ class GearboxConfig:
         its line is the coast line, ``v = -vc``.
         """
         m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
+        if is_helical(self, m):  # the 3-D line of action at the mid-planes
+            V, Vc, s, _ = self.mesh_slices(m, loaded, slices=1)
+            return list(V[0]), list(Vc[0]), s
         (nx, ny), s, rb1, rb2 = self.mesh_geometry(m)
         psi = math.radians(m.orientation)
         ex, ey = math.cos(psi), math.sin(psi)
@@ -783,6 +922,40 @@ class GearboxConfig:
         if loaded == "coast" and m.flanks != "two":
             v, vc = [-x for x in vc], [-x for x in v]
         return v, vc, s
+
+    def mesh_slices(self, mesh, loaded="drive", slices=None):
+        """Drive and coast vectors of a mesh's face-width slices, and their lead gaps.
+
+        Returns ``(V, Vc, s, gap)``: ``(n, 12)`` arrays over the two gears' coordinates
+        (as :meth:`mesh_lines`) with slice j's deflections ``V[j].q`` and ``Vc[j].q``
+        (:func:`gearmbs.gearbox.helical.slice_vectors`, the coast flank with the other
+        sense), the driving gear's running sense, and the ``(n,)`` initial gaps of the
+        loaded flank's slices from the mesh's lead crowning, lead slope and misalignment
+        (:func:`gearmbs.geometry.load_distribution.lead_gap`); the mesh force is shared
+        ``k / n`` per slice. A spur mesh of one slice is :meth:`mesh_lines` itself, gap 0.
+        `slices` overrides the mesh's.
+        """
+        import numpy as np
+
+        from ..geometry.load_distribution import lead_gap
+        from .helical import slice_vectors
+
+        m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
+        n = (m.slices or 1) if slices is None else slices
+        if n == 1 and not is_helical(self, m):
+            v, vc, s = self.mesh_lines(m, loaded)
+            return np.array([v]), np.array([vc]), s, np.zeros(1)
+        pair = mesh_pair_geometry(self, m)
+        s = self.sense(self.carrier(m.driving))
+        psi = math.radians(m.orientation)
+        V = slice_vectors(pair, n, psi, sense=s)
+        Vc = slice_vectors(pair, n, psi, sense=-s)
+        if loaded == "coast" and m.flanks != "two":
+            V, Vc = -Vc, -V
+        b = pair.face_width
+        gap = lead_gap((np.arange(n) + 0.5) * (b / n), b, m.lead_crowning, m.lead_slope,
+                       m.misalignment)  # fmt: skip
+        return V, Vc, s, gap
 
     def mesh(self, name):
         """The :class:`MeshSpec` called `name`."""
