@@ -326,6 +326,19 @@ def _loaded_flanks(K, f, locked, input_dof, specs, lines):
     return ["coast" if Fj < -tol else "drive" for Fj in F]
 
 
+def check_one_slice(assembly, where):
+    """Refuse a mesh of several face-width slices in a nonlinear model `where` that
+    evaluates one contact per mesh (so far: every time solver, the exudyn model and the
+    harmonic balance); the linear assembly, its modes and statics take the slices."""
+    for mv in assembly.meshes:
+        if mv.slices > 1:
+            raise GearParameterError(f"meshes[{mv.name}].slices", mv.slices,
+                                     f"1 for {where}, which evaluates one contact per mesh "
+                                     "(the 3-D line of action at the mid-planes); the "
+                                     "face-width slices are in the linear assembly, modes "
+                                     "and statics")  # fmt: skip
+
+
 class AxialSupportWarning(UserWarning):
     """A helical mesh's axial force or tilting moment goes into a held coordinate (no
     axial or tilt bearing there): the model is right, but no bearing force reports it."""
@@ -365,8 +378,8 @@ def _warn_axial_holds(config, meshes, nodes, locked):
             what = []
             if uz and not any(b.kzz > 0 for b in config.bearings
                               if b.shaft == carrier or b.gear == carrier):  # fmt: skip
-                what.append(f"its axial force F_t tan(beta) goes into the axial hold of {carrier!r} "
-                            "(give a bearing `kzz` to see it as a bearing force)")  # fmt: skip
+                what.append("its axial force F_t tan(beta) goes into the axial hold of "
+                            f"{carrier!r} (give a bearing `kzz` to see it as a bearing force)")  # fmt: skip
             if tilt:
                 what.append("its tilting moment goes into the held tilts of gear "
                             f"{gear!r} (give its bearings `ktilt`)")  # fmt: skip

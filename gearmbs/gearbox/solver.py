@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .assembly import DOF_NAMES, assemble
+from .assembly import DOF_NAMES, assemble, check_one_slice
 from ..pair.backlash import make_radial_dead_zone, dead_zone, dead_zone_slope, make_flank_contact
 from ..errors import DivergenceError, GearParameterError
 from ..pair.excitation import derivative_harmonics, fourier_series
@@ -365,6 +365,7 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     cfg = a.config
     if not a.meshes:
         raise GearParameterError("config.meshes", [], "at least one mesh")
+    check_one_slice(a, "the standalone solver")
     for name, v, lo in (("periods", periods, 1), ("transient", transient, 0),
                         ("steps_per_period", steps_per_period, 4)):  # fmt: skip
         if isinstance(v, bool) or int(v) != v or v < lo:

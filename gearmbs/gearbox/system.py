@@ -17,7 +17,7 @@ from ..errors import GearParameterError
 from ..pair.backlash import contact_region
 from ..pair.excitation import derivative_harmonics, fourier_series
 from ..system import Sections, register
-from .assembly import Assembly, assemble
+from .assembly import Assembly, assemble, check_one_slice
 from .description import GearboxConfig
 from .solver import mesh_frequency_at, simulate_lateral_batch
 
@@ -41,6 +41,7 @@ class GearboxSystem:
     def __init__(self, config, *, mesh=0, length=1e-6):
         self.assembly = config if isinstance(config, Assembly) else assemble(config)
         self.config = cfg = self.assembly.config
+        check_one_slice(self.assembly, "the gearbox system")
         names = [m.name for m in cfg.meshes]
         if not names:
             raise GearParameterError("config.meshes", [], "at least one mesh")

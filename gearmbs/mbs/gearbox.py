@@ -39,6 +39,7 @@ from exudyn.itemInterface import (
 
 from ..gearbox.assembly import (Campbell, Modes, assemble, loaded_flank_offset, mode_kinds,
                         modes_from_matrices, state_space_modes, whirl_direction)
+from ..gearbox.assembly import check_one_slice
 from ..pair.backlash import dead_zone_slope, make_dead_zone, make_flank_contact, make_radial_dead_zone
 from ..gearbox.beam import disc_matrices, shaft_matrices
 from ..errors import DivergenceError, GearParameterError
@@ -139,7 +140,8 @@ def add_shaft(mbs, shaft, stations, position=(0.0, 0.0), spin=0.0, initial=None,
 def add_bearing(mbs, node, bearing, ground_marker=None):
     """Add a bearing to ground at a ``NodeRigidBodyRxyz`` node.
 
-    Linear: stiffness/damping matrices on (x, y) and ``kzz`` on z. With a clearance, a
+    Linear: stiffness/damping matrices on (x, y), ``kzz`` on z and ``ktilt`` on the tilts
+    rx, ry. With a clearance, a
     Python force: K acts on the deflection beyond the clearance circle. ``rigid``: x and y
     locked by ``CoordinateConstraint`` (needs `ground_marker`).
     """
@@ -153,6 +155,7 @@ def add_bearing(mbs, node, bearing, ground_marker=None):
     K = np.zeros((6, 6))
     C = np.zeros((6, 6))
     K[2, 2] = bearing.kzz
+    K[3, 3] = K[4, 4] = bearing.ktilt
     if bearing.clearance == 0:
         K[:2, :2] = bearing.K
         C[:2, :2] = bearing.C
@@ -329,6 +332,7 @@ class GearboxModel:
         self.mesh_kind = mesh
         self.preload = preload
         self.assembly = assemble(self.config)
+        check_one_slice(self.assembly, "the exudyn model")
         self._build(self.config.operation.input_speed)
 
     @classmethod

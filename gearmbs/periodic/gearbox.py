@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..gearbox.assembly import assemble, m_orthogonal_complement
+from ..gearbox.assembly import assemble, check_one_slice, m_orthogonal_complement
 from ..pair.backlash import dead_zone, dead_zone_slope
 from ..errors import GearParameterError
 from ..pair.excitation import derivative_harmonics
@@ -57,6 +57,7 @@ class GearboxHB:
             raise GearParameterError("config.meshes", [m.name for m in cfg.meshes],
                                      "exactly one mesh for the harmonic balance (several meshes "
                                      "have incommensurate mesh frequencies in general)")  # fmt: skip
+        check_one_slice(a, "the harmonic balance")
         m, mv = cfg.meshes[0], a.meshes[0]
         key = f"meshes[{m.name}]"
         if m.flanks != "single":
