@@ -1,0 +1,285 @@
+"""Helical gears in gearboxes (issue 16, step 5): the description keys, the 3-D mesh and
+its face-width slices in the linear assembly, statics and modes.
+
+The statics are checked against rigid-body equilibrium written out here (each shaft a
+free body under the mesh force at the pitch point and its bearing reactions), the modes of
+a lumped pair against :class:`gearmbs.gearbox.helical.LumpedHelicalPair`, the zero-helix
+limit against today's spur path."""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from gearmbs.errors import GearParameterError, GearUnitWarning
+from gearmbs.gearbox import GearboxConfig
+from gearmbs.gearbox.assembly import AxialSupportWarning, assemble, modes
+from gearmbs.gearbox.description import mesh_pair_geometry
+from gearmbs.gearbox.helical import LumpedHelicalPair, slice_vectors
+from gearmbs.geometry import GearPairGeometry, HelicalGear
+
+Z1, Z2, MN, B = 23, 61, 3e-3, 0.04
+
+
+def _reducer(beta=20.0, psi=30.0, torque=200.0, kzz=(2e8, 2e8), slices=None, **mesh):
+    """Two FE shafts (bearings at both ends, thrust at z = 0), one helical mesh."""
+    if slices is not None:
+        mesh["slices"] = slices
+    gears = [dict(name="p", shaft="s1", position=0.1, teeth=Z1, normal_module=MN,
+                  helix_angle=beta, mass=2.0, polar_inertia=3e-3, face_width=B),
+             dict(name="w", shaft="s2", position=0.12, teeth=Z2, normal_module=MN,
+                  helix_angle=-beta, mass=12.0, polar_inertia=0.08, face_width=B)]
+    return GearboxConfig.from_dict(dict(
+        shafts=[dict(name="s1", length=0.3, outer_diameter=0.04),
+                dict(name="s2", length=0.28, outer_diameter=0.05)],
+        gears=gears,
+        bearings=[dict(name="a", shaft="s1", position=0.0, kxx=5e8, kyy=4e8, kzz=kzz[0]),
+                  dict(name="b", shaft="s1", position=0.3, kxx=5e8, kyy=5e8),
+                  dict(name="c", shaft="s2", position=0.0, kxx=6e8, kyy=5e8, kzz=kzz[1]),
+                  dict(name="d", shaft="s2", position=0.28, kxx=5e8, kyy=7e8)],
+        meshes=[dict(name="m", driving="p", driven="w", stiffness=4e8, orientation=psi, **mesh)],
+        operation=dict(input_speed=100.0, input_torque=torque)))  # fmt: skip
+
+
+def _reactions(a, q):
+    """{bearing: (Fx, Fy, Fz)} the bearings put on the shafts at the state q."""
+    out = {}
+    for b, i in a.bearings:
+        u = q[6 * i:6 * i + 3]
+        out[b.name] = -np.array([b.kxx * u[0] + b.kxy * u[1], b.kyx * u[0] + b.kyy * u[1],
+                                 b.kzz * u[2]])  # fmt: skip
+    return out
+
+
+@pytest.mark.parametrize("beta,slices", [(20.0, 1), (-12.0, 1), (20.0, 7)])
+def test_statics_axial_reactions_and_tilting_moments_balance(beta, slices):
+    """Each shaft is a free body: the mesh force ``F (n_t + a e_z)`` at the pitch point
+    (``F = T / rb1``, axial part ``F_t tan(beta)`` with ``F_t = T / r1`` at the reference
+    circle), the input/load torque about z and the bearings. With two radial bearings and
+    one thrust bearing per shaft the reactions follow from statics alone, whatever the
+    shaft and bearing stiffnesses: the thrust bearing takes ``F_t tan(beta)``, and the
+    tilting moment (axial force times pitch radius) shifts the radial reactions between
+    the two bearings. With several slices the shafts' tilt shifts the load along the
+    face, whose centre then carries the moment ``e_z x F n_t sum_j zeta_j w_j`` too
+    (slice loads w_j at ``zeta_j`` from the mid-planes). Tolerance 1e-9 relative: one
+    linear solve of a system whose stiffnesses span about 1e5."""
+    T, psi = 200.0, math.radians(30.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", AxialSupportWarning)  # both shafts have thrust bearings
+        cfg = _reducer(beta, psi=30.0, torque=T, slices=slices)
+        a = assemble(cfg)
+    q = a.static_state()
+    R = _reactions(a, q)
+    # independent load: transverse pressure angle, pitch radii, the drive line of action
+    at = math.atan(math.tan(math.radians(20.0)) / math.cos(math.radians(beta)))
+    r1 = Z1 * MN / math.cos(math.radians(beta)) / 2
+    r2 = r1 * Z2 / Z1
+    F = T / (r1 * math.cos(at))
+    Fa = (T / r1) * math.tan(math.radians(abs(beta)))
+    # thrust on gear 1 along +z for a right-hand driving gear turning +z (gearbox.helical)
+    thrust1 = math.copysign(Fa, beta)
+    assert R["a"][2] == pytest.approx(-thrust1, rel=1e-9)
+    assert R["c"][2] == pytest.approx(-R["a"][2], rel=1e-9)  # action and reaction
+    assert np.sum(a.slice_forces(q)) == pytest.approx(F, rel=1e-9)
+    n_t = np.array([math.sin(at - psi), math.cos(at - psi), 0.0])
+    e = np.array([math.cos(psi), math.sin(psi), 0.0])
+    # the mesh force on gear 1 and on gear 2, each at its pitch point
+    for shaft, (A, Bn), sign, rP, zg in (("s1", ("a", "b"), -1.0, r1 * e, 0.1),
+                                         ("s2", ("c", "d"), 1.0, -r2 * e, 0.12)):  # fmt: skip
+        P = sign * (F * n_t - np.array([0.0, 0.0, thrust1]))
+        # about the gear centre: the tilting moment is axial force x radius, plus the
+        # moment of the transverse load's shift along the face
+        zeta = (np.arange(slices) + 0.5) * B / slices - B / 2
+        M = np.cross(rP, P) + np.cross([0.0, 0.0, 1.0], sign * n_t) * (zeta @ a.slice_forces(q))
+        L = cfg.shaft(shaft).length
+        # moments about bearing A (z = 0) in x and y, forces in x and y
+        RBx = -(zg * P[0] + M[1]) / L
+        RBy = -(zg * P[1] - M[0]) / L
+        scale = F
+        assert R[Bn][0] == pytest.approx(RBx, abs=1e-9 * scale)
+        assert R[Bn][1] == pytest.approx(RBy, abs=1e-9 * scale)
+        assert R[A][0] == pytest.approx(-P[0] - RBx, abs=1e-9 * scale)
+        assert R[A][1] == pytest.approx(-P[1] - RBy, abs=1e-9 * scale)
+        # the tilting moment moves the reactions by far more than the tolerance
+        assert math.hypot(M[0], M[1]) / L > 1e-2 * F
+
+
+@pytest.mark.parametrize("slices,psi", [(1, 0.0), (6, 40.0)])
+def test_lumped_helical_pair_modes_via_the_description(slices, psi):
+    """Two helical gears carried by bearings with radial, axial (kzz) and tilt (ktilt)
+    stiffness: the gearbox assembly's 11 modes (the free rotation taken out) equal
+    :class:`LumpedHelicalPair`'s to 1e-9 (both are eigh of the same-sized problem)."""
+    beta, km = 18.0, 5e8
+    kr, kz, kt = 3e8, 1.5e8, 2e6
+    masses = ((1.8, 2.0e-3, 3.1e-3), (9.5, 4.0e-2, 7.5e-2))
+    cfg = GearboxConfig.from_dict(dict(
+        gears=[dict(name="p", teeth=Z1, normal_module=MN, helix_angle=beta, mass=masses[0][0],
+                    diametral_inertia=masses[0][1], polar_inertia=masses[0][2], face_width=B),
+               dict(name="w", teeth=Z2, normal_module=MN, helix_angle=-beta, mass=masses[1][0],
+                    diametral_inertia=masses[1][1], polar_inertia=masses[1][2], face_width=B)],
+        bearings=[dict(name=f"b{g}", gear=g, kxx=kr, kyy=kr, kzz=kz, ktilt=kt) for g in "pw"],
+        meshes=[dict(name="m", driving="p", driven="w", stiffness=km, orientation=psi,
+                     slices=slices)],
+        operation=dict(input_speed=100.0)))  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", AxialSupportWarning)
+        a = assemble(cfg)
+    got = modes(a).frequency_hz
+    pair = GearPairGeometry(HelicalGear(Z1, MN, 20.0, beta, B), HelicalGear(Z2, MN, 20.0, -beta, B))
+    lp = LumpedHelicalPair(pair, dict(radial=kr, axial=kz, tilt=kt), mesh_stiffness=km,
+                           slices=slices, centre_angle=math.radians(psi), masses=masses)  # fmt: skip
+    want = lp.modes()[0][1:]  # the free rotation first
+    assert lp.modes()[0][0] < 1e-6 * want[0]
+    assert len(got) == 11
+    np.testing.assert_allclose(got, want, rtol=1e-9)
+
+
+def test_zero_helix_one_slice_is_todays_spur_mesh():
+    """The 3-D path (:func:`slice_vectors` on the pair geometry) at zero helix and one
+    slice gives the spur mesh lines of :meth:`GearboxConfig.mesh_lines` to round-off
+    (1e-15 m on entries of order 0.1 m), on both flanks and in both running senses; and a
+    spur description with the new keys at their defaults assembles bit for bit as without."""
+    base = dict(
+        shafts=[dict(name="s1", length=0.3, outer_diameter=0.04),
+                dict(name="s2", length=0.3, outer_diameter=0.05),
+                dict(name="s3", length=0.3, outer_diameter=0.05)],
+        gears=[dict(name="p", shaft="s1", position=0.1, teeth=Z1, module=MN, mass=2.0,
+                    polar_inertia=3e-3, face_width=B),
+               dict(name="w", shaft="s2", position=0.1, teeth=Z2, module=MN, mass=12.0,
+                    polar_inertia=0.08, face_width=B),
+               dict(name="x", shaft="s3", position=0.1, teeth=31, module=MN, mass=4.0,
+                    polar_inertia=0.01, face_width=B)],
+        bearings=[dict(name=f"{s}{e}", shaft=s, position=0.3 * e, kxx=5e8, kyy=5e8)
+                  for s in ("s1", "s2", "s3") for e in (0, 1)],
+        meshes=[dict(name="m1", driving="p", driven="w", stiffness=4e8, orientation=25.0),
+                dict(name="m2", driving="w", driven="x", stiffness=4e8, orientation=-70.0)],
+        operation=dict(input_speed=100.0, input_torque=100.0))  # fmt: skip
+    cfg = GearboxConfig.from_dict(base)
+    for m in cfg.meshes:
+        v, vc, s = cfg.mesh_lines(m)
+        pair = mesh_pair_geometry(cfg, m)
+        psi = math.radians(m.orientation)
+        np.testing.assert_allclose(slice_vectors(pair, 1, psi, sense=s)[0], v, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(slice_vectors(pair, 1, psi, sense=-s)[0], vc, rtol=0,
+                                   atol=1e-15)  # fmt: skip
+    assert [cfg.sense(cfg.carrier(m.driving)) for m in cfg.meshes] == [1, -1]
+    keyed = dict(base)
+    keyed["gears"] = [dict(g, helix_angle=0.0) for g in base["gears"]]
+    keyed["meshes"] = [dict(m, slices=1, lead_crowning=0.0, misalignment=0.0)
+                       for m in base["meshes"]]  # fmt: skip
+    keyed["bearings"] = [dict(b, ktilt=0.0) for b in base["bearings"]]
+    a0, a1 = assemble(cfg), assemble(GearboxConfig.from_dict(keyed))
+    assert np.array_equal(a0.K, a1.K) and np.array_equal(a0.C, a1.C)
+    assert np.array_equal(a0.static_state(), a1.static_state())
+
+
+def test_vanishing_helix_tends_to_the_spur_modes():
+    """A helical reducer (one slice) against the same reducer cut straight. The helix
+    couples the mesh to axial motion and, through the axial force at the pitch radius, to
+    the shafts' bending at first order in tan(beta_b): the frequencies move linearly in
+    beta (tenfold from 1e-7 to 1e-6 deg, to 1 %), and at beta = 1e-9 deg (a shift of about
+    1e-12) they agree to 1e-11, which is where eigh's round-off on these ~120 modes sits;
+    at 20 deg they differ (the check can fail)."""
+    f0 = modes(assemble(_reducer(0.0, slices=1))).frequency_hz
+
+    def shift(beta):
+        return np.max(np.abs(modes(assemble(_reducer(beta, slices=1))).frequency_hz / f0 - 1))
+
+    assert shift(1e-9) < 1e-11
+    assert shift(1e-6) / shift(1e-7) == pytest.approx(10.0, rel=1e-2)
+    assert shift(20.0) > 1e-3
+
+
+def test_slices_share_the_load_by_the_lead_gap():
+    """Gears held in tilt and axially (carried by radial bearings only): every slice
+    deflects alike, so with all slices in contact slice j carries
+    ``F / n - (k / n) (g_j - mean g)``; a misalignment gamma gives the linear gap
+    ``gamma (z_j - b / 2)``. Checked to 1e-9 of the mean slice load."""
+    n, gamma, km, T = 8, 2e-5, 5e8, 150.0
+    cfg = GearboxConfig.from_dict(dict(
+        gears=[dict(name="p", teeth=Z1, normal_module=MN, helix_angle=15.0, mass=2.0,
+                    polar_inertia=3e-3, face_width=B),
+               dict(name="w", teeth=Z2, normal_module=MN, helix_angle=-15.0, mass=12.0,
+                    polar_inertia=0.08, face_width=B)],
+        bearings=[dict(name=f"b{g}", gear=g, kxx=3e8, kyy=3e8) for g in "pw"],
+        meshes=[dict(name="m", driving="p", driven="w", stiffness=km, slices=n,
+                     misalignment=gamma)],
+        operation=dict(input_speed=100.0, input_torque=T)))  # fmt: skip
+    with pytest.warns(AxialSupportWarning, match="tilting moment"):
+        a = assemble(cfg)
+    q = a.static_state()
+    w = a.slice_forces(q)
+    F = T / cfg.gear("p").base_radius
+    z = (np.arange(n) + 0.5) * B / n
+    want = F / n - (km / n) * gamma * (z - B / 2)
+    assert np.all(want > 0)  # every slice in contact: the linear model holds
+    np.testing.assert_allclose(w, want, rtol=0, atol=1e-9 * F / n)
+
+
+def test_helical_keys_and_bad_input_are_named():
+    cfg = _reducer(20.0)
+    p = cfg.gear("p")
+    assert p.pitch_diameter == pytest.approx(Z1 * MN / math.cos(math.radians(20.0)), rel=1e-15)
+    assert p.helical_normal_module == MN
+    # default slices: the pair geometry's for helical, 1 for spur
+    assert cfg.meshes[0].slices == mesh_pair_geometry(cfg, cfg.meshes[0]).default_slices() > 1
+    assert _reducer(0.0).meshes[0].slices == 1
+    # module as the transverse module gives the same gear
+    mt = MN / math.cos(math.radians(20.0))
+    c2 = _reducer(20.0).to_dict()
+    c2["gears"][0].pop("normal_module")
+    c2["gears"][0].pop("pitch_diameter")
+    c2["gears"][0]["module"] = mt
+    assert GearboxConfig.from_dict(c2).gear("p").base_radius == pytest.approx(p.base_radius,
+                                                                               rel=1e-14)  # fmt: skip
+    assert GearboxConfig.from_dict(cfg.to_dict()).meshes == cfg.meshes  # round trip
+    bad = [
+        (dict(beta_w=20.0), "gears[w].helix_angle", "opposite hand"),
+        (dict(beta_w=-21.0), "gears[w].helix_angle", "-20"),
+        (dict(slices=0), "meshes[m].slices", "integer >= 1"),
+        (dict(slices=2.5), "meshes[m].slices", "integer >= 1"),
+        (dict(lead_crowning=2.3 * MN), "meshes[m].lead_crowning", "tooth height"),
+        (dict(lead_crowning=-1e-6), "meshes[m].lead_crowning", ">= 0"),
+        (dict(misalignment=float("nan")), "meshes[m].misalignment", "finite"),
+        (dict(beta=80.0), "gears[p].helix_angle", "75"),
+        (dict(module=True), "gears[p].module", "normal_module"),
+    ]
+    for change, key, text in bad:
+        d = _reducer(20.0).to_dict()
+        for gg in d["gears"]:
+            gg.pop("pitch_diameter")
+        for k, v in change.items():
+            if k == "beta_w":
+                d["gears"][1]["helix_angle"] = v
+            elif k == "beta":
+                d["gears"][0]["helix_angle"] = v
+                d["gears"][1]["helix_angle"] = -v
+            elif k == "module":
+                d["gears"][0]["module"] = MN
+            else:
+                d["meshes"][0][k] = v
+        with pytest.raises(GearParameterError, match=text) as err:
+            GearboxConfig.from_dict(d)
+        assert str(err.value).count("\n") == 0 and key in str(err.value), (key, str(err.value))
+    d = _reducer(20.0).to_dict()
+    for i, gg in enumerate(d["gears"]):
+        gg.pop("pitch_diameter")
+        gg["helix_angle"] = 50.0 * (1 - 2 * i)
+    with pytest.warns(GearUnitWarning, match="helix_angle"):
+        GearboxConfig.from_dict(d)
+
+
+def test_unsupported_axial_force_warns_and_time_solvers_refuse_slices():
+    """A shaft without a thrust bearing holds its uz: the axial mesh force goes into the
+    hold unreported, so the assembly warns, naming the shaft; a spur mesh does not warn.
+    The time solvers evaluate one contact per mesh and refuse several slices by key."""
+    with pytest.warns(AxialSupportWarning, match="'s2'"):
+        assemble(_reducer(20.0, kzz=(2e8, 0.0), slices=1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", AxialSupportWarning)
+        assemble(_reducer(0.0, kzz=(0.0, 0.0)))
+    from gearmbs.gearbox.solver import simulate_lateral
+
+    with pytest.raises(GearParameterError, match=r"meshes\[m\]\.slices"):
+        simulate_lateral(_reducer(20.0, slices=4), periods=1, transient=0)
