@@ -283,3 +283,47 @@ def test_unsupported_axial_force_warns_and_time_solvers_refuse_slices():
 
     with pytest.raises(GearParameterError, match=r"meshes\[m\]\.slices"):
         simulate_lateral(_reducer(20.0, slices=4), periods=1, transient=0)
+
+
+@pytest.mark.parametrize("gamma,partial", [(1e-5, False), (2e-3, True)])
+def test_contact_statics_against_the_linear_gap_closed_form(gamma, partial):
+    """Gears held in tilt (every slice deflects alike) under a misalignment gamma: a
+    uniform elastic foundation ``k / b`` per unit width with the linear gap ``gamma z``.
+    Full contact (``gamma k b < 2 F``): load per width ``F / b - (k / b) gamma (z - b/2)``;
+    partial contact: the triangle ``(k / b) gamma (c - z)`` over ``c = sqrt(2 F b /
+    (k gamma))``. The slices sample the line load at their centres, exactly in full
+    contact (1e-9) and to the slice width in the contact length (partial). The
+    active-set result equals the face-load function of the geometry family to 1e-9."""
+    from gearmbs.geometry.load_distribution import face_load
+
+    n, km, T = 200, 5e8, 150.0
+    cfg = GearboxConfig.from_dict(dict(
+        gears=[dict(name="p", teeth=Z1, normal_module=MN, helix_angle=15.0, mass=2.0,
+                    polar_inertia=3e-3, face_width=B),
+               dict(name="w", teeth=Z2, normal_module=MN, helix_angle=-15.0, mass=12.0,
+                    polar_inertia=0.08, face_width=B)],
+        bearings=[dict(name=f"b{g}", gear=g, kxx=3e8, kyy=3e8) for g in "pw"],
+        meshes=[dict(name="m", driving="p", driven="w", stiffness=km, slices=n,
+                     misalignment=gamma)],
+        operation=dict(input_speed=100.0, input_torque=T)))  # fmt: skip
+    with pytest.warns(AxialSupportWarning):
+        a = assemble(cfg)
+    _, fl = a.contact_static_state()
+    fl = fl["m"]
+    F = T / cfg.gear("p").base_radius
+    assert fl.force == pytest.approx(F, rel=1e-12)
+    ref = face_load(km, F, B, n, misalignment=gamma)
+    np.testing.assert_allclose(fl.load, ref.load, rtol=0, atol=1e-9 * F / n)
+    z, k1 = fl.z, km / B
+    assert (gamma * km * B >= 2 * F) == partial
+    if not partial:
+        want = F / B - k1 * gamma * (z - B / 2)
+        np.testing.assert_allclose(fl.line_load, want, rtol=0, atol=1e-9 * F / B)
+        assert fl.contact_width == pytest.approx(B)
+    else:
+        c = math.sqrt(2 * F * B / (km * gamma))
+        assert abs(fl.contact_width - c) <= B / n
+        inside = z < c - B / n
+        np.testing.assert_allclose(fl.line_load[inside], (k1 * gamma * (c - z))[inside], rtol=0,
+                                   atol=2 * k1 * gamma * B / n)  # fmt: skip
+        assert fl.face_load_factor == pytest.approx(k1 * gamma * c / (F / B), rel=2 / (n * c / B))

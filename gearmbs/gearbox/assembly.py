@@ -273,6 +273,72 @@ class Assembly:
                          if mv.slices > 1 else mv.sign * mv.km * (mv.line @ q - mv.offset(m))
                          for mv, m in zip(self.meshes, self.config.meshes)])  # fmt: skip
 
+    def contact_static_state(self, max_iterations=100):
+        """Static deflection with every face-width slice touching through the dead zone.
+
+        As :meth:`static_state`, but slice j of each mesh carries ``(km / n) max(w_j.q -
+        offset - g_j, 0)`` (the flank contact of :mod:`gearmbs.pair.backlash`, its gap
+        g_j from lead crowning, lead slope and misalignment, the shafts' own deflection
+        and tilt entering through ``w_j``), so partial contact across the face appears
+        where it should. Solved by active-set (semi-smooth) Newton: the equations are
+        those of a convex energy; each iteration solves the linear system of the slices
+        in contact.
+
+        Returns
+        -------
+        (q, face_loads): the coordinates and ``{mesh name: FaceLoad}`` for the meshes
+        whose gears have face widths (:class:`gearmbs.geometry.load_distribution.FaceLoad`,
+        ``approach`` the mean slice deflection beyond the offset).
+        """
+        from ..geometry.load_distribution import FaceLoad
+        from ..pair.backlash import make_flank_contact
+
+        contact = make_flank_contact(np.maximum)
+        cfg = self.config
+        if cfg.load_torque == 0.0 and cfg.input_torque == 0.0:
+            raise GearParameterError("operation.input_torque", 0.0,
+                                     "a load (input_torque or load_torque) for contact statics")  # fmt: skip
+        base = self.K.copy()
+        for mv in self.meshes:
+            base -= (mv.km / mv.slices) * (mv.lines.T @ mv.lines)
+        keep = np.setdiff1d(self.free, [self.input_dof])
+        gaps = [mv.offset(m) + mv.gaps for mv, m in zip(self.meshes, cfg.meshes)]
+        active = [np.ones(mv.slices, bool) for mv in self.meshes]
+        for it in range(1, max_iterations + 1):
+            K = base.copy()
+            f = self.f.copy()
+            for mv, g, on in zip(self.meshes, gaps, active):
+                W = mv.lines[on]
+                K += (mv.km / mv.slices) * (W.T @ W)
+                f += (mv.km / mv.slices) * (g[on] @ W)
+            q = np.zeros(self.n)
+            try:
+                q[keep] = np.linalg.solve(K[np.ix_(keep, keep)], f[keep])
+            except np.linalg.LinAlgError:
+                raise RuntimeError("contact_static_state: no slice of a mesh in contact; "
+                                   "possible reasons: a gap far larger than the deflections "
+                                   "(check lead_crowning, misalignment in rad)") from None  # fmt: skip
+            now = [mv.lines @ q - g > 0.0 for mv, g in zip(self.meshes, gaps)]
+            if all(np.array_equal(a, b) for a, b in zip(now, active)):
+                break
+            active = now
+        else:
+            raise RuntimeError(f"contact_static_state: the slices in contact did not settle in "
+                               f"{max_iterations} iterations; possible reasons: a torque near "
+                               "zero; try more slices or a smaller misalignment")  # fmt: skip
+        out = {}
+        for mv, m, g in zip(self.meshes, cfg.meshes, gaps):
+            widths = [cfg.gear(m.driving).face_width, cfg.gear(m.driven).face_width]
+            if None in widths:
+                continue
+            d = mv.lines @ q
+            load = (mv.km / mv.slices) * contact(d, g)
+            b = min(widths)
+            z = (np.arange(mv.slices) + 0.5) * (b / mv.slices)
+            out[m.name] = FaceLoad(z, load, mv.gaps.copy(), float(np.mean(d - mv.offset(m))),
+                                   float(np.sum(load)), b)  # fmt: skip
+        return q, out
+
     def slice_forces(self, q, mesh=0):
         """Linear force on each face-width slice of mesh `mesh` (index or name) at the state
         `q` (N, loaded flank in contact, drive convention as :meth:`mesh_forces`): ``(km /
