@@ -22,7 +22,8 @@ from gearmbs.geometry import GearPairGeometry, HelicalGear
 Z1, Z2, MN, B = 23, 61, 3e-3, 0.04
 
 
-def _reducer(beta=20.0, psi=30.0, torque=200.0, kzz=(2e8, 2e8), slices=None, **mesh):
+def _reducer(beta=20.0, psi=30.0, torque=200.0, kzz=(2e8, 2e8), slices=None, speed=100.0,
+             **mesh):  # fmt: skip
     """Two FE shafts (bearings at both ends, thrust at z = 0), one helical mesh."""
     if slices is not None:
         mesh["slices"] = slices
@@ -39,7 +40,7 @@ def _reducer(beta=20.0, psi=30.0, torque=200.0, kzz=(2e8, 2e8), slices=None, **m
                   dict(name="c", shaft="s2", position=0.0, kxx=6e8, kyy=5e8, kzz=kzz[1]),
                   dict(name="d", shaft="s2", position=0.28, kxx=5e8, kyy=7e8)],
         meshes=[dict(name="m", driving="p", driven="w", stiffness=4e8, orientation=psi, **mesh)],
-        operation=dict(input_speed=100.0, input_torque=torque)))  # fmt: skip
+        operation=dict(input_speed=speed, input_torque=torque)))  # fmt: skip
 
 
 def _reactions(a, q):
@@ -327,3 +328,30 @@ def test_contact_statics_against_the_linear_gap_closed_form(gamma, partial):
         np.testing.assert_allclose(fl.line_load[inside], (k1 * gamma * (c - z))[inside], rtol=0,
                                    atol=2 * k1 * gamma * B / n)  # fmt: skip
         assert fl.face_load_factor == pytest.approx(k1 * gamma * c / (F / B), rel=2 / (n * c / B))
+
+
+def test_helical_reducer_exudyn_equals_standalone_with_tooth_separation():
+    """A helical mesh (one slice, the 3-D line of action) between FE shafts, driven hard
+    enough by its transmission error that the teeth separate and hit their back flanks
+    (the one-line mesh force changes sign): exudyn and the standalone solver at equal
+    RK4 steps agree to 1e-6 of the DTE range (as the spur gearboxes), the axial motion
+    is excited (thrust bearings deflect), and the energy balance closes as for spur
+    gearboxes (3e-4, Simpson quadrature of kinked contact histories)."""
+    import gearmbs as gm
+    from gearmbs.gearbox.solver import simulate_lateral
+
+    cfg = _reducer(20.0, slices=1, speed=400.0, backlash=5e-6, error=[(4e-5, 0.0)],
+                   damping_ratio=0.03, stiffness_harmonics=[(8e7, 0.0)], flanks="single")  # fmt: skip
+    s = simulate_lateral(cfg, periods=4, transient=2, steps_per_period=256)
+    assert s.mesh_force.min() < 0 < s.mesh_force.max()  # through the backlash to the back flank
+    e = gm.mbs.GearboxModel(cfg).simulate(periods=4, transient=2, steps_per_period=256)
+    assert np.max(np.abs(e.delta - s.delta)) < 1e-6 * np.ptp(s.delta)
+    a = s.assembly
+    thrust = [i for b, i in a.bearings if b.kzz > 0]
+    uz = s.coordinates[:, [6 * i + 2 for i in thrust]]
+    assert np.all(np.ptp(uz, axis=0) > 1e-3 * np.ptp(s.delta))
+    np.testing.assert_allclose(e.coordinates[:, [6 * i + 2 for i in thrust]], uz, rtol=0,
+                               atol=1e-6 * np.ptp(uz))  # fmt: skip
+    eb = gm.analysis.gearbox_energy_balance(simulate_lateral(cfg, 10, 20, 256))
+    assert eb.relative_residual < 3e-4
+    assert eb.dissipated > 0 and eb.excitation_work > 0
