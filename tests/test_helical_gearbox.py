@@ -355,3 +355,31 @@ def test_helical_reducer_exudyn_equals_standalone_with_tooth_separation():
     eb = gm.analysis.gearbox_energy_balance(simulate_lateral(cfg, 10, 20, 256))
     assert eb.relative_residual < 3e-4
     assert eb.dissipated > 0 and eb.excitation_work > 0
+
+
+@pytest.mark.parametrize("flanks", ["single", "two"])
+def test_reversed_load_puts_the_lead_gap_on_the_loaded_flank(flanks):
+    """A negative input torque loads the coast flanks: the one-line model (along its
+    coast line) and the two-flank model give the same slice loads, the closed form of
+    :func:`test_slices_share_the_load_by_the_lead_gap` with the sign of the reversed
+    force, linear and through the contact statics alike (1e-9)."""
+    n, gamma, km, T = 8, 2e-5, 5e8, -150.0
+    cfg = GearboxConfig.from_dict(dict(
+        gears=[dict(name="p", teeth=Z1, normal_module=MN, helix_angle=15.0, mass=2.0,
+                    polar_inertia=3e-3, face_width=B),
+               dict(name="w", teeth=Z2, normal_module=MN, helix_angle=-15.0, mass=12.0,
+                    polar_inertia=0.08, face_width=B)],
+        bearings=[dict(name=f"b{g}", gear=g, kxx=3e8, kyy=3e8) for g in "pw"],
+        meshes=[dict(name="m", driving="p", driven="w", stiffness=km, slices=n,
+                     misalignment=gamma, flanks=flanks, backlash=1e-6)],
+        operation=dict(input_speed=100.0, input_torque=T)))  # fmt: skip
+    with pytest.warns(AxialSupportWarning):
+        a = assemble(cfg)
+    assert a.meshes[0].loaded == "coast"
+    F = abs(T) / cfg.gear("p").base_radius
+    z = (np.arange(n) + 0.5) * B / n
+    want = F / n - (km / n) * gamma * (z - B / 2)
+    w = a.slice_forces(a.static_state())
+    np.testing.assert_allclose(w, -want, rtol=0, atol=1e-9 * F / n)
+    _, fl = a.contact_static_state()
+    np.testing.assert_allclose(fl["m"].load, want, rtol=0, atol=1e-9 * F / n)

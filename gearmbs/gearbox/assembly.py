@@ -97,8 +97,12 @@ class MeshVectors:
 
     @property
     def gaps(self):
-        """``(slices,)`` initial gaps of the loaded flank's slices (m)."""
-        return np.zeros(1) if self.gap is None else self.gap
+        """``(slices,)`` initial gaps of the loaded flank's slices (m), signed like
+        :meth:`offset`: the one-line model loaded on its back flank touches where
+        ``line.q < offset``, so its gaps enter negated."""
+        if self.gap is None:
+            return np.zeros(1)
+        return -self.gap if self.loaded == "coast" and not self.two_flanks else self.gap
 
     @property
     def line(self):
@@ -302,13 +306,17 @@ class Assembly:
         for mv in self.meshes:
             base -= (mv.km / mv.slices) * (mv.lines.T @ mv.lines)
         keep = np.setdiff1d(self.free, [self.input_dof])
-        gaps = [mv.offset(m) + mv.gaps for mv, m in zip(self.meshes, cfg.meshes)]
+        # the one-line model on its back flank pushes with line.q < offset: flip it so
+        # every loaded slice reads max(w.q - gap, 0) with a positive force
+        flip = [-1.0 if mv.loaded == "coast" and not mv.two_flanks else 1.0 for mv in self.meshes]
+        lines = [t * mv.lines for t, mv in zip(flip, self.meshes)]
+        gaps = [t * (mv.offset(m) + mv.gaps) for t, mv, m in zip(flip, self.meshes, cfg.meshes)]
         active = [np.ones(mv.slices, bool) for mv in self.meshes]
         for it in range(1, max_iterations + 1):
             K = base.copy()
             f = self.f.copy()
-            for mv, g, on in zip(self.meshes, gaps, active):
-                W = mv.lines[on]
+            for mv, Wall, g, on in zip(self.meshes, lines, gaps, active):
+                W = Wall[on]
                 K += (mv.km / mv.slices) * (W.T @ W)
                 f += (mv.km / mv.slices) * (g[on] @ W)
             q = np.zeros(self.n)
@@ -318,7 +326,7 @@ class Assembly:
                 raise RuntimeError("contact_static_state: no slice of a mesh in contact; "
                                    "possible reasons: a gap far larger than the deflections "
                                    "(check lead_crowning, misalignment in rad)") from None  # fmt: skip
-            now = [mv.lines @ q - g > 0.0 for mv, g in zip(self.meshes, gaps)]
+            now = [W @ q - g > 0.0 for W, g in zip(lines, gaps)]
             if all(np.array_equal(a, b) for a, b in zip(now, active)):
                 break
             active = now
@@ -327,15 +335,15 @@ class Assembly:
                                f"{max_iterations} iterations; possible reasons: a torque near "
                                "zero; try more slices or a smaller misalignment")  # fmt: skip
         out = {}
-        for mv, m, g in zip(self.meshes, cfg.meshes, gaps):
+        for mv, m, W, g, t in zip(self.meshes, cfg.meshes, lines, gaps, flip):
             widths = [cfg.gear(m.driving).face_width, cfg.gear(m.driven).face_width]
             if None in widths:
                 continue
-            d = mv.lines @ q
+            d = W @ q
             load = (mv.km / mv.slices) * contact(d, g)
             b = min(widths)
             z = (np.arange(mv.slices) + 0.5) * (b / mv.slices)
-            out[m.name] = FaceLoad(z, load, mv.gaps.copy(), float(np.mean(d - mv.offset(m))),
+            out[m.name] = FaceLoad(z, load, t * mv.gaps, float(np.mean(d) - t * mv.offset(m)),
                                    float(np.sum(load)), b)  # fmt: skip
         return q, out
 
