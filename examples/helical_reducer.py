@@ -1,0 +1,96 @@
+"""A helical reducer on flexible shafts (examples/helical_reducer.toml): statics and dynamics.
+
+Prints and writes to the folder given (default: gearmbs-output/helical):
+
+- the thrust-bearing forces against ``F_t tan(beta)`` and the tilt of the shafts at the
+  gears under the input torque;
+- the load distribution across the face (face-width slices through the dead zone, the
+  shafts' own deflection included) as built, with lead crowning and with a misalignment,
+  and each face load factor K_H_beta (``face_load.png``, ``face_load.csv``);
+- the natural frequencies (``modes.txt``);
+- a short run of the nonlinear mesh in the standalone solver and in exudyn at equal steps
+  (one slice: the time solvers take the 3-D line of action at the mid-planes),
+  ``dte.png``::
+
+    python examples/helical_reducer.py [OUT]
+"""
+
+import dataclasses
+import math
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+import gearmbs as gm  # noqa: E402
+from gearmbs.gearbox import GearboxConfig  # noqa: E402
+from gearmbs.gearbox.assembly import assemble, modes  # noqa: E402
+from gearmbs.gearbox.solver import simulate_lateral  # noqa: E402
+from gearmbs.io import save_csv  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+
+
+def with_mesh(cfg, **changes):
+    """`cfg` with its one mesh changed (slices, lead keys)."""
+    return dataclasses.replace(cfg, meshes=(dataclasses.replace(cfg.meshes[0], **changes),))
+
+
+if __name__ == "__main__":
+    out = Path(sys.argv[1] if len(sys.argv) > 1 else "gearmbs-output/helical")
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = GearboxConfig.from_toml(HERE / "helical_reducer.toml")
+    p = cfg.gear("pinion")
+    T = cfg.input_torque
+    Ft = T / p.pitch_radius
+    print(f"{cfg.meshes[0].slices} face-width slices; F_t = {Ft:.1f} N at the reference circle, "
+          f"F_t tan(beta) = {Ft * math.tan(math.radians(p.helix_angle)):.1f} N")
+
+    a = assemble(cfg)
+    q, loads = a.contact_static_state()
+    for b, i in a.bearings:
+        if b.kzz > 0:
+            print(f"thrust bearing {b.name}: {-b.kzz * q[6 * i + 2]:+.1f} N along z")
+    for g, i in a.gear_node.items():
+        tilt = math.hypot(q[6 * i + 3], q[6 * i + 4])
+        print(f"tilt of the shaft at {g}: {tilt * 1e6:.2f} urad")
+
+    cases = {"as built": {}, "lead crowning 10 um": {"lead_crowning": 10e-6},
+             "misalignment 0.2 mrad": {"misalignment": 2e-4}}  # fmt: skip
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    rows = []
+    for label, change in cases.items():
+        _, fl = assemble(with_mesh(cfg, **change)).contact_static_state()
+        fl = fl["mesh"]
+        print(f"{label:24s} K_H_beta = {fl.face_load_factor:.3f}, contact over "
+              f"{fl.contact_width * 1e3:.1f} of {fl.face_width * 1e3:.0f} mm")
+        ax.plot(fl.z * 1e3, fl.line_load / 1e3, label=f"{label} (K_Hb {fl.face_load_factor:.2f})")
+        rows.append(fl.line_load)
+    ax.set_xlabel("position across the face (mm)")
+    ax.set_ylabel("line load (N/mm)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "face_load.png", dpi=120)
+    cols = {"z_m": fl.z, **{f"line_load_N_per_m {k}": r for k, r in zip(cases, rows)}}
+    save_csv(out / "face_load.csv", cols, "helical reducer: line load across the face")
+
+    (out / "modes.txt").write_text(modes(a).table() + "\n")
+
+    one = with_mesh(cfg, slices=1)
+    s = simulate_lateral(one, periods=10, transient=20, steps_per_period=256)
+    e = gm.mbs.GearboxModel(one).simulate(periods=10, transient=20, steps_per_period=256)
+    err = np.max(np.abs(e.delta - s.delta)) / np.ptp(s.delta)
+    print(f"exudyn ({e.wall_time:.1f} s) vs standalone at equal steps: "
+          f"max |d delta| / peak-to-peak = {err:.1e}")
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(s.t * 1e3, s.delta * 1e6, label="standalone")
+    ax.plot(e.t * 1e3, e.delta * 1e6, "--", label="exudyn")
+    ax.set_xlabel("t (ms)")
+    ax.set_ylabel("mesh deflection (um)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "dte.png", dpi=120)
