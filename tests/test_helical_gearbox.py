@@ -39,7 +39,8 @@ def _reducer(beta=20.0, psi=30.0, torque=200.0, kzz=(2e8, 2e8), slices=None, spe
                   dict(name="b", shaft="s1", position=0.3, kxx=5e8, kyy=5e8),
                   dict(name="c", shaft="s2", position=0.0, kxx=6e8, kyy=5e8, kzz=kzz[1]),
                   dict(name="d", shaft="s2", position=0.28, kxx=5e8, kyy=7e8)],
-        meshes=[dict(name="m", driving="p", driven="w", stiffness=4e8, orientation=psi, **mesh)],
+        meshes=[dict(dict(name="m", driving="p", driven="w", stiffness=4e8, orientation=psi),
+                     **mesh)],
         operation=dict(input_speed=speed, input_torque=torque)))  # fmt: skip
 
 
@@ -383,3 +384,20 @@ def test_reversed_load_puts_the_lead_gap_on_the_loaded_flank(flanks):
     np.testing.assert_allclose(w, -want, rtol=0, atol=1e-9 * F / n)
     _, fl = a.contact_static_state()
     np.testing.assert_allclose(fl["m"].load, want, rtol=0, atol=1e-9 * F / n)
+
+
+def test_error_from_geometry_takes_the_slices_and_the_lead_gaps():
+    """``error = "geometry"`` on a helical mesh: the loaded static TE of the pair with the
+    mesh's slices and lead crowning (:meth:`GearPairGeometry.transmission_error`). Without
+    crowning an unmodified pair's error beyond the mesh spring ``F / k`` is zero (1e-12 m);
+    crowning C_beta narrows the contact, and its mean error is the geometry family's."""
+    kw = dict(stiffness="potential-energy", error="geometry", stiffness_harmonics=4)
+    plain = _reducer(20.0, **kw).meshes[0]
+    crowned_cfg = _reducer(20.0, lead_crowning=10e-6, **kw)
+    crowned = crowned_cfg.meshes[0]
+    assert abs(plain.error_mean) < 1e-12
+    pair = mesh_pair_geometry(crowned_cfg, crowned)
+    te = pair.transmission_error(200.0, slices=crowned.slices, lead_crowning=10e-6)
+    mean, h = te.model_error_series(4)
+    assert crowned.error_mean == pytest.approx(mean, rel=1e-12) and mean > 1e-7
+    assert crowned.error == h

@@ -602,7 +602,8 @@ def _resolve_geometry(cfg, from_geometry):
     """Replace the placeholders by the stiffness (and error) from the gears' geometry.
 
     Each mesh is loaded by the torque its driving gear carries: the input torque scaled
-    by the speed ratio (no losses).
+    by the speed ratio (no losses). The loaded error takes the mesh's slices and lead
+    gaps (crowning, lead slope, misalignment).
     """
     meshes = list(cfg.meshes)
     T_in = abs(cfg.input_torque)
@@ -617,7 +618,9 @@ def _resolve_geometry(cfg, from_geometry):
             if torque <= 0:
                 raise GearParameterError(f"meshes[{m.name}].error", "geometry",
                                          "a loaded mesh (give [operation] input_torque or load_torque)")  # fmt: skip
-            mean, h = pair.transmission_error(torque).model_error_series(nh)
+            te = pair.transmission_error(torque, slices=m.slices, lead_crowning=m.lead_crowning,
+                                         lead_slope=m.lead_slope, misalignment=m.misalignment)  # fmt: skip
+            mean, h = te.model_error_series(nh)
             changes.update(error_mean=mean, error=h)
         meshes[i] = dataclasses.replace(m, **changes)
     return dataclasses.replace(cfg, meshes=tuple(meshes))
@@ -906,7 +909,9 @@ class GearboxConfig:
         sense. The coast line is the other common tangent of the base circles, the drive
         line mirrored about the line of centres. The one-line model (``flanks =
         "single"``) follows the loaded flank: under a reversed load (`loaded` ``"coast"``)
-        its line is the coast line, ``v = -vc``.
+        its line is the coast line, ``v = -vc``. Helical gears: the 3-D line of action at
+        the mid-planes (:func:`gearmbs.gearbox.helical.mesh_vector`, coast flank with the
+        other sense), with its axial and tilt entries; the mean of :meth:`mesh_slices`.
         """
         m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
         if is_helical(self, m):  # the 3-D line of action at the mid-planes
