@@ -401,3 +401,30 @@ def test_error_from_geometry_takes_the_slices_and_the_lead_gaps():
     mean, h = te.model_error_series(4)
     assert crowned.error_mean == pytest.approx(mean, rel=1e-12) and mean > 1e-7
     assert crowned.error == h
+
+
+def test_exudyn_modes_of_helical_meshes_equal_the_assembly():
+    """The exudyn model's linear modes (its own builders: 3-D mesh matrices over both gear
+    nodes, bearings with kzz and ktilt, held coordinates as constraints) against the
+    numpy assembly, one slice: on FE shafts, and for gears carried by their bearings (all
+    six coordinates free) against :class:`LumpedHelicalPair` too. 1e-7 as for the spur
+    gearboxes (exudyn's eigen solver on its own assembled matrices)."""
+    import gearmbs as gm
+
+    cfg = _reducer(20.0, slices=1)
+    np.testing.assert_allclose(gm.mbs.GearboxModel(cfg, mesh="linear").modes().omega,
+                               modes(assemble(cfg)).omega, rtol=1e-7)  # fmt: skip
+    beta, km, masses = 18.0, 5e8, ((1.8, 2.0e-3, 3.1e-3), (9.5, 4.0e-2, 7.5e-2))
+    lumped = GearboxConfig.from_dict(dict(
+        gears=[dict(name="p", teeth=Z1, normal_module=MN, helix_angle=beta, mass=masses[0][0],
+                    diametral_inertia=masses[0][1], polar_inertia=masses[0][2], face_width=B),
+               dict(name="w", teeth=Z2, normal_module=MN, helix_angle=-beta, mass=masses[1][0],
+                    diametral_inertia=masses[1][1], polar_inertia=masses[1][2], face_width=B)],
+        bearings=[dict(name=f"b{g}", gear=g, kxx=3e8, kyy=3e8, kzz=1.5e8, ktilt=2e6) for g in "pw"],
+        meshes=[dict(name="m", driving="p", driven="w", stiffness=km, slices=1)],
+        operation=dict(input_speed=100.0)))  # fmt: skip
+    got = gm.mbs.GearboxModel(lumped, mesh="linear").modes().frequency_hz
+    pair = GearPairGeometry(HelicalGear(Z1, MN, 20.0, beta, B), HelicalGear(Z2, MN, 20.0, -beta, B))
+    lp = LumpedHelicalPair(pair, dict(radial=3e8, axial=1.5e8, tilt=2e6), mesh_stiffness=km,
+                           masses=masses)  # fmt: skip
+    np.testing.assert_allclose(got, lp.modes()[0][1:], rtol=1e-7)
