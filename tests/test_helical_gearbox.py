@@ -272,19 +272,20 @@ def test_helical_keys_and_bad_input_are_named():
         GearboxConfig.from_dict(d)
 
 
-def test_unsupported_axial_force_warns_and_time_solvers_refuse_slices():
+def test_unsupported_axial_force_warns_and_one_contact_models_refuse_slices():
     """A shaft without a thrust bearing holds its uz: the axial mesh force goes into the
     hold unreported, so the assembly warns, naming the shaft; a spur mesh does not warn.
-    The time solvers evaluate one contact per mesh and refuse several slices by key."""
+    The models that evaluate one contact per mesh (the gearbox system of the periodic
+    analyses, the harmonic balance, the energy balance) refuse several slices by key."""
     with pytest.warns(AxialSupportWarning, match="'s2'"):
         assemble(_reducer(20.0, kzz=(2e8, 0.0), slices=1))
     with warnings.catch_warnings():
         warnings.simplefilter("error", AxialSupportWarning)
         assemble(_reducer(0.0, kzz=(0.0, 0.0)))
-    from gearmbs.gearbox.solver import simulate_lateral
+    from gearmbs.gearbox import GearboxSystem
 
     with pytest.raises(GearParameterError, match=r"meshes\[m\]\.slices"):
-        simulate_lateral(_reducer(20.0, slices=4), periods=1, transient=0)
+        GearboxSystem(_reducer(20.0, slices=4))
 
 
 @pytest.mark.parametrize("gamma,partial", [(1e-5, False), (2e-3, True)])
@@ -428,3 +429,100 @@ def test_exudyn_modes_of_helical_meshes_equal_the_assembly():
     lp = LumpedHelicalPair(pair, dict(radial=3e8, axial=1.5e8, tilt=2e6), mesh_stiffness=km,
                            masses=masses)  # fmt: skip
     np.testing.assert_allclose(got, lp.modes()[0][1:], rtol=1e-7)
+
+
+def _held_pair(beta, slices, **mesh):
+    """Two gears on radial bearings only (z and tilts held): every slice deflects alike."""
+    return GearboxConfig.from_dict(dict(
+        gears=[dict(name="p", teeth=Z1, normal_module=MN, helix_angle=beta, mass=2.0,
+                    polar_inertia=3e-3, face_width=B),
+               dict(name="w", teeth=Z2, normal_module=MN, helix_angle=-beta, mass=12.0,
+                    polar_inertia=0.08, face_width=B)],
+        bearings=[dict(name=f"b{g}", gear=g, kxx=3e8, kyy=2e8) for g in "pw"],
+        meshes=[dict(dict(name="m", driving="p", driven="w", stiffness=4e8, slices=slices,
+                          backlash=5e-6, error=[(4e-5, 0.0)], damping_ratio=0.03,
+                          flanks="single"), **mesh)],
+        operation=dict(input_speed=400.0, input_torque=200.0)))  # fmt: skip
+
+
+def test_sliced_meshes_in_the_standalone_solver_equal_one_contact_when_slices_deflect_alike():
+    """Held tilts make every slice's deflection the mesh's, so with no lead gaps the
+    slices sum to one contact of stiffness ``sum_j k_j(phi)``, through the separation
+    (the dead zone is the same for all). Spur: k_j = k / n, the one-slice mesh itself.
+    Helical: slice j's k is the section's shifted by ``Delta_j = 2 pi zeta_j tan(beta_b) /
+    p_bt`` (ISO 21771 quantities written out here), so the sum has the harmonics
+    ``a_h (1/n) sum_j cos(h Delta_j)`` (symmetric slices). Mesh deflections agree to 1e-9
+    of their range (round-off over a few thousand RK4 steps)."""
+    from gearmbs.gearbox.solver import simulate_lateral
+
+    kh = ((8e7, 0.3), (3e7, -1.0), (1e7, 2.0))
+    run = dict(periods=3, transient=2, steps_per_period=256)
+    one = simulate_lateral(_held_pair(0.0, 1, stiffness_harmonics=kh), **run)
+    four = simulate_lateral(_held_pair(0.0, 4, stiffness_harmonics=kh), **run)
+    assert one.mesh_force.min() < 0  # back-flank contact: the teeth separated
+    assert np.max(np.abs(four.delta - one.delta)) < 1e-9 * np.ptp(one.delta)
+    np.testing.assert_allclose(four.face_load(), np.repeat(one.mesh_force[:, None] / 4, 4, 1),
+                               rtol=0, atol=1e-9 * np.ptp(one.mesh_force))  # fmt: skip
+    beta, n = 17.0, 6
+    at = math.atan(math.tan(math.radians(20.0)) / math.cos(math.radians(beta)))
+    tan_bb = math.tan(math.radians(beta)) * math.cos(at)
+    pbt = math.pi * MN / math.cos(math.radians(beta)) * math.cos(at)
+    zeta = (np.arange(n) + 0.5) * B / n - B / 2
+    filt = [np.mean(np.cos(h * 2 * math.pi * zeta * tan_bb / pbt)) for h in (1, 2, 3)]
+    assert min(filt) < 0.9  # the stagger does filter these harmonics
+    eff = tuple((a * abs(f), ph + (math.pi if f < 0 else 0.0)) for (a, ph), f in zip(kh, filt))
+    with pytest.warns(AxialSupportWarning):
+        sliced = simulate_lateral(_held_pair(beta, n, stiffness_harmonics=kh), **run)
+        lumped = simulate_lateral(_held_pair(beta, 1, stiffness_harmonics=eff), **run)
+    assert np.max(np.abs(sliced.delta - lumped.delta)) < 1e-9 * np.ptp(lumped.delta)
+
+
+@pytest.mark.parametrize("flanks", ["single", "two"])
+def test_sliced_helical_reducer_exudyn_equals_standalone(flanks):
+    """Four slices with a misalignment (lead gaps) between FE shafts whose own tilt
+    changes every slice's deflection, driven into tooth separation: exudyn (its Python
+    mesh summing the slices) and the standalone kernel at equal steps agree to 1e-6 of
+    the DTE range, the compiled mesh force equals the result's Python evaluation (1e-9),
+    the face load sums to the mesh force, and exudyn's linear slices give the assembly's
+    modes (1e-7)."""
+    import gearmbs as gm
+    from gearmbs.gearbox.solver import simulate_lateral_batch
+
+    cfg = _reducer(20.0, slices=4, speed=400.0, backlash=5e-6, error=[(4e-5, 0.0)],
+                   misalignment=3e-4, damping_ratio=0.03, flanks=flanks,
+                   stiffness_harmonics=[(8e7, 0.0), (2e7, 0.5)])  # fmt: skip
+    b = simulate_lateral_batch(cfg, None, 4, 2, 256, "state")
+    s = b.result(0)
+    assert s.mesh_force.min() < 0.2 * s.mesh_force.max()
+    np.testing.assert_allclose(b.mesh_force[0, 0], s.mesh_force, rtol=0,
+                               atol=1e-9 * np.ptp(s.mesh_force))  # fmt: skip
+    fl = s.face_load("m")
+    assert fl.shape == (len(s.t), 4)
+    np.testing.assert_allclose(fl.sum(axis=1), s.mesh_force, rtol=0, atol=1e-9 * np.ptp(fl))
+    np.testing.assert_allclose(fl, b.contact_force[0].T, rtol=0, atol=1e-9 * np.ptp(fl))
+    e = gm.mbs.GearboxModel(cfg).simulate(periods=4, transient=2, steps_per_period=256)
+    assert np.max(np.abs(e.delta - s.delta)) < 1e-6 * np.ptp(s.delta)
+    assert np.max(np.abs(e.face_load() - fl)) < 1e-6 * np.ptp(fl)
+    np.testing.assert_allclose(gm.mbs.GearboxModel(cfg, mesh="linear").modes().omega,
+                               modes(assemble(cfg)).omega, rtol=1e-7)  # fmt: skip
+
+
+def test_slice_phase_shifts_follow_the_contact_stagger():
+    """Slice j touches at the roll positions the mid-face meets ``Delta_j / z1`` of gear-1
+    rotation later (:meth:`GearPairGeometry.slice_positions`), for both hands."""
+    from gearmbs.gearbox.helical import slice_phase_shifts
+
+    for beta in (15.0, -15.0):
+        pair = GearPairGeometry(HelicalGear(Z1, MN, 20.0, beta, B),
+                                HelicalGear(Z2, MN, 20.0, -beta, B))  # fmt: skip
+        n = 5
+        shift = slice_phase_shifts(pair, n)
+        assert abs(shift[0]) > 0.1
+        angle = np.linspace(0.0, pair.mesh_angle, 7, endpoint=False)
+        s_n, on_n = pair.slice_positions(angle, n)
+        for j in range(n):
+            ref, on = pair.slice_positions(angle + shift[j] / Z1, 1)  # the mid-face slice
+            a = np.sort(np.where(on_n[:, j], s_n[:, j], np.inf), axis=1)
+            r = np.sort(np.where(on[:, 0], ref[:, 0], np.inf), axis=1)
+            fin = np.isfinite(a) & np.isfinite(r)
+            np.testing.assert_allclose(a[fin], r[fin], rtol=0, atol=1e-12)

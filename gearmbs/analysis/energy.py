@@ -145,6 +145,9 @@ def gearbox_energy_balance(result):
     cfg = a.config
     if cfg.operation.drive != "torque" or any(m.flanks != "single" for m in cfg.meshes):
         raise ValueError("gearbox_energy_balance: torque drive and single-flank meshes only")
+    from ..gearbox.assembly import check_one_slice
+
+    check_one_slice(a, "gearbox_energy_balance")
     if any(b.clearance > 0 for b, _ in a.bearings):
         raise ValueError("gearbox_energy_balance: bearings without clearance only")
     t, Q, V = res.t, res.coordinates, res.velocities

@@ -16,7 +16,8 @@ import numpy as np
 
 from .beam import disc_matrices, shaft_matrices
 from ..errors import GearParameterError
-from .description import GearboxConfig, is_helical
+from .description import GearboxConfig, is_helical, mesh_pair_geometry
+from .helical import slice_harmonics, slice_phase_shifts
 
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 #: coordinate groups used to name mode kinds
@@ -53,9 +54,9 @@ class MeshVectors:
 
     ``delta = v.q`` (drive flank), ``delta_c = vc.q`` (coast flank); ``phase_dof`` is the
     driving gear's rotation coordinate, ``phase_sign`` its running sense.
-    ``slice_v``, ``slice_vc`` (slices, n) and ``gap`` (slices,): the face-width slices of a
-    helical or sliced mesh (``None`` for a spur mesh of one slice), ``v`` and ``vc`` their
-    means.
+    ``slice_v``, ``slice_vc`` (slices, n), ``gap`` and ``shift`` (slices,): the face-width
+    slices of a helical or sliced mesh (``None`` for a spur mesh of one slice), their lead
+    gaps and stiffness phase leads; ``v`` and ``vc`` their means.
 
     ``loaded`` is the flank that carries the mean load, ``"drive"`` or ``"coast"``
     (reversed load: a negative torque, or the input on the mesh's driven gear). The
@@ -81,6 +82,7 @@ class MeshVectors:
     slice_v: np.ndarray = None
     slice_vc: np.ndarray = None
     gap: np.ndarray = None
+    shift: np.ndarray = None
 
     @property
     def slices(self):
@@ -418,6 +420,57 @@ class AxialSupportWarning(UserWarning):
     axial or tilt bearing there): the model is right, but no bearing force reports it."""
 
 
+@dataclass
+class Contact:
+    """One contact spring of a mesh as the nonlinear models evaluate it: the mesh itself,
+    or one of its face-width slices.
+
+    ``delta = v.q`` (drive flank), ``delta_c = vc.q`` (coast flank), stiffness
+    ``km + sum k_h cos(h phi + phi_h)`` (`stiffness_harmonics`, a slice's shifted by its
+    stagger, :func:`gearmbs.gearbox.helical.slice_phase_shifts`, and divided by the
+    slices), damping `c`, and the mesh's error with mean `error_mean` and half backlash
+    `backlash`: a slice's lead gap g sits on the loaded flank as ``backlash + g/2`` and
+    ``error_mean +- g/2`` (+ when the drive flank carries the load), which leaves the
+    other flank's contact where it was.
+    """
+
+    mesh: int
+    v: np.ndarray
+    vc: np.ndarray
+    km: float
+    c: float
+    backlash: float
+    error_mean: float
+    stiffness_harmonics: tuple
+
+
+def slice_contacts(mesh, index, V, Vc, gap, shift, km, c, loaded):
+    """The :class:`Contact` s of the face-width slices of `mesh` (its
+    :class:`gearmbs.gearbox.MeshSpec`, number `index`) with lines `V`, `Vc` (rows), lead
+    gaps `gap` and stiffness phase leads `shift`, sharing `km` and `c`; `loaded` is the
+    flank carrying the load (see :class:`Contact`)."""
+    n = len(V)
+    side = 1.0 if loaded == "drive" else -1.0
+    return [Contact(index, V[j], Vc[j], km / n, c / n, mesh.backlash + gap[j] / 2,
+                    mesh.error_mean + side * gap[j] / 2,
+                    slice_harmonics(mesh.stiffness_harmonics, shift[j], 1.0 / n))
+            for j in range(n)]  # fmt: skip
+
+
+def mesh_contacts(assembly):
+    """The :class:`Contact` s of every mesh, mesh by mesh, on the global coordinates (a
+    spur mesh of one slice: one contact with the mesh's own values)."""
+    out = []
+    for k, (mv, m) in enumerate(zip(assembly.meshes, assembly.config.meshes)):
+        if mv.slice_v is None:
+            out.append(Contact(k, mv.v, mv.vc, mv.km, mv.c, m.backlash, m.error_mean,
+                               m.stiffness_harmonics))  # fmt: skip
+        else:
+            out += slice_contacts(m, k, mv.slice_v, mv.slice_vc, mv.gap, mv.shift, mv.km, mv.c,
+                                  mv.loaded)  # fmt: skip
+    return out
+
+
 def _add_slices(mv, config, mesh, n, loaded):
     """Fill the face-width slices of `mv` (global coordinates) from
     :meth:`GearboxConfig.mesh_slices`; ``v`` and ``vc`` become their means."""
@@ -430,6 +483,7 @@ def _add_slices(mv, config, mesh, n, loaded):
         np.add.at(mv.slice_v[j], at, V12[j])
         np.add.at(mv.slice_vc[j], at, Vc12[j])
     mv.gap = gap
+    mv.shift = slice_phase_shifts(mesh_pair_geometry(config, mesh), len(V12))
     mv.v, mv.vc = mv.slice_v.mean(axis=0), mv.slice_vc.mean(axis=0)
 
 

@@ -101,6 +101,28 @@ def slice_vectors(pair, slices, centre_angle=0.0, sense=1):
     return np.array([mesh_vector(pair, centre_angle, zj, sense) for zj in z])
 
 
+def slice_phase_shifts(pair, slices):
+    """Mesh-phase lead (rad) of each face-width slice's stiffness, ``(n,)``.
+
+    Slice j (at ``zeta_j = z_j - b/2`` from the mid-planes) meets the same roll position as
+    the mid-face ``zeta_j tan(beta_b) / rb1`` of gear-1 rotation earlier (the stagger of
+    :meth:`gearmbs.geometry.GearPairGeometry.slice_positions`), so in the mesh phase
+    ``z1 theta1`` its stiffness is ``k_ref(phi + Delta_j)`` with
+    ``Delta_j = 2 pi sign zeta_j tan(beta_b) / p_bt``: zero for spur gears.
+    """
+    n = int(slices)
+    if n < 1 or n != slices:
+        raise GearParameterError("slices", slices, "an integer >= 1")
+    b = pair.face_width
+    zeta = (np.arange(n) + 0.5) * (b / n) - b / 2
+    return (2 * math.pi * pair.stagger_sign * math.tan(pair.base_helix_angle) / pair.base_pitch) * zeta
+
+
+def slice_harmonics(harmonics, shift, scale):
+    """Harmonics ``(a_h, phi_h)`` of ``scale k(phi + shift)``: ``(scale a_h, phi_h + h shift)``."""
+    return tuple((scale * a, ph + h * shift) for h, (a, ph) in enumerate(harmonics, start=1))
+
+
 class LumpedHelicalPair:
     """Two rigid helical gears on bearing springs with a 3-D mesh: 12 coordinates.
 

@@ -12,10 +12,11 @@ The lumped pair (gears on bearing springs, 6 DOF) also has closed forms:
 
 import math
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 
-from .assembly import DOF_NAMES, assemble, check_one_slice
+from .assembly import DOF_NAMES, assemble, mesh_contacts
 from ..pair.backlash import make_radial_dead_zone, dead_zone, dead_zone_slope, make_flank_contact
 from ..errors import DivergenceError, GearParameterError
 from ..pair.excitation import derivative_harmonics, fourier_series
@@ -144,25 +145,68 @@ class GearboxResult:
         """``delta - e`` (m), the q of Eq. 6 along the line of action."""
         return self.delta - self.e
 
-    @property
-    def mesh_force(self):
-        """Mesh force along the line of action (N): the one-line force, or ``F_d - F_c``."""
+    def _contact_forces(self):
+        # the force of every contact (each mesh, or each of its face-width slices)
         a, cfg = self.assembly, self.assembly.config
+        phases = self._phases()
         out = []
-        for (ph, rate), mv, m in zip(self._phases(), a.meshes, cfg.meshes):
-            k, e, e_t = mesh_excitation(ph, m.stiffness, m.stiffness_harmonics, m.error_mean,
+        for c in mesh_contacts(a):
+            (ph, rate), m = phases[c.mesh], cfg.meshes[c.mesh]
+            x = contact_excitation(c, m)
+            k, e, e_t = mesh_excitation(ph, c.km, x.stiffness_harmonics, x.error_mean,
                                         m.error, derivative_harmonics(m.error, 1.0), np.cos,
                                         rate)  # fmt: skip
-            d, dd = self.coordinates @ mv.v, self.velocities @ mv.v
+            d, dd = self.coordinates @ c.v, self.velocities @ c.v
             if m.flanks == "two":
-                dc, ddc = self.coordinates @ mv.vc, self.velocities @ mv.vc
+                dc, ddc = self.coordinates @ c.vc, self.velocities @ c.vc
                 two = _two_np if m.gap_damping else _two_np_gated
-                fd, fc = two(k, e, e_t, d, dd, dc, ddc, mv.c, m.backlash)
-                out.append(fd - fc)
+                fd, fc = two(k, e, e_t, d, dd, dc, ddc, c.c, c.backlash)
+                out.append((c.mesh, fd - fc))
             else:
                 one = _contact_np if m.gap_damping else _contact_np_gated
-                out.append(one(k, e, e_t, d, dd, mv.c, m.backlash))
+                out.append((c.mesh, one(k, e, e_t, d, dd, c.c, c.backlash)))
+        return out
+
+    @property
+    def mesh_force(self):
+        """Mesh force along the line of action (N): the one-line force, or ``F_d - F_c``
+        (summed over the face-width slices)."""
+        forces = self._contact_forces()
+        out = []
+        for k in range(len(self.assembly.meshes)):
+            mine = [f for j, f in forces if j == k]
+            out.append(mine[0] if len(mine) == 1 else np.sum(mine, axis=0))
         return self._squeeze(np.array(out))
+
+    def _mesh_index(self, mesh):
+        names = [mv.name for mv in self.assembly.meshes]
+        if isinstance(mesh, str):
+            if mesh not in names:
+                raise GearParameterError("mesh", mesh, f"one of {names}")
+            return names.index(mesh)
+        if isinstance(mesh, bool) or not isinstance(mesh, int) or not 0 <= mesh < len(names):
+            raise GearParameterError("mesh", mesh, f"a mesh name or an index in [0, {len(names)})")
+        return mesh
+
+    def face_load(self, mesh=0):
+        """Load per face-width slice over time, ``(samples, slices)`` (N, in the drive
+        convention of :attr:`mesh_force`; the rows sum to it). One column for a mesh of
+        one slice."""
+        k = self._mesh_index(mesh)
+        return np.column_stack([f for j, f in self._contact_forces() if j == k])
+
+    def face_load_factor(self, mesh=0):
+        """Face load factor ``K_H_beta = w_max / w_m`` (ISO 6336-1: peak over mean load
+        per unit face width) at each sample, ``(samples,)``: ``n max_j |F_j| / |sum_j F_j|``
+        over the loaded flank's slices. NaN where the mesh carries no load (the teeth
+        apart: the factor is undefined there)."""
+        w = self.face_load(mesh)
+        total = w.sum(axis=1)
+        out = np.full(len(total), np.nan)
+        on = np.abs(total) > 0
+        sgn = np.sign(total[on])[:, None]
+        out[on] = w.shape[1] * np.max(w[on] * sgn, axis=1) / np.abs(total[on])
+        return out
 
     @property
     def omega0(self):
@@ -241,6 +285,18 @@ class GearboxResult:
         from ..plotting import plot_gearbox_result
 
         return plot_gearbox_result(self, **kwargs)
+
+
+def contact_excitation(contact, mesh):
+    """The excitation of a :class:`gearmbs.gearbox.assembly.Contact` of `mesh`, as an object
+    with the :class:`MeshSpec` fields :func:`excitation_tables` and
+    :func:`gearmbs.pair.mesh.mesh_excitation` read: the mesh itself for a one-slice mesh."""
+    if (contact.stiffness_harmonics is mesh.stiffness_harmonics and contact.km == mesh.stiffness
+            and contact.error_mean == mesh.error_mean):  # fmt: skip
+        return mesh
+    return SimpleNamespace(stiffness=contact.km, stiffness_harmonics=contact.stiffness_harmonics,
+                           error_mean=contact.error_mean, error=mesh.error,
+                           backlash=contact.backlash)  # fmt: skip
 
 
 def excitation_tables(mesh, points=TABLE_POINTS):
@@ -365,7 +421,6 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     cfg = a.config
     if not a.meshes:
         raise GearParameterError("config.meshes", [], "at least one mesh")
-    check_one_slice(a, "the standalone solver")
     for name, v, lo in (("periods", periods, 1), ("transient", transient, 0),
                         ("steps_per_period", steps_per_period, 4)):  # fmt: skip
         if isinstance(v, bool) or int(v) != v or v < lo:
@@ -390,8 +445,16 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     Klin = a.K.copy()
     Clin = a.C.copy()
     for mv in a.meshes:
-        Klin -= mv.km * np.outer(mv.line, mv.line)
-        Clin -= mv.c * np.outer(mv.line, mv.line)
+        if mv.slices == 1:
+            Klin -= mv.km * np.outer(mv.line, mv.line)
+            Clin -= mv.c * np.outer(mv.line, mv.line)
+        else:  # the assembly's (k / n) sum_j w_j w_j^T
+            W = mv.lines
+            Klin -= (mv.km / mv.slices) * (W.T @ W)
+            Clin -= (mv.c / mv.slices) * (W.T @ W)
+    # the kernel evaluates contacts: each mesh, or each face-width slice of it
+    contacts = mesh_contacts(a)
+    owner = np.array([c.mesh for c in contacts], np.int64)
     brg = [(b, i) for b, i in a.bearings if b.clearance > 0]
     for b, i in brg:
         xy = [6 * i, 6 * i + 1]
@@ -425,20 +488,21 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
         h[k] = 2 * math.pi / omega_e[k, 0] / N
         if kc or cc:
             ctrl[k] = (kc, cc, s_in * s, qf[cdof], pos[cdof])
-    V = np.array([mv.v[free] for mv in a.meshes])
-    Vc = np.array([mv.vc[free] for mv in a.meshes])
-    tabs = [excitation_tables(m) for m in cfg.meshes]
+    V = np.array([c.v[free] for c in contacts])
+    Vc = np.array([c.vc[free] for c in contacts])
+    specs = [contact_excitation(c, cfg.meshes[c.mesh]) for c in contacts]
+    tabs = [excitation_tables(m) for m in specs]
     ktab, kdtab, etab, edtab, eddtab = (np.array([t[j] for t in tabs]) for j in range(5))
     # time-phase meshes at the first mesh's frequency: exact values at the 2N stage phases
     w0 = cfg.mesh_frequency(cfg.meshes[0])
     staged = np.array([m.phase == "time" and math.isclose(cfg.mesh_frequency(m), w0, rel_tol=1e-15)
-                       for m in cfg.meshes])  # fmt: skip
-    stab = np.array([stage_tables(m, N) for m in cfg.meshes])
+                       for m in cfg.meshes])[owner]  # fmt: skip
+    stab = np.array([stage_tables(m, N) for m in specs])
     n_skip, n_rec = int(transient) * N, int(periods) * N
     rec_idx = np.arange(n, dtype=np.int64)
     S = n_rec + 1
     traj = np.empty((B, S if record == "state" else 0, 2 * n))
-    dl = np.empty((B, nm, S if record != "none" else 0))
+    dl = np.empty((B, len(contacts), S if record != "none" else 0))
     fr = np.empty_like(dl)
     poinc = np.empty((B, int(periods) + 1, 2 * n))
     lyap = np.full(B, np.nan)
@@ -461,19 +525,27 @@ def simulate_lateral_batch(config, speeds=None, periods=100, transient=300,
     vals = np.ascontiguousarray(A[:, rows, cols])
     kern.rk4_lateral_batch(q0, v0, h, n_skip, n_rec, N, Minv, rowptr, cols.astype(np.int64),
                            vals, Mf, V, Vc,
-                           np.array([mv.km for mv in a.meshes]), np.array([mv.c for mv in a.meshes]),
-                           np.array([m.backlash for m in cfg.meshes]),
-                           np.array([m.flanks == "two" for m in cfg.meshes]),
-                           np.array([m.phase == "angle" for m in cfg.meshes]),
-                           np.array([pos[mv.phase_dof] for mv in a.meshes], np.int64),
-                           np.array([mv.phase_sign for mv in a.meshes], float),
-                           np.array([mv.teeth for mv in a.meshes], float), theta_ref, omega_e,
+                           np.array([c.km for c in contacts]), np.array([c.c for c in contacts]),
+                           np.array([c.backlash for c in contacts]),
+                           np.array([m.flanks == "two" for m in cfg.meshes])[owner],
+                           np.array([m.phase == "angle" for m in cfg.meshes])[owner],
+                           np.array([pos[mv.phase_dof] for mv in a.meshes], np.int64)[owner],
+                           np.array([mv.phase_sign for mv in a.meshes], float)[owner],
+                           np.array([mv.teeth for mv in a.meshes], float)[owner],
+                           np.ascontiguousarray(theta_ref[:, owner]),
+                           np.ascontiguousarray(omega_e[:, owner]),
                            ktab, kdtab, etab, edtab, eddtab, brg_idx, brg_K, brg_C, brg_c, ctrl,
                            rec_idx, traj, dl, fr, poinc, 1e-9 if lyapunov else 0.0,
                            _rigid_projector(Mr, a.rigid_rotation()), lyap, fail, V @ Minv.T,
                            Vc @ Minv.T, staged, stab,
-                           np.array([m.gap_damping for m in cfg.meshes]), int(lanes))  # fmt: skip
-    return LateralBatch(a, speeds, h, N, n_skip, traj, dl, fr, poinc, lyap, fail, theta_ref)
+                           np.array([m.gap_damping for m in cfg.meshes])[owner], int(lanes))  # fmt: skip
+    contact_force = None
+    if len(contacts) > nm:  # per mesh: the mean slice deflection (v.q), the summed force
+        contact_force = fr
+        dl = np.stack([dl[:, owner == k].mean(axis=1) for k in range(nm)], axis=1)
+        fr = np.stack([fr[:, owner == k].sum(axis=1) for k in range(nm)], axis=1)
+    return LateralBatch(a, speeds, h, N, n_skip, traj, dl, fr, poinc, lyap, fail, theta_ref,
+                        contact_force)  # fmt: skip
 
 
 @dataclass
@@ -482,7 +554,9 @@ class LateralBatch:
 
     ``delta`` and ``mesh_force`` are (speeds, meshes, samples); ``poincare_state`` the free
     state once per mesh period; ``lyapunov`` in 1/s; ``failed`` the first non-finite step
-    (-1 if none).
+    (-1 if none); ``contact_force`` (speeds, contacts, samples) the force of every
+    face-width slice (:func:`gearmbs.gearbox.assembly.mesh_contacts`) when a mesh has
+    several, else None.
     """
 
     assembly: object
@@ -497,6 +571,7 @@ class LateralBatch:
     lyapunov: np.ndarray
     failed: np.ndarray
     theta_ref: np.ndarray
+    contact_force: np.ndarray = None
 
     def peak_to_peak(self, mesh=0):
         """Peak-to-peak of the mesh deflection per speed (m)."""

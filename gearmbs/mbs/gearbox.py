@@ -39,7 +39,9 @@ from exudyn.itemInterface import (
 
 from ..gearbox.assembly import (Campbell, Modes, assemble, loaded_flank_offset, mode_kinds,
                         modes_from_matrices, state_space_modes, whirl_direction)
-from ..gearbox.assembly import check_one_slice
+from ..gearbox.assembly import slice_contacts
+from ..gearbox.description import mesh_pair_geometry
+from ..gearbox.helical import slice_phase_shifts
 from ..pair.backlash import dead_zone_slope, make_dead_zone, make_flank_contact, make_radial_dead_zone
 from ..gearbox.beam import disc_matrices, shaft_matrices
 from ..errors import DivergenceError, GearParameterError
@@ -188,14 +190,73 @@ def _mesh_lines(config, m, held, loaded="drive"):
     return v, vc, s
 
 
+def _local_contacts(config, m, held, loaded):
+    """The face-width slices of a mesh as contacts over its two gear nodes' 12
+    coordinates (:func:`gearmbs.gearbox.assembly.slice_contacts`), held entries zeroed."""
+    V, Vc, s, gap = config.mesh_slices(m, loaded)
+    V, Vc = V.copy(), Vc.copy()
+    V[:, list(held)] = Vc[:, list(held)] = 0.0
+    shift = slice_phase_shifts(mesh_pair_geometry(config, m), len(V))
+    return slice_contacts(m, 0, V, Vc, gap, shift, m.stiffness, config.mesh_damping(m), loaded), s
+
+
+def _sliced_mesh_force(config, m, theta_ref, held, loaded):
+    # as lateral_mesh_force, summed over the slices, each through the one contact formula
+    contacts, s = _local_contacts(config, m, held, loaded)
+    rows = [([i for i in range(12) if c.v[i] or c.vc[i]], list(c.v), list(c.vc), c.km, c.c,
+             c.backlash, c.error_mean, c.stiffness_harmonics) for c in contacts]  # fmt: skip
+    z = config.gear(m.driving).teeth
+    angle = m.phase == "angle"
+    we = config.mesh_frequency(m)
+    slope = derivative_harmonics(m.error, 1.0 if angle else we)
+    eh = m.error
+    two = m.flanks == "two"
+    cos = math.cos
+    contact = None if m.gap_damping else dead_zone_slope
+    two_forces = _two_math if m.gap_damping else _two_math_gated
+
+    def force(mbs, t, itemNumber, q, q_t):
+        if angle:
+            phase, rate = z * s * (q[5] - theta_ref), z * s * q_t[5]
+        else:
+            phase, rate = we * t, None
+        out = [0.0] * 12
+        for active, v, vc, km, c, b, em, kh in rows:
+            d = dd = 0.0
+            for i in active:
+                d += v[i] * q[i]
+                dd += v[i] * q_t[i]
+            if two:
+                kk, e, e_t = mesh_excitation(phase, km, kh, em, eh, slope, cos, rate)
+                dc = ddc = 0.0
+                for i in active:
+                    dc += vc[i] * q[i]
+                    ddc += vc[i] * q_t[i]
+                fd, fc = two_forces(kk, e, e_t, d, dd, dc, ddc, c, b)
+                for i in active:
+                    out[i] -= fd * v[i] + fc * vc[i]
+            else:
+                F = mesh_force_at_phase(phase, d, dd, km, c, b, kh, em, eh, slope, cos, _dz, rate,
+                                        contact)  # fmt: skip
+                for i in active:
+                    out[i] -= F * v[i]
+        return out
+
+    return force
+
+
 def lateral_mesh_force(config, mesh, theta_ref=0.0, held=(), loaded="drive"):
     """The Python ``forceUserFunction(mbs, t, itemNumber, q, q_t)`` of the lateral mesh.
 
     Returns ``-F v`` (one flank) or ``-F_d v - F_c v_c`` (two flanks) over the 12
-    coordinates of the driving and driven gear nodes; see :func:`add_lateral_mesh`.
+    coordinates of the driving and driven gear nodes; see :func:`add_lateral_mesh`. A
+    mesh of several face-width slices sums them, each its own contact
+    (:func:`gearmbs.gearbox.assembly.slice_contacts`).
     """
     config = GearboxConfig.from_dict(config)
     m = mesh if not isinstance(mesh, str) else config.mesh(mesh)
+    if (m.slices or 1) > 1:
+        return _sliced_mesh_force(config, m, theta_ref, held, _check_loaded(loaded))
     v, vc, s = _mesh_lines(config, m, held, _check_loaded(loaded))
     active = [i for i in range(12) if v[i] or vc[i]]
     km, b = m.stiffness, m.backlash
@@ -273,6 +334,20 @@ def add_lateral_mesh(mbs, node1, node2, config, mesh, user_function="python", th
     km = m.stiffness
     c = config.mesh_damping(m)
     zero = exu.MatrixContainer(np.zeros((12, 12)))
+    if user_function == "linear" and (m.slices or 1) > 1:
+        # sum_j (k / n) w_j w_j^T and the slices' offsets, loaded flanks in contact
+        contacts, _ = _local_contacts(config, m, held, loaded)
+        W = np.array([c.vc if (loaded == "coast" and m.flanks == "two") else c.v
+                      for c in contacts])  # fmt: skip
+        off = loaded_flank_offset(m, loaded) + np.array(
+            [-g if loaded == "coast" and m.flanks != "two" else g
+             for g in config.mesh_slices(m, loaded)[3]])  # fmt: skip
+        kn, cn = km / len(W), c / len(W)
+        return mbs.AddObject(ObjectGenericODE2(
+            nodeNumbers=[node1, node2], massMatrix=zero,
+            stiffnessMatrix=exu.MatrixContainer(kn * W.T @ W),
+            dampingMatrix=exu.MatrixContainer(cn * W.T @ W),
+            forceVector=list(kn * (off @ W))))  # fmt: skip
     if user_function == "linear":
         w = np.array(vc if (loaded == "coast" and m.flanks == "two") else v)
         vv = np.outer(w, w)
@@ -332,7 +407,6 @@ class GearboxModel:
         self.mesh_kind = mesh
         self.preload = preload
         self.assembly = assemble(self.config)
-        check_one_slice(self.assembly, "the exudyn model")
         self._build(self.config.operation.input_speed)
 
     @classmethod
