@@ -13,6 +13,9 @@
    and its ratio, against the SDOF kernel with lanes and with one lane (its structure
    when the target was set).
 
+3. The slices' cost: the helical reducer (examples/helical_reducer.toml) with 1, 4, 12
+   and 48 face-width slices, steps per second in the standalone solver and in exudyn.
+
     python benchmarks/bench_gearbox.py [--periods 1000] [--repeats 3]
 """
 
@@ -92,6 +95,34 @@ def sweep_rates(repeats):
     return ml, ms
 
 
+def slice_rates(periods, repeats, slices=(1, 4, 12, 48)):
+    """Steps per second of the helical reducer (examples/helical_reducer.toml) against its
+    number of face-width slices: the standalone kernel (one speed) and exudyn's Python mesh
+    (a tenth of the periods: it evaluates every slice in Python)."""
+    import dataclasses
+
+    from gearmbs.lateral import simulate_lateral
+
+    cfg = GearboxConfig.from_toml(ROOT / "examples" / "helical_reducer.toml")
+    base = {}
+    for n in slices:
+        c = dataclasses.replace(cfg, meshes=(dataclasses.replace(cfg.meshes[0], slices=n),))
+        simulate_lateral(c, 2, 0, 256)  # compile / cache load
+        ts, te = [], []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            simulate_lateral(c, periods, 0, 256)
+            ts.append(time.perf_counter() - t0)
+            te.append(gm.mbs.GearboxModel(c).simulate(max(periods // 10, 1), 0, 256).wall_time)
+        rs = periods * 256 / statistics.median(ts)
+        re = max(periods // 10, 1) * 256 / statistics.median(te)
+        base.setdefault("s", rs)
+        base.setdefault("e", re)
+        print(f"helical reducer, {n:3d} slices: standalone {rs:9.0f} steps/s "
+              f"({rs / base['s']:.2f} of one slice), exudyn {re:7.0f} steps/s "
+              f"({re / base['e']:.2f} of one slice)")  # fmt: skip
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--periods", type=int, default=1000)
@@ -99,6 +130,7 @@ def main():
     args = ap.parse_args()
     exudyn_rates(args.periods, args.repeats)
     sweep_rates(args.repeats)
+    slice_rates(args.periods, args.repeats)
 
 
 if __name__ == "__main__":
