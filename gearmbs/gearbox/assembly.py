@@ -403,9 +403,10 @@ def _loaded_flanks(K, f, locked, input_dof, specs, lines):
 
 
 def check_one_slice(assembly, where):
-    """Refuse a mesh of several face-width slices in a nonlinear model `where` that
-    evaluates one contact per mesh (so far: every time solver, the exudyn model and the
-    harmonic balance); the linear assembly, its modes and statics take the slices."""
+    """Refuse a mesh of several face-width slices in a model `where` that evaluates one
+    contact per mesh (so far: the gearbox system of the periodic analyses, the harmonic
+    balance, the energy balance); the assembly, the standalone solver and exudyn take the
+    slices."""
     for mv in assembly.meshes:
         if mv.slices > 1:
             raise GearParameterError(f"meshes[{mv.name}].slices", mv.slices,

@@ -371,7 +371,11 @@ class MeshSpec:
     slices : int, optional
         Face-width slices, contact springs of ``stiffness / slices`` each across the face
         (:func:`gearmbs.gearbox.helical.slice_vectors`); default 1 for spur gears and
-        :meth:`gearmbs.geometry.GearPairGeometry.default_slices` for helical ones.
+        :meth:`gearmbs.geometry.GearPairGeometry.default_slices` for helical ones. With
+        several slices `stiffness_harmonics` describe the transverse section: slice j's
+        stiffness is ``k(phi + Delta_j) / n``, shifted by its stagger
+        (:func:`gearmbs.gearbox.helical.slice_phase_shifts`), so their sum is the helical
+        mesh's smoother stiffness.
     lead_crowning, lead_slope, misalignment : float
         C_beta (m, at the face ends, at most the tooth height 2.25 m_n), lead slope
         f_H_beta (m over the face) and misalignment (rad, about the normal to the plane
