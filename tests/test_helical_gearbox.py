@@ -526,3 +526,29 @@ def test_slice_phase_shifts_follow_the_contact_stagger():
             r = np.sort(np.where(on[:, 0], ref[:, 0], np.inf), axis=1)
             fin = np.isfinite(a) & np.isfinite(r)
             np.testing.assert_allclose(a[fin], r[fin], rtol=0, atol=1e-12)
+
+
+def test_stiffness_from_geometry_of_a_sliced_mesh_is_the_section_the_slices_stagger():
+    """``stiffness = "potential-energy"`` on a mesh of n slices stores the transverse
+    section's stiffness; the slices' contacts, each shifted by its stagger, sum to the
+    geometry family's sliced potential-energy stiffness of the whole face: mean to 1e-3,
+    each of the first harmonics to 1 % of the section's (two discretisations of the same
+    face: the per-slice Chebyshev interpolant against direct evaluation, 256 samples)."""
+    from gearmbs.gearbox.assembly import mesh_contacts
+
+    cfg = _reducer(20.0, stiffness="potential-energy", stiffness_harmonics=4)
+    m = cfg.meshes[0]
+    pair = mesh_pair_geometry(cfg, m)
+    whole = pair.mesh_stiffness(harmonics=4, slices=m.slices)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", AxialSupportWarning)
+        contacts = mesh_contacts(assemble(cfg))
+    assert len(contacts) == m.slices == pair.default_slices()
+    assert sum(c.km for c in contacts) == pytest.approx(whole.mean, rel=1e-3)
+    total = np.zeros(4, complex)
+    for c in contacts:
+        total += [a * np.exp(1j * ph) for a, ph in c.stiffness_harmonics]
+    want = np.array([a * np.exp(1j * ph) for a, ph in whole.harmonics])
+    section = np.array([a for a, _ in m.stiffness_harmonics])
+    assert np.all(np.abs(total - want) < 1e-2 * section)
+    assert np.abs(want[0]) < 0.3 * section[0]  # the stagger smooths it (eps_beta = 1.45)

@@ -607,7 +607,9 @@ def _resolve_geometry(cfg, from_geometry):
 
     Each mesh is loaded by the torque its driving gear carries: the input torque scaled
     by the speed ratio (no losses). The loaded error takes the mesh's slices and lead
-    gaps (crowning, lead slope, misalignment).
+    gaps (crowning, lead slope, misalignment); a mesh of several slices gets the
+    stiffness of its transverse section (one slice at mid-face), which each slice takes
+    shifted by its stagger (see :class:`MeshSpec`).
     """
     meshes = list(cfg.meshes)
     T_in = abs(cfg.input_torque)
@@ -616,7 +618,9 @@ def _resolve_geometry(cfg, from_geometry):
         m = meshes[i]
         pair = mesh_pair_geometry(cfg, m)
         torque = T_in * w_in / abs(cfg.speed_ratio(cfg.carrier(m.driving)))
-        ms = pair.mesh_stiffness(method, torque=torque or None, harmonics=nh)
+        # several slices: the transverse section's stiffness, each slice shifted by its stagger
+        section = {"slices": 1} if (m.slices or 1) > 1 else {}
+        ms = pair.mesh_stiffness(method, torque=torque or None, harmonics=nh, **section)
         changes = {"stiffness": ms.mean, "stiffness_harmonics": ms.harmonics}
         if error:
             if torque <= 0:
