@@ -483,8 +483,8 @@ def test_sliced_helical_reducer_exudyn_equals_standalone(flanks):
     changes every slice's deflection, driven into tooth separation: exudyn (its Python
     mesh summing the slices) and the standalone kernel at equal steps agree to 1e-6 of
     the DTE range, the compiled mesh force equals the result's Python evaluation (1e-9),
-    the face load sums to the mesh force, and exudyn's linear slices give the assembly's
-    modes (1e-7)."""
+    the face load sums to the mesh force, exudyn's linear slices give the assembly's
+    modes (1e-7), and the energy balance closes as for one contact (3e-4)."""
     import gearmbs as gm
     from gearmbs.gearbox.solver import simulate_lateral_batch
 
@@ -505,6 +505,11 @@ def test_sliced_helical_reducer_exudyn_equals_standalone(flanks):
     assert np.max(np.abs(e.face_load() - fl)) < 1e-6 * np.ptp(fl)
     np.testing.assert_allclose(gm.mbs.GearboxModel(cfg, mesh="linear").modes().omega,
                                modes(assemble(cfg)).omega, rtol=1e-7)  # fmt: skip
+    if flanks == "single":  # the energy balance closes over the slices as over one contact
+        eb = gm.analysis.gearbox_energy_balance(simulate_lateral_batch(cfg, None, 10, 20, 256,
+                                                                       "state").result(0))  # fmt: skip
+        assert eb.relative_residual < 3e-4
+        assert eb.dissipated > 0 and eb.excitation_work > 0
 
 
 def test_slice_phase_shifts_follow_the_contact_stagger():

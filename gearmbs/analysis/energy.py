@@ -132,10 +132,12 @@ def gearbox_energy_balance(result):
 
         d/dt (T + V) = f.q' - q'^T C_lin q' - c (delta' - e') delta' - k f e' + k' f^2 / 2
 
-    (``C_lin`` without the mesh dampers; gyroscopic terms do no work). On a periodic orbit
+    (``C_lin`` without the mesh dampers; gyroscopic terms do no work), summed over every
+    contact (a mesh, or each of its face-width slices). On a periodic orbit
     the energy change vanishes and the residual measures integration and quadrature error.
     Torque drives only (no speed controller, no bearing clearance).
     """
+    from ..gearbox.assembly import mesh_contacts
     from ..gearbox.solver import GearboxResult  # noqa: F401  (type of `result`)
 
     from scipy.integrate import simpson
@@ -145,9 +147,6 @@ def gearbox_energy_balance(result):
     cfg = a.config
     if cfg.operation.drive != "torque" or any(m.flanks != "single" for m in cfg.meshes):
         raise ValueError("gearbox_energy_balance: torque drive and single-flank meshes only")
-    from ..gearbox.assembly import check_one_slice
-
-    check_one_slice(a, "gearbox_energy_balance")
     if any(b.clearance > 0 for b, _ in a.bearings):
         raise ValueError("gearbox_energy_balance: bearings without clearance only")
     t, Q, V = res.t, res.coordinates, res.velocities
@@ -155,20 +154,27 @@ def gearbox_energy_balance(result):
     Clin = a.C.copy()
     Klin = a.K.copy()
     for mv in a.meshes:
-        Clin -= mv.c * np.outer(mv.v, mv.v)
-        Klin -= mv.km * np.outer(mv.v, mv.v)
+        if mv.slices == 1:
+            Clin -= mv.c * np.outer(mv.v, mv.v)
+            Klin -= mv.km * np.outer(mv.v, mv.v)
+        else:  # the assembly's (k / n) sum_j w_j w_j^T
+            Clin -= (mv.c / mv.slices) * (mv.lines.T @ mv.lines)
+            Klin -= (mv.km / mv.slices) * (mv.lines.T @ mv.lines)
     dissipated = simpson(np.einsum("ij,jk,ik->i", V, Clin, V), x=t)
     exc = par = 0.0
     Vm = np.zeros_like(t)
-    for k_, ((ph, rate), mv, m) in enumerate(zip(res._phases(), a.meshes, cfg.meshes)):
-        kk = fourier_series(ph, m.stiffness_harmonics, m.stiffness)
-        k_t = rate * fourier_series(ph, derivative_harmonics(m.stiffness_harmonics, 1.0))
-        e = fourier_series(ph, m.error, m.error_mean)
+    phases = res._phases()
+    # every contact: each mesh, or each of its face-width slices
+    for c in mesh_contacts(a):
+        (ph, rate), m = phases[c.mesh], cfg.meshes[c.mesh]
+        kk = fourier_series(ph, c.stiffness_harmonics, c.km)
+        k_t = rate * fourier_series(ph, derivative_harmonics(c.stiffness_harmonics, 1.0))
+        e = fourier_series(ph, m.error, c.error_mean)
         e_t = rate * fourier_series(ph, derivative_harmonics(m.error, 1.0))
-        d, dd = Q @ mv.v, V @ mv.v
-        f = dead_zone(d - e, m.backlash)
-        gate = 1.0 if m.gap_damping else dead_zone_slope(d - e, m.backlash)
-        dissipated += simpson(mv.c * (dd - e_t) * dd * gate, x=t)
+        d, dd = Q @ c.v, V @ c.v
+        f = dead_zone(d - e, c.backlash)
+        gate = 1.0 if m.gap_damping else dead_zone_slope(d - e, c.backlash)
+        dissipated += simpson(c.c * (dd - e_t) * dd * gate, x=t)
         exc -= simpson(kk * f * e_t, x=t)
         par += simpson(k_t * f**2 / 2, x=t)
         Vm += kk * f**2 / 2
