@@ -115,7 +115,8 @@ def slice_phase_shifts(pair, slices):
         raise GearParameterError("slices", slices, "an integer >= 1")
     b = pair.face_width
     zeta = (np.arange(n) + 0.5) * (b / n) - b / 2
-    return (2 * math.pi * pair.stagger_sign * math.tan(pair.base_helix_angle) / pair.base_pitch) * zeta
+    lead = 2 * math.pi * pair.stagger_sign * math.tan(pair.base_helix_angle) / pair.base_pitch
+    return lead * zeta
 
 
 def slice_harmonics(harmonics, shift, scale):
