@@ -9,7 +9,7 @@ Prints and writes to the folder given (default: gearmbs-output/helical):
   and each face load factor K_H_beta (``face_load.png``, ``face_load.csv``);
 - the natural frequencies (``modes.txt``);
 - a run of the nonlinear sliced mesh in the standalone solver (the face load factor over
-  time) and, with 12 slices, in exudyn at equal steps, ``dte.png``::
+  time) and, with 6 slices, in exudyn at equal steps, ``dte.png``::
 
     python examples/helical_reducer.py [OUT]
 """
@@ -84,16 +84,16 @@ if __name__ == "__main__":
     kh = s.face_load_factor("mesh")
     print(f"standalone, {cfg.meshes[0].slices} slices: DTE {np.ptp(s.delta) * 1e6:.2f} um peak to "
           f"peak, K_H_beta over time {np.nanmin(kh):.3f} .. {np.nanmax(kh):.3f}")
-    few = with_mesh(cfg, slices=12)  # exudyn evaluates the slices in Python: fewer of them
-    s12 = simulate_lateral(few, periods=10, transient=20, steps_per_period=256)
-    e = gm.mbs.GearboxModel(few).simulate(periods=10, transient=20, steps_per_period=256)
-    err = np.max(np.abs(e.delta - s12.delta)) / np.ptp(s12.delta)
-    print(f"12 slices, exudyn ({e.wall_time:.1f} s) vs standalone at equal steps: "
+    few = with_mesh(cfg, slices=6)  # exudyn evaluates the slices in Python: fewer of them
+    s6 = simulate_lateral(few, periods=6, transient=4, steps_per_period=256)
+    e = gm.mbs.GearboxModel(few).simulate(periods=6, transient=4, steps_per_period=256)
+    err = np.max(np.abs(e.delta - s6.delta)) / np.ptp(s6.delta)
+    print(f"6 slices, exudyn ({e.wall_time:.1f} s) vs standalone at equal steps: "
           f"max |d delta| / peak-to-peak = {err:.1e}")
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(6, 5), sharex=True)
     ax.plot(s.t * 1e3, s.delta * 1e6, label=f"standalone, {cfg.meshes[0].slices} slices")
-    ax.plot(s12.t * 1e3, s12.delta * 1e6, label="standalone, 12 slices")
-    ax.plot(e.t * 1e3, e.delta * 1e6, "--", label="exudyn, 12 slices")
+    ax.plot(s6.t * 1e3, s6.delta * 1e6, label="standalone, 6 slices")
+    ax.plot(e.t * 1e3, e.delta * 1e6, "--", label="exudyn, 6 slices")
     ax.set_ylabel("mesh deflection (um)")
     ax.legend(fontsize=8)
     bx.plot(s.t * 1e3, kh)

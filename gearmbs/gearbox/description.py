@@ -574,7 +574,8 @@ def mesh_pair_geometry(cfg, mesh):
         key = f"gears[{g.name}]"
         if g.face_width is None:
             raise GearParameterError(f"{key}.face_width", None,
-                                     "a face width (m): mesh stiffness from geometry needs it")  # fmt: skip
+                                     "a face width (m): helical and sliced meshes and mesh "
+                                     "stiffness from geometry need it")  # fmt: skip
         bore = g.bore_diameter
         if bore is None:
             bore = cfg.shaft(g.shaft).outer_diameter if g.shaft is not None else 0.0
