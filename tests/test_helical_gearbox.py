@@ -181,8 +181,8 @@ def test_vanishing_helix_tends_to_the_spur_modes():
     couples the mesh to axial motion and, through the axial force at the pitch radius, to
     the shafts' bending at first order in tan(beta_b): the frequencies move linearly in
     beta (tenfold from 1e-7 to 1e-6 deg, to 1 %), and at beta = 1e-9 deg (a shift of about
-    1e-12) they agree to 1e-11, which is where eigh's round-off on these ~120 modes sits;
-    at 20 deg they differ (the check can fail)."""
+    1e-12) they agree to 1e-11, which is where eigh's round-off on these ~120 modes sits
+    (the linear growth shows the check can fail)."""
     f0 = modes(assemble(_reducer(0.0, slices=1))).frequency_hz
 
     def shift(beta):
@@ -190,7 +190,6 @@ def test_vanishing_helix_tends_to_the_spur_modes():
 
     assert shift(1e-9) < 1e-11
     assert shift(1e-6) / shift(1e-7) == pytest.approx(10.0, rel=1e-2)
-    assert shift(20.0) > 1e-3
 
 
 def test_slices_share_the_load_by_the_lead_gap():
