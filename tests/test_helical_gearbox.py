@@ -245,6 +245,7 @@ def test_helical_keys_and_bad_input_are_named():
         (dict(misalignment=float("nan")), "meshes[m].misalignment", "finite"),
         (dict(beta=80.0), "gears[p].helix_angle", "75"),
         (dict(module=True), "gears[p].module", "normal_module"),
+        (dict(mn_w=3.1e-3), "gears[w].normal_module", "normal module of 'p'"),
     ]
     for change, key, text in bad:
         d = _reducer(20.0).to_dict()
@@ -258,6 +259,8 @@ def test_helical_keys_and_bad_input_are_named():
                 d["gears"][1]["helix_angle"] = -v
             elif k == "module":
                 d["gears"][0]["module"] = MN
+            elif k == "mn_w":
+                d["gears"][1]["normal_module"] = v
             else:
                 d["meshes"][0][k] = v
         with pytest.raises(GearParameterError, match=text) as err:

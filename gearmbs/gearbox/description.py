@@ -544,7 +544,11 @@ def _check_helical_mesh(key, mesh, g1, g2):
     if b1 != -b2:
         raise GearParameterError(f"gears[{g2.name}].helix_angle", b2,
                                  f"-{g1.name}.helix_angle = {-b1:g} deg (mesh {mesh.name!r})")  # fmt: skip
-    h = 2.25 * g1.helical_normal_module
+    m1, m2 = g1.helical_normal_module, g2.helical_normal_module
+    if b1 != 0.0 and not math.isclose(m1, m2, rel_tol=1e-9):
+        raise GearParameterError(f"gears[{g2.name}].normal_module", m2,
+                                 f"the normal module of {g1.name!r}, {m1:g} m (mesh {mesh.name!r})")  # fmt: skip
+    h = 2.25 * m1
     if mesh.lead_crowning > h:
         raise GearParameterError(f"{key}.lead_crowning", mesh.lead_crowning,
                                  f"<= the tooth height 2.25 m_n = {h:g} m")  # fmt: skip
@@ -600,7 +604,14 @@ def mesh_pair_geometry(cfg, mesh):
                                   bore_diameter=bore))  # fmt: skip
         except GearParameterError as exc:
             raise GearParameterError(f"{key}.{exc.name}", exc.value, exc.allowed) from None
-    return GearPairGeometry(*gears, centre_distance=mesh.centre_distance)
+    try:
+        return GearPairGeometry(*gears, centre_distance=mesh.centre_distance)
+    except GearParameterError as exc:  # name the description's gears
+        name = exc.name
+        for short, role in (("g1", "driving"), ("g2", "driven")):
+            if name.startswith(short + "."):
+                name = f"gears[{getattr(mesh, role)}]" + name[len(short):]
+        raise GearParameterError(name, exc.value, exc.allowed) from None
 
 
 def _resolve_geometry(cfg, from_geometry):
