@@ -16,7 +16,8 @@ import numpy as np
 
 from .beam import disc_matrices, shaft_matrices
 from ..errors import GearParameterError
-from .description import GearboxConfig
+from .description import GearboxConfig, is_helical, mesh_pair_geometry
+from .helical import slice_harmonics, slice_phase_shifts
 from ..results import Result
 from ..deprecation import positional_for_now
 
@@ -55,6 +56,9 @@ class MeshVectors:
 
     ``delta = v.q`` (drive flank), ``delta_c = vc.q`` (coast flank); ``phase_dof`` is the
     driving gear's rotation coordinate, ``phase_sign`` its running sense.
+    ``slice_v``, ``slice_vc`` (slices, n), ``gap`` and ``shift`` (slices,): the face-width
+    slices of a helical or sliced mesh (``None`` for a spur mesh of one slice), their lead
+    gaps and stiffness phase leads; ``v`` and ``vc`` their means.
 
     ``loaded`` is the flank that carries the mean load, ``"drive"`` or ``"coast"``
     (reversed load: a negative torque, or the input on the mesh's driven gear). The
@@ -77,6 +81,32 @@ class MeshVectors:
     me: float
     loaded: str = "drive"
     two_flanks: bool = False
+    slice_v: np.ndarray = None
+    slice_vc: np.ndarray = None
+    gap: np.ndarray = None
+    shift: np.ndarray = None
+
+    @property
+    def slices(self):
+        """Face-width slices (1: the mesh is its line :attr:`line`)."""
+        return 1 if self.slice_v is None else len(self.slice_v)
+
+    @property
+    def lines(self):
+        """``(slices, n)``: the loaded flank's line of each slice (:attr:`line` for one),
+        each carrying ``km / slices``; :attr:`line` is their mean."""
+        if self.slice_v is None:
+            return self.line[None, :]
+        return self.slice_vc if self.two_flanks and self.loaded == "coast" else self.slice_v
+
+    @property
+    def gaps(self):
+        """``(slices,)`` initial gaps of the loaded flank's slices (m), signed like
+        :meth:`offset`: the one-line model loaded on its back flank touches where
+        ``line.q < offset``, so its gaps enter negated."""
+        if self.gap is None:
+            return np.zeros(1)
+        return -self.gap if self.loaded == "coast" and not self.two_flanks else self.gap
 
     @property
     def line(self):
@@ -197,7 +227,9 @@ class Assembly:
                 rows.append(row)
             if b.kzz > 0:
                 rows.append(eye[6 * i + 2])
-        rows += [mv.line for mv in self.meshes]
+            if b.ktilt > 0:
+                rows += [eye[6 * i + 3], eye[6 * i + 4]]
+        rows += [w for mv in self.meshes for w in mv.lines]
         A = np.array([r / np.linalg.norm(r) for r in rows if np.any(r)]).reshape(-1, self.n)
         if A.shape[0] == 0:
             return T[self.free]
@@ -217,7 +249,10 @@ class Assembly:
         (:class:`MeshVectors`)."""
         out = np.zeros(self.n)
         for mv, m in zip(self.meshes, self.config.meshes):
-            out += mv.km * mv.offset(m) * mv.line
+            if mv.slices == 1:
+                out += mv.km * (mv.offset(m) + mv.gaps[0]) * mv.line
+            else:
+                out += (mv.km / mv.slices) * ((mv.offset(m) + mv.gaps) @ mv.lines)
         return out
 
     def static_state(self):
@@ -242,8 +277,88 @@ class Assembly:
     def mesh_forces(self, q):
         """Linear mesh forces at the state q (N), loaded flanks in contact, in the drive
         convention: ``F_d - F_c`` (negative when the coast flank carries the load)."""
-        return np.array([mv.sign * mv.km * (mv.line @ q - mv.offset(m))
+        return np.array([mv.sign * mv.km * np.mean(mv.lines @ q - mv.offset(m) - mv.gaps)
+                         if mv.slices > 1 else mv.sign * mv.km * (mv.line @ q - mv.offset(m))
                          for mv, m in zip(self.meshes, self.config.meshes)])  # fmt: skip
+
+    def contact_static_state(self, max_iterations=100):
+        """Static deflection with every face-width slice touching through the dead zone.
+
+        As :meth:`static_state`, but slice j of each mesh carries ``(km / n) max(w_j.q -
+        offset - g_j, 0)`` (the flank contact of :mod:`gearmbs.pair.backlash`, its gap
+        g_j from lead crowning, lead slope and misalignment, the shafts' own deflection
+        and tilt entering through ``w_j``), so partial contact across the face appears
+        where it should. Solved by active-set (semi-smooth) Newton: the equations are
+        those of a convex energy; each iteration solves the linear system of the slices
+        in contact.
+
+        Returns
+        -------
+        (q, face_loads): the coordinates and ``{mesh name: FaceLoad}`` for the meshes
+        whose gears have face widths (:class:`gearmbs.geometry.load_distribution.FaceLoad`,
+        ``approach`` the mean slice deflection beyond the offset).
+        """
+        from ..geometry.load_distribution import FaceLoad
+        from ..pair.backlash import make_flank_contact
+
+        contact = make_flank_contact(np.maximum)
+        cfg = self.config
+        if cfg.load_torque == 0.0 and cfg.input_torque == 0.0:
+            raise GearParameterError("operation.input_torque", 0.0,
+                                     "a load (input_torque or load_torque) for contact statics")  # fmt: skip
+        base = self.K.copy()
+        for mv in self.meshes:
+            base -= (mv.km / mv.slices) * (mv.lines.T @ mv.lines)
+        keep = np.setdiff1d(self.free, [self.input_dof])
+        # the one-line model on its back flank pushes with line.q < offset: flip it so
+        # every loaded slice reads max(w.q - gap, 0) with a positive force
+        flip = [-1.0 if mv.loaded == "coast" and not mv.two_flanks else 1.0 for mv in self.meshes]
+        lines = [t * mv.lines for t, mv in zip(flip, self.meshes)]
+        gaps = [t * (mv.offset(m) + mv.gaps) for t, mv, m in zip(flip, self.meshes, cfg.meshes)]
+        active = [np.ones(mv.slices, bool) for mv in self.meshes]
+        for it in range(1, max_iterations + 1):
+            K = base.copy()
+            f = self.f.copy()
+            for mv, Wall, g, on in zip(self.meshes, lines, gaps, active):
+                W = Wall[on]
+                K += (mv.km / mv.slices) * (W.T @ W)
+                f += (mv.km / mv.slices) * (g[on] @ W)
+            q = np.zeros(self.n)
+            try:
+                q[keep] = np.linalg.solve(K[np.ix_(keep, keep)], f[keep])
+            except np.linalg.LinAlgError:
+                raise RuntimeError("contact_static_state: no slice of a mesh in contact; "
+                                   "possible reasons: a gap far larger than the deflections "
+                                   "(check lead_crowning, misalignment in rad)") from None  # fmt: skip
+            now = [W @ q - g > 0.0 for W, g in zip(lines, gaps)]
+            if all(np.array_equal(a, b) for a, b in zip(now, active)):
+                break
+            active = now
+        else:
+            raise RuntimeError(f"contact_static_state: the slices in contact did not settle in "
+                               f"{max_iterations} iterations; possible reasons: a torque near "
+                               "zero; try more slices or a smaller misalignment")  # fmt: skip
+        out = {}
+        for mv, m, W, g, t in zip(self.meshes, cfg.meshes, lines, gaps, flip):
+            widths = [cfg.gear(m.driving).face_width, cfg.gear(m.driven).face_width]
+            if None in widths:
+                continue
+            d = W @ q
+            load = (mv.km / mv.slices) * contact(d, g)
+            b = min(widths)
+            z = (np.arange(mv.slices) + 0.5) * (b / mv.slices)
+            out[m.name] = FaceLoad(z, load, t * mv.gaps, float(np.mean(d) - t * mv.offset(m)),
+                                   float(np.sum(load)), b)  # fmt: skip
+        return q, out
+
+    def slice_forces(self, q, mesh=0):
+        """Linear force on each face-width slice of mesh `mesh` (index or name) at the state
+        `q` (N, loaded flank in contact, drive convention as :meth:`mesh_forces`): ``(km /
+        n) (w_j.q - offset - g_j)``; they sum to the mesh force."""
+        if isinstance(mesh, str):
+            mesh = [mv.name for mv in self.meshes].index(mesh)
+        mv, m = self.meshes[mesh], self.config.meshes[mesh]
+        return mv.sign * (mv.km / mv.slices) * (mv.lines @ q - mv.offset(m) - mv.gaps)
 
 
 def _stations(shaft, config):
@@ -289,6 +404,121 @@ def _loaded_flanks(K, f, locked, input_dof, specs, lines):
     return ["coast" if Fj < -tol else "drive" for Fj in F]
 
 
+def check_one_slice(assembly, where):
+    """Refuse a mesh of several face-width slices in a model `where` that evaluates one
+    contact per mesh (so far: the gearbox system of the periodic analyses, the harmonic
+    balance, the energy balance); the assembly, the standalone solver and exudyn take the
+    slices."""
+    for mv in assembly.meshes:
+        if mv.slices > 1:
+            raise GearParameterError(f"meshes[{mv.name}].slices", mv.slices,
+                                     f"1 for {where}, which evaluates one contact per mesh "
+                                     "(the 3-D line of action at the mid-planes); the "
+                                     "face-width slices are in the linear assembly, modes "
+                                     "and statics")  # fmt: skip
+
+
+class AxialSupportWarning(UserWarning):
+    """A helical mesh's axial force or tilting moment goes into a held coordinate (no
+    axial or tilt bearing there): the model is right, but no bearing force reports it."""
+
+
+@dataclass
+class Contact:
+    """One contact spring of a mesh as the nonlinear models evaluate it: the mesh itself,
+    or one of its face-width slices.
+
+    ``delta = v.q`` (drive flank), ``delta_c = vc.q`` (coast flank), stiffness
+    ``km + sum k_h cos(h phi + phi_h)`` (`stiffness_harmonics`, a slice's shifted by its
+    stagger, :func:`gearmbs.gearbox.helical.slice_phase_shifts`, and divided by the
+    slices), damping `c`, and the mesh's error with mean `error_mean` and half backlash
+    `backlash`: a slice's lead gap g sits on the loaded flank as ``backlash + g/2`` and
+    ``error_mean +- g/2`` (+ when the drive flank carries the load), which leaves the
+    other flank's contact where it was.
+    """
+
+    mesh: int
+    v: np.ndarray
+    vc: np.ndarray
+    km: float
+    c: float
+    backlash: float
+    error_mean: float
+    stiffness_harmonics: tuple
+
+
+def slice_contacts(mesh, index, V, Vc, gap, shift, km, c, loaded):
+    """The :class:`Contact` s of the face-width slices of `mesh` (its
+    :class:`gearmbs.gearbox.MeshSpec`, number `index`) with lines `V`, `Vc` (rows), lead
+    gaps `gap` and stiffness phase leads `shift`, sharing `km` and `c`; `loaded` is the
+    flank carrying the load (see :class:`Contact`)."""
+    n = len(V)
+    side = 1.0 if loaded == "drive" else -1.0
+    return [Contact(index, V[j], Vc[j], km / n, c / n, mesh.backlash + gap[j] / 2,
+                    mesh.error_mean + side * gap[j] / 2,
+                    slice_harmonics(mesh.stiffness_harmonics, shift[j], 1.0 / n))
+            for j in range(n)]  # fmt: skip
+
+
+def mesh_contacts(assembly):
+    """The :class:`Contact` s of every mesh, mesh by mesh, on the global coordinates (a
+    spur mesh of one slice: one contact with the mesh's own values)."""
+    out = []
+    for k, (mv, m) in enumerate(zip(assembly.meshes, assembly.config.meshes)):
+        if mv.slice_v is None:
+            out.append(Contact(k, mv.v, mv.vc, mv.km, mv.c, m.backlash, m.error_mean,
+                               m.stiffness_harmonics))  # fmt: skip
+        else:
+            out += slice_contacts(m, k, mv.slice_v, mv.slice_vc, mv.gap, mv.shift, mv.km, mv.c,
+                                  mv.loaded)  # fmt: skip
+    return out
+
+
+def _add_slices(mv, config, mesh, n, loaded):
+    """Fill the face-width slices of `mv` (global coordinates) from
+    :meth:`GearboxConfig.mesh_slices`; ``v`` and ``vc`` become their means."""
+    V12, Vc12, _, gap = config.mesh_slices(mesh, loaded)
+    i1, i2 = mv.nodes
+    at = np.r_[6 * i1:6 * i1 + 6, 6 * i2:6 * i2 + 6]
+    mv.slice_v = np.zeros((len(V12), n))
+    mv.slice_vc = np.zeros((len(V12), n))
+    for j in range(len(V12)):
+        np.add.at(mv.slice_v[j], at, V12[j])
+        np.add.at(mv.slice_vc[j], at, Vc12[j])
+    mv.gap = gap
+    mv.shift = slice_phase_shifts(mesh_pair_geometry(config, mesh), len(V12))
+    mv.v, mv.vc = mv.slice_v.mean(axis=0), mv.slice_vc.mean(axis=0)
+
+
+def _warn_axial_holds(config, meshes, nodes, locked):
+    """Warn where a helical mesh pushes on a held uz, rx or ry (see
+    :class:`AxialSupportWarning`)."""
+    import warnings
+
+    held = set(locked)
+    for mv, m in zip(meshes, config.meshes):
+        if not is_helical(config, m):
+            continue
+        for gear, i in zip((m.driving, m.driven), mv.nodes):
+            carrier = nodes[i].carrier
+            mine = [nd.index for nd in nodes if nd.carrier == carrier]
+            uz = [6 * k + 2 for k in mine if 6 * k + 2 in held]
+            tilt = (6 * i + 3) in held
+            if not uz and not tilt:
+                continue
+            what = []
+            if uz and not any(b.kzz > 0 for b in config.bearings
+                              if b.shaft == carrier or b.gear == carrier):  # fmt: skip
+                what.append("its axial force F_t tan(beta) goes into the axial hold of "
+                            f"{carrier!r} (give a bearing `kzz` to see it as a bearing force)")  # fmt: skip
+            if tilt:
+                what.append("its tilting moment goes into the held tilts of gear "
+                            f"{gear!r} (give its bearings `ktilt`)")  # fmt: skip
+            if what:
+                warnings.warn(f"meshes[{m.name}] is helical: " + "; ".join(what),
+                              AxialSupportWarning, stacklevel=3)
+
+
 def assemble(config):
     """Assemble the linear system of `config` (dict, TOML layout, or GearboxConfig)."""
     config = GearboxConfig.from_dict(config)
@@ -326,7 +556,9 @@ def assemble(config):
         M[sl, sl] += Md
         G[config.carrier(g.name)][sl, sl] += Gd
         if g.shaft is None:
-            locked += [6 * i + 2, 6 * i + 3, 6 * i + 4]
+            own = [b for b in config.bearings if b.gear == g.name and not b.rigid]
+            locked += [] if any(b.kzz > 0 for b in own) else [6 * i + 2]
+            locked += [] if any(b.ktilt > 0 for b in own) else [6 * i + 3, 6 * i + 4]
     bearings = []
     for b in config.bearings:
         i = gear_node[b.gear] if b.gear else _node_at(nodes, b.shaft, b.position)
@@ -338,6 +570,8 @@ def assemble(config):
         K[np.ix_(xy, xy)] += np.array(b.K)
         C[np.ix_(xy, xy)] += np.array(b.C)
         K[6 * i + 2, 6 * i + 2] += b.kzz
+        K[6 * i + 3, 6 * i + 3] += b.ktilt
+        K[6 * i + 4, 6 * i + 4] += b.ktilt
     for s in config.shafts:
         mine = [b for b in config.bearings if b.shaft == s.name]
         if not any(b.kzz > 0 for b in mine):
@@ -374,9 +608,17 @@ def assemble(config):
         mv = MeshVectors(m.name, v, vc, m.stiffness, config.mesh_damping(m), (i1, i2),
                          6 * i1 + 5, sense, config.gear(m.driving).teeth,
                          config.equivalent_mass(m), side, two)  # fmt: skip
-        K += mv.km * np.outer(mv.line, mv.line)
-        C += mv.c * np.outer(mv.line, mv.line)
+        if (m.slices or 1) > 1 or is_helical(config, m):
+            _add_slices(mv, config, m, n, side)
+        if mv.slices == 1:
+            K += mv.km * np.outer(mv.line, mv.line)
+            C += mv.c * np.outer(mv.line, mv.line)
+        else:  # K += (k / n) sum_j w_j w_j^T
+            W = mv.lines
+            K += (mv.km / mv.slices) * (W.T @ W)
+            C += (mv.c / mv.slices) * (W.T @ W)
         meshes.append(mv)
+    _warn_axial_holds(config, meshes, nodes, locked)
     if np.any(np.diag(M)[np.setdiff1d(np.arange(n), locked)] <= 0):
         raise GearParameterError("config", "a massless coordinate",
                                  "every free coordinate with mass (check inertias)")  # fmt: skip

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import GearParameterError
 from ..errors import check_count as _count
-from ..gearbox.assembly import assemble, m_orthogonal_complement
+from ..gearbox.assembly import assemble, check_one_slice, m_orthogonal_complement
 from ..gearbox.solver import controller_gains, mesh_frequency_at
 from ..pair.backlash import dead_zone, dead_zone_slope, make_flank_contact
 from ..pair.excitation import derivative_harmonics
@@ -80,6 +80,7 @@ class GearboxHB:
             raise GearParameterError("config.meshes", [m.name for m in cfg.meshes],
                                      "exactly one mesh for the harmonic balance (several meshes "
                                      "have incommensurate mesh frequencies in general)")  # fmt: skip
+        check_one_slice(a, "the harmonic balance")
         m, mv = cfg.meshes[0], a.meshes[0]
         key = f"meshes[{m.name}]"
         if m.flanks not in ("single", "two"):
