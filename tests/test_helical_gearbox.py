@@ -165,7 +165,7 @@ def test_zero_helix_one_slice_is_todays_spur_mesh():
         np.testing.assert_allclose(slice_vectors(pair, 1, psi, sense=s)[0], v, rtol=0, atol=1e-15)
         np.testing.assert_allclose(slice_vectors(pair, 1, psi, sense=-s)[0], vc, rtol=0,
                                    atol=1e-15)  # fmt: skip
-    assert [cfg.sense(cfg.carrier(m.driving)) for m in cfg.meshes] == [1, -1]
+    assert [cfg.sense(cfg.rotor(m.driving)) for m in cfg.meshes] == [1, -1]
     keyed = dict(base)
     keyed["gears"] = [dict(g, helix_angle=0.0) for g in base["gears"]]
     keyed["meshes"] = [dict(m, slices=1, lead_crowning=0.0, misalignment=0.0)

@@ -85,3 +85,44 @@ def test_gearbox_bifurcation_needs_independent_runs():
     _, cfg = _rigid_pair()
     with pytest.raises(gm.GearParameterError, match="direction"):
         gm.bifurcation(cfg, "Omega", [0.8], direction="up")
+
+
+def test_readme_system_example_runs():
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    code = next(b for b in re.findall(r"```python\n(.*?)```", text, re.S) if "as_system" in b
+                or "gm.classify(cfg" in b)  # fmt: skip
+    ns = {}
+    exec(compile(code, "README.md", "exec"), ns)
+    assert ns["c"].kind == "periodic" and ns["c"].period == 1
+    assert len(ns["bif"].points) == 2
+
+
+def test_old_module_names_are_the_same_modules():
+    import importlib
+    import warnings
+
+    import gearmbs.gearbox.solver
+    import gearmbs.pair.sdof
+
+    import sys
+
+    sys.modules.pop("gearmbs.sdof", None)  # an earlier import would skip the finder
+    with pytest.warns(DeprecationWarning, match="gearmbs.pair.sdof"):
+        old = importlib.import_module("gearmbs.sdof")
+    assert old is gearmbs.pair.sdof
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # gearmbs.lateral is a permanent short name
+        assert importlib.import_module("gearmbs.lateral") is gearmbs.gearbox.solver
+
+
+def test_old_call_forms_warn_and_give_the_same_answer():
+    p = gm.DimensionlessParams(zeta=0.05, Omega=0.85, F0=3.0, b=1.0, error=[(0.2, 0.0)])
+    new = gm.simulate(p, periods=3, transient=5, steps_per_period=64)
+    with pytest.warns(DeprecationWarning, match="by keyword"):
+        old = gm.simulate(p, 3, 5, 64)
+    np.testing.assert_array_equal(old.u, new.u)
+    with pytest.warns(DeprecationWarning, match="initial_state"):
+        gm.harmonic_balance(p, harmonics=3, initial=None, stability=False)

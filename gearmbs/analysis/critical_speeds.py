@@ -28,16 +28,16 @@ def _assembly(system):
 def default_orders(config, mesh_harmonics=2):
     """Excitation orders of a gearbox as ``(label, factor)``, ``omega = factor * input speed``.
 
-    Each carrier's 1x (its speed ratio), the input's 2x, and each mesh frequency
+    Each rotor's 1x (its speed ratio), the input's 2x, and each mesh frequency
     ``z1 |ratio|`` with its harmonics up to `mesh_harmonics`.
     """
     cfg = getattr(config, "config", config)
     out = []
-    for c in cfg.carriers:
+    for c in cfg.rotors:
         out.append((f"1x {c}", abs(cfg.speed_ratio(c))))
-    out.append((f"2x {cfg.input_carrier}", 2.0 * abs(cfg.speed_ratio(cfg.input_carrier))))
+    out.append((f"2x {cfg.input_rotor}", 2.0 * abs(cfg.speed_ratio(cfg.input_rotor))))
     for m in cfg.meshes:
-        z = cfg.gear(m.driving).teeth * abs(cfg.speed_ratio(cfg.carrier(m.driving)))
+        z = cfg.gear(m.driving).teeth * abs(cfg.speed_ratio(cfg.rotor(m.driving)))
         for h in range(1, int(mesh_harmonics) + 1):
             out.append((f"{h}x mesh {m.name}" if h > 1 else f"mesh {m.name}", h * z))
     return out
@@ -47,7 +47,7 @@ def energy_shares(assembly, shape):
     """Energy shares of one mode shape (real or complex, on all coordinates).
 
     Returns ``(groups, parts, mesh)``: kinetic-energy shares per coordinate group
-    (``{"lateral", "axial", "torsional"}``) and per part (carrier name), computed as
+    (``{"lateral", "axial", "torsional"}``) and per part (rotor name), computed as
     ``Re(phi^H S M phi) / Re(phi^H M phi)`` with S selecting the coordinates (they sum to
     1), and the strain-energy share of each mesh, ``km |v.phi|^2 / Re(phi^H K phi)``.
     """
@@ -62,7 +62,7 @@ def energy_shares(assembly, shape):
     parts = {}
     for nd in a.nodes:
         cols = slice(6 * nd.index, 6 * nd.index + 6)
-        parts[nd.carrier] = parts.get(nd.carrier, 0.0) + float(
+        parts[nd.rotor] = parts.get(nd.rotor, 0.0) + float(
             np.real(np.vdot(phi[cols], Mphi[cols]))) / total
     strain = float(np.real(np.vdot(phi, a.K @ phi)))
     mesh = {mv.name: mv.km * abs(np.dot(mv.v, phi)) ** 2 / strain for mv in a.meshes}

@@ -165,7 +165,7 @@ def iso_kv_for_mesh(config, speeds_rpm, *, mesh=None, f_pb_eff=None, f_f_eff=Non
         e1 = abs(m.error[0][0]) * 1e6 if m.error else 0.0
         f_pb_eff = e1 if f_pb_eff is None else f_pb_eff
         f_f_eff = e1 if f_f_eff is None else f_f_eff
-    ratio = abs(cfg.speed_ratio(cfg.carrier(m.driving)) / cfg.speed_ratio(cfg.input_carrier))
+    ratio = abs(cfg.speed_ratio(cfg.rotor(m.driving)) / cfg.speed_ratio(cfg.input_rotor))
     n1 = np.atleast_1d(np.asarray(speeds_rpm, float)) * ratio
     w = Ft * application_factor / b_mm
     out = iso_kv(n1 / nE1, det["c_prime"], w, det["contact_ratio"], f_pb_eff, f_f_eff, C_a=C_a)
@@ -296,7 +296,7 @@ def speed_sweep(config, speeds_rpm, *, periods=20, transient=200, steps_per_peri
                 bmax.setdefault(b, []).append(r.max())
                 bamp.setdefault(b, []).append((r.max() - r.min()) / 2)
     fmax = np.array(out["fmax"])
-    ratio = cfg.gear(m.driving).teeth * abs(cfg.speed_ratio(cfg.carrier(m.driving)))
+    ratio = cfg.gear(m.driving).teeth * abs(cfg.speed_ratio(cfg.rotor(m.driving)))
     return SpeedSweep(speeds_rpm, ratio * speeds_rpm / 60.0, F0, np.array(out["ptp"]), np.array(out["rms"]),
                       fmax / F0, fmax, np.array(out["loss"]),
                       {b: np.array(v) for b, v in bmax.items()},

@@ -28,11 +28,20 @@ GROUPS = {"lateral": (0, 1, 3, 4), "axial": (2,), "torsional": (5,)}
 
 @dataclass
 class Node:
-    """One station: its carrier (shaft or gear name), axial position (m), index."""
+    """One station: its rotor (shaft or gear name), axial position (m), index."""
 
-    carrier: str
+    rotor: str
     z: float
     index: int
+
+    @property
+    def carrier(self):
+        """Deprecated name of :attr:`rotor`."""
+        import warnings
+
+        warnings.warn("Node.carrier is now Node.rotor; the old name goes in the next release",
+                      DeprecationWarning, stacklevel=2)  # fmt: skip
+        return self.rotor
 
 
 def loaded_flank_offset(mesh, loaded):
@@ -135,7 +144,7 @@ class Assembly:
     M, K, C : ndarray
         Mass, stiffness (bearings, shafts, meshes at km) and damping (bearings, meshes).
     G : dict
-        Gyroscopic matrix per unit spin speed of each carrier.
+        Gyroscopic matrix per unit spin speed of each rotor.
     locked : ndarray of int
         Coordinates held at zero (uz, rx, ry of gears carried by bearings; uz of shafts at
         their thrust bearing).
@@ -175,29 +184,29 @@ class Assembly:
         return 6 * node + DOF_NAMES.index(name)
 
     def gyroscopic(self, input_speed):
-        """``sum_c Omega_c G_c`` with every carrier at its ratio of `input_speed` (rad/s)."""
+        """``sum_c Omega_c G_c`` with every rotor at its ratio of `input_speed` (rad/s)."""
         out = np.zeros((self.n, self.n))
-        for carrier, Gc in self.G.items():
-            out += input_speed * self.config.speed_ratio(carrier) * Gc
+        for rotor, Gc in self.G.items():
+            out += input_speed * self.config.speed_ratio(rotor) * Gc
         return out
 
     def rigid_rotation(self):
         """The rigid rotation of the gear train on the free coordinates (one column).
 
-        Every node's rz turns by its carrier's signed speed ratio, so no mesh deflects and
+        Every node's rz turns by its rotor's signed speed ratio, so no mesh deflects and
         no shaft twists; it is the null vector of K that the modal solvers take out
         exactly (a threshold on small eigenvalues cannot tell it from soft physical modes
         next to very stiff bearings).
         """
         r = np.zeros(self.n)
         for nd in self.nodes:
-            r[6 * nd.index + 5] = self.config.speed_ratio(nd.carrier)
+            r[6 * nd.index + 5] = self.config.speed_ratio(nd.rotor)
         return r[self.free][:, None]
 
     def rigid_modes(self):
         """The rigid-body modes the kinematics predict, on the free coordinates (columns).
 
-        Each carrier moves as a rigid body (translations, tilts ``ux = ry z``,
+        Each rotor moves as a rigid body (translations, tilts ``ux = ry z``,
         ``uy = -rx z``, spin); the combinations that deflect no bearing (rows and columns
         of its stiffness, ``kzz``), no mesh (the loaded flank's line) and no locked
         coordinate are the rigid modes: the gear train's rotation, plus e.g. the tilt of
@@ -206,11 +215,11 @@ class Assembly:
         eigenvalues, so stiff parts next to soft modes cannot confuse it.
         """
         cfg = self.config
-        carriers = list(cfg.carriers)
+        rotors = list(cfg.rotors)
         size = max([s.length for s in cfg.shafts] + [g.pitch_radius for g in cfg.gears])
-        T = np.zeros((self.n, 6 * len(carriers)))
+        T = np.zeros((self.n, 6 * len(rotors)))
         for nd in self.nodes:
-            i, j = 6 * nd.index, 6 * carriers.index(nd.carrier)
+            i, j = 6 * nd.index, 6 * rotors.index(nd.rotor)
             for c in range(3):
                 T[i + c, j + c] = 1.0
             for c in range(3, 6):
@@ -376,8 +385,8 @@ def _stations(shaft, config):
     return out
 
 
-def _node_at(nodes, carrier, z):
-    best = min((nd for nd in nodes if nd.carrier == carrier), key=lambda nd: abs(nd.z - z))
+def _node_at(nodes, rotor, z):
+    best = min((nd for nd in nodes if nd.rotor == rotor), key=lambda nd: abs(nd.z - z))
     return best.index
 
 
@@ -500,17 +509,17 @@ def _warn_axial_holds(config, meshes, nodes, locked):
         if not is_helical(config, m):
             continue
         for gear, i in zip((m.driving, m.driven), mv.nodes):
-            carrier = nodes[i].carrier
-            mine = [nd.index for nd in nodes if nd.carrier == carrier]
+            rotor = nodes[i].rotor
+            mine = [nd.index for nd in nodes if nd.rotor == rotor]
             uz = [6 * k + 2 for k in mine if 6 * k + 2 in held]
             tilt = (6 * i + 3) in held
             if not uz and not tilt:
                 continue
             what = []
             if uz and not any(b.kzz > 0 for b in config.bearings
-                              if b.shaft == carrier or b.gear == carrier):  # fmt: skip
+                              if b.shaft == rotor or b.gear == rotor):  # fmt: skip
                 what.append("its axial force F_t tan(beta) goes into the axial hold of "
-                            f"{carrier!r} (give a bearing `kzz` to see it as a bearing force)")  # fmt: skip
+                            f"{rotor!r} (give a bearing `kzz` to see it as a bearing force)")  # fmt: skip
             if tilt:
                 what.append("its tilting moment goes into the held tilts of gear "
                             f"{gear!r} (give its bearings `ktilt`)")  # fmt: skip
@@ -538,10 +547,10 @@ def assemble(config):
     M = np.zeros((n, n))
     K = np.zeros((n, n))
     C = np.zeros((n, n))
-    G = {c: np.zeros((n, n)) for c in config.carriers}
+    G = {c: np.zeros((n, n)) for c in config.rotors}
     locked = []
     for s in config.shafts:
-        idx = [nd.index for nd in nodes if nd.carrier == s.name]  # consecutive stations
+        idx = [nd.index for nd in nodes if nd.rotor == s.name]  # consecutive stations
         Ms, Ks, Gs = shaft_matrices(s, [nodes[i].z for i in idx])
         sl = slice(6 * idx[0], 6 * idx[-1] + 6)
         M[sl, sl] += Ms
@@ -554,7 +563,7 @@ def assemble(config):
         Md, Gd = disc_matrices(g.mass, g.polar_inertia, g.diametral_inertia)
         sl = slice(6 * i, 6 * i + 6)
         M[sl, sl] += Md
-        G[config.carrier(g.name)][sl, sl] += Gd
+        G[config.rotor(g.name)][sl, sl] += Gd
         if g.shaft is None:
             own = [b for b in config.bearings if b.gear == g.name and not b.rigid]
             locked += [] if any(b.kzz > 0 for b in own) else [6 * i + 2]
@@ -594,8 +603,8 @@ def assemble(config):
                  _node_at(nodes, op.load, op.load_position) if op.load else
                  gear_node[config.meshes[-1].driven] if config.meshes else input_node)  # fmt: skip
     f = np.zeros(n)
-    s_in = config.sense(config.input_carrier)
-    s_out = config.sense(config.load_carrier)
+    s_in = config.sense(config.input_rotor)
+    s_out = config.sense(config.load_rotor)
     f[6 * input_node + 5] += s_in * config.input_torque
     f[6 * load_node + 5] -= s_out * config.load_torque
     loaded = _loaded_flanks(K, f, locked, 6 * input_node + 5, config.meshes, lines)
@@ -870,7 +879,7 @@ def whirl_direction(shape, nodes, sense_of):
     total = 0.0
     for nd in nodes:
         a, b = shape[6 * nd.index], shape[6 * nd.index + 1]
-        total += sense_of(nd.carrier) * float(np.imag(a * np.conj(b)))
+        total += sense_of(nd.rotor) * float(np.imag(a * np.conj(b)))
     scale = np.sum(np.abs(shape[0::6]) ** 2 + np.abs(shape[1::6]) ** 2)
     if scale == 0 or abs(total) < 1e-6 * scale:
         return "none"
@@ -884,7 +893,7 @@ def campbell(assembly, speeds, *, damped=False):
     Parameters
     ----------
     speeds : array_like
-        Input speeds (rad/s); every carrier turns at its ratio of it.
+        Input speeds (rad/s); every rotor turns at its ratio of it.
     damped : bool
         Include bearing and mesh damping (default: gyroscopics only).
     """

@@ -7,7 +7,7 @@ builds it into exudyn.
 
 Conventions (the README's "Gearboxes" section): SI units, angles in degrees in
 the description (radians inside), every shaft along +z, transverse plane (x, y), all
-rotation angles about +z. The input carrier turns counter-clockwise; each mesh reverses
+rotation angles about +z. The input rotor turns counter-clockwise; each mesh reverses
 the sense. Line of centres of a mesh at ``orientation`` from +x, from the driving to the
 driven gear. Harmonic phases are in radians, as in the rest of the package.
 
@@ -49,6 +49,13 @@ from ..deprecation import positional_for_now
 #: (``[[planetary]]`` by :mod:`gearmbs.planetary`): name -> (read(entries), check(config))
 TABLE_EXTENSIONS = {}
 
+
+
+def _old_name(old, new):
+    import warnings
+
+    warnings.warn(f"{old} is now {new}; the old name goes in the next release",
+                  DeprecationWarning, stacklevel=3)  # fmt: skip
 
 def register_table(name, read, check):
     """Let :meth:`GearboxConfig.from_dict` read the top-level table `name` with `read`,
@@ -417,7 +424,7 @@ class BearingSpec:
     """A linear bearing to ground, with an optional radial clearance (a dead zone).
 
     Stiffness ``[[kxx, kxy], [kyx, kyy]]`` (N/m) and damping likewise (N s/m) act on the
-    carrier's (x, y) at the bearing; with ``clearance > 0`` (m, radial) they act on the
+    rotor's (x, y) at the bearing; with ``clearance > 0`` (m, radial) they act on the
     deflection beyond the clearance circle only. ``kzz`` (N/m, default 0) holds the shaft
     axially (a thrust bearing); shafts with no ``kzz`` anywhere are held axially at their
     first bearing. ``rigid = true`` holds (x, y) there instead (the rigid-bearing limit;
@@ -816,11 +823,11 @@ def _resolve_geometry(cfg, from_geometry):
     """
     meshes = list(cfg.meshes)
     T_in = abs(cfg.input_torque)
-    w_in = abs(cfg.speed_ratio(cfg.input_carrier))
+    w_in = abs(cfg.speed_ratio(cfg.input_rotor))
     for i, (method, nh, error) in from_geometry.items():
         m = meshes[i]
         pair = mesh_pair_geometry(cfg, m)
-        torque = T_in * w_in / abs(cfg.speed_ratio(cfg.carrier(m.driving)))
+        torque = T_in * w_in / abs(cfg.speed_ratio(cfg.rotor(m.driving)))
         # several slices: the transverse section's stiffness, each slice shifted by its stagger
         section = {"slices": 1} if (m.slices or 1) > 1 else {}
         ms = pair.mesh_stiffness(method, torque=torque or None, harmonics=nh, **section)
@@ -919,8 +926,8 @@ class GearboxConfig:
     """A validated gearbox description (see the module docstring for the keys).
 
     Build with :meth:`from_dict` or :meth:`from_toml`; :meth:`to_dict` gives the dict
-    back. Derived quantities used by every model live here: the carrier of each gear,
-    the running sense and nominal speed of each carrier, the drive-side line of action
+    back. Derived quantities used by every model live here: the rotor of each gear,
+    the running sense and nominal speed of each rotor, the drive-side line of action
     and the equivalent mass of each mesh. :attr:`sources` lists ``(key, where from)`` for
     every value :meth:`from_dict` took from the geometry or a default (:meth:`describe`
     prints them with their values).
@@ -1097,7 +1104,7 @@ class GearboxConfig:
                 raise GearParameterError(f"gears[{g.name}].position", g.position,
                                          f"a place on shaft {g.shaft!r} not taken by gear "
                                          f"{other.name!r}")  # fmt: skip
-        self._carriers_and_senses()
+        self._rotors_and_senses()
         lo, hi = PITCH_LINE_VELOCITY_RANGE
         for m in self.meshes:
             warn_unusual(f"meshes[{m.name}] pitch-line velocity from operation.input_speed = "
@@ -1133,31 +1140,55 @@ class GearboxConfig:
                 return s
         raise GearParameterError("shaft", name, f"one of {[s.name for s in self.shafts]}")
 
+    # earlier names of the rotor helpers ("carrier" is a planetary carrier now)
     def carrier(self, gear_name):
-        """The carrier of a gear: its shaft's name, or the gear's own name."""
+        """Deprecated name of :meth:`rotor`."""
+        _old_name("GearboxConfig.carrier()", "GearboxConfig.rotor()")
+        return self.rotor(gear_name)
+
+    @property
+    def carriers(self):
+        """Deprecated name of :attr:`rotors`."""
+        _old_name("GearboxConfig.carriers", "GearboxConfig.rotors")
+        return self.rotors
+
+    @property
+    def input_carrier(self):
+        """Deprecated name of :attr:`input_rotor`."""
+        _old_name("GearboxConfig.input_carrier", "GearboxConfig.input_rotor")
+        return self.input_rotor
+
+    @property
+    def load_carrier(self):
+        """Deprecated name of :attr:`load_rotor`."""
+        _old_name("GearboxConfig.load_carrier", "GearboxConfig.load_rotor")
+        return self.load_rotor
+
+    def rotor(self, gear_name):
+        """The rotor of a gear: its shaft's name, or the gear's own name."""
         g = self.gear(gear_name)
         return g.shaft if g.shaft is not None else g.name
 
     @property
-    def carriers(self):
-        """Carrier names: shafts first, then gears carried by their bearings."""
+    def rotors(self):
+        """Rotor names (a shaft, or a gear carried by its own bearings): shafts first."""
         return tuple(s.name for s in self.shafts) + tuple(
             g.name for g in self.gears if g.shaft is None
         )
 
-    def _carriers_and_senses(self):
-        # running sense +1 (counter-clockwise) / -1 and speed ratio of each carrier
+    def _rotors_and_senses(self):
+        # running sense +1 (counter-clockwise) / -1 and speed ratio of each rotor
         if self._sense is not None:
             return self._sense
-        carriers = self.carriers
-        start = self.input_carrier if self.meshes else carriers[0]
+        rotors = self.rotors
+        start = self.input_rotor if self.meshes else rotors[0]
         sense = {start: (1, 1.0)}
         frontier = [start]
         while frontier:
             c = frontier.pop()
             s, ratio = sense[c]
             for m in self.meshes:
-                a, b = self.carrier(m.driving), self.carrier(m.driven)
+                a, b = self.rotor(m.driving), self.rotor(m.driven)
                 za, zb = self.gear(m.driving).teeth, self.gear(m.driven).teeth
                 for this, other, zt, zo in ((a, b, za, zb), (b, a, zb, za)):
                     if this != c:
@@ -1171,7 +1202,7 @@ class GearboxConfig:
                     else:
                         sense[other] = new
                         frontier.append(other)
-        missing = [c for c in carriers if c not in sense]
+        missing = [c for c in rotors if c not in sense]
         if missing:
             raise GearParameterError("meshes", missing[0],
                                      f"every shaft or gear connected to the input by meshes "
@@ -1180,23 +1211,23 @@ class GearboxConfig:
         return sense
 
     @property
-    def input_carrier(self):
+    def input_rotor(self):
         op = self.operation
         if op.input is not None:
-            return op.input if op.input in self.carriers else self.carrier(op.input)
-        return self.carrier(self.meshes[0].driving) if self.meshes else self.carriers[0]
+            return op.input if op.input in self.rotors else self.rotor(op.input)
+        return self.rotor(self.meshes[0].driving) if self.meshes else self.rotors[0]
 
-    def sense(self, carrier):
-        """+1 if `carrier` turns counter-clockwise about +z in operation, -1 otherwise."""
-        return self._carriers_and_senses()[carrier][0]
+    def sense(self, rotor):
+        """+1 if `rotor` turns counter-clockwise about +z in operation, -1 otherwise."""
+        return self._rotors_and_senses()[rotor][0]
 
-    def speed(self, carrier):
-        """Nominal signed angular speed of a carrier about +z (rad/s)."""
-        return self.speed_ratio(carrier) * self.operation.input_speed
+    def speed(self, rotor):
+        """Nominal signed angular speed of a rotor about +z (rad/s)."""
+        return self.speed_ratio(rotor) * self.operation.input_speed
 
-    def speed_ratio(self, carrier):
-        """Signed speed of a carrier about +z per unit input speed."""
-        s, ratio = self._carriers_and_senses()[carrier]
+    def speed_ratio(self, rotor):
+        """Signed speed of a rotor about +z per unit input speed."""
+        s, ratio = self._rotors_and_senses()[rotor]
         return s * ratio
 
     def mesh_geometry(self, mesh):
@@ -1211,7 +1242,7 @@ class GearboxConfig:
         """
         m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
         g1, g2 = self.gear(m.driving), self.gear(m.driven)
-        s = self.sense(self.carrier(m.driving))
+        s = self.sense(self.rotor(m.driving))
         alpha = math.radians(g1.transverse_pressure_angle)
         psi = math.radians(m.orientation)
         lx, ly = math.sin(alpha), s * math.cos(alpha)
@@ -1270,7 +1301,7 @@ class GearboxConfig:
             v, vc, s = self.mesh_lines(m, loaded)
             return np.array([v]), np.array([vc]), s, np.zeros(1)
         pair = mesh_pair_geometry(self, m)
-        s = self.sense(self.carrier(m.driving))
+        s = self.sense(self.rotor(m.driving))
         psi = math.radians(m.orientation)
         V = slice_vectors(pair, n, psi, sense=s)
         Vc = slice_vectors(pair, n, psi, sense=-s)
@@ -1291,7 +1322,7 @@ class GearboxConfig:
     def mesh_frequency(self, mesh):
         """Nominal mesh frequency ``z1 |Omega_1|`` (rad/s)."""
         m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
-        return self.gear(m.driving).teeth * abs(self.speed(self.carrier(m.driving)))
+        return self.gear(m.driving).teeth * abs(self.speed(self.rotor(m.driving)))
 
     def equivalent_mass(self, mesh):
         """``me = (rb1^2/I1 + rb2^2/I2)^-1`` of the two gears' polar inertias (kg), Eq. 4."""
@@ -1307,7 +1338,7 @@ class GearboxConfig:
     @property
     def _ratio(self):
         # |input speed / load speed|: the torque ratio of the train
-        return abs(self.speed_ratio(self.input_carrier) / self.speed_ratio(self.load_carrier))
+        return abs(self.speed_ratio(self.input_rotor) / self.speed_ratio(self.load_rotor))
 
     @property
     def load_torque(self):
@@ -1327,24 +1358,24 @@ class GearboxConfig:
         return 0.0 if op.load_torque is None else op.load_torque / self._ratio
 
     @property
-    def load_carrier(self):
+    def load_rotor(self):
         op = self.operation
         if op.load is not None:
-            return op.load if op.load in self.carriers else self.carrier(op.load)
-        return self.carrier(self.meshes[-1].driven) if self.meshes else self.carriers[-1]
+            return op.load if op.load in self.rotors else self.rotor(op.load)
+        return self.rotor(self.meshes[-1].driven) if self.meshes else self.rotors[-1]
 
     def pitch_line_velocity(self, mesh):
         """Nominal pitch-line velocity ``r1 |Omega_1|`` of a mesh (m/s)."""
         m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
-        return self.gear(m.driving).pitch_radius * abs(self.speed(self.carrier(m.driving)))
+        return self.gear(m.driving).pitch_radius * abs(self.speed(self.rotor(m.driving)))
 
     def static_mesh_force(self, mesh):
         """Nominal static mesh force along the line of action, ``T1 / rb1`` (N), with T1 the
         torque the driving gear carries (the input torque through the speed ratios, no
         losses)."""
         m = mesh if isinstance(mesh, MeshSpec) else self.mesh(mesh)
-        w_in = abs(self.speed_ratio(self.input_carrier))
-        torque = abs(self.input_torque) * w_in / abs(self.speed_ratio(self.carrier(m.driving)))
+        w_in = abs(self.speed_ratio(self.input_rotor))
+        torque = abs(self.input_torque) * w_in / abs(self.speed_ratio(self.rotor(m.driving)))
         return torque / self.gear(m.driving).base_radius
 
     def excited(self, mesh):
@@ -1372,7 +1403,7 @@ class GearboxConfig:
         w = op.input_speed
         lines = ["operating point:",
                  f"  input speed {w:.6g} rad/s = {w / RPM:.6g} rpm = {w / (2 * math.pi):.6g} Hz"
-                 f" (carrier {self.input_carrier!r}){mark('operation.input_speed')}",
+                 f" (rotor {self.input_rotor!r}){mark('operation.input_speed')}",
                  f"  input torque {self.input_torque:.6g} N m, load torque {self.load_torque:.6g} "
                  f"N m, drive {op.drive!r}"]  # fmt: skip
         lines.append("gears:")

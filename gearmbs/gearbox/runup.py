@@ -3,7 +3,7 @@
 A speed ramp: the gearbox's rigid rotation follows a reference angle ``Theta(t)`` whose
 speed goes linearly from the first to the last speed. The speed controller (a spring-damper
 to the reference, with the ramp's acceleration fed forward) acts on the rigid rotation
-only, as a torque distributed over the carriers like their inertias: being M-orthogonal to
+only, as a torque distributed over the rotors like their inertias: being M-orthogonal to
 every elastic mode, it holds the mean speed without adding stiffness or damping to any of
 them (an idealised test-rig drive; a controller on the input coordinate alone would damp
 the mesh mode through the pinion). The load torque stays as configured. The meshes take
@@ -46,7 +46,7 @@ class RunUp:
     speed : ndarray
         Reference input speed (rad/s); :attr:`rpm` in rpm.
     input_speed : ndarray
-        Actual input carrier speed (rad/s).
+        Actual input rotor speed (rad/s).
     delta, mesh_force : ndarray
         (meshes, samples): mesh deflection (the DTE, m) and mesh force (N).
     bearing_forces : dict
@@ -129,7 +129,7 @@ def run_up(config, start_rpm, stop_rpm, duration, *, steps_per_period=32, record
     T = float(duration)
     alpha = (w1 - w0) / T
     m0 = cfg.meshes[0]
-    z0 = cfg.gear(m0.driving).teeth * abs(cfg.speed_ratio(cfg.carrier(m0.driving)))
+    z0 = cfg.gear(m0.driving).teeth * abs(cfg.speed_ratio(cfg.rotor(m0.driving)))
     h = min(2 * math.pi / (z0 * max(w0, w1)) / steps_per_period, 2.0 / max_frequency(a))
     n_steps = int(math.ceil(T / h))
     h = T / n_steps
@@ -141,11 +141,11 @@ def run_up(config, start_rpm, stop_rpm, duration, *, steps_per_period=32, record
     Mr = a.reduced(a.M)
     Minv = np.linalg.inv(Mr)
     AK, AC, AG = Minv @ a.reduced(Klin), Minv @ a.reduced(Clin), Minv @ a.reduced(a.gyroscopic(1.0))
-    # speed controller on the rigid rotation r (every carrier at its signed ratio, so the
+    # speed controller on the rigid rotation r (every rotor at its signed ratio, so the
     # rigid angle r^T M q / r^T M r runs forward): it adds r * u to the accelerations
     r = np.zeros(a.n)
     for nd in a.nodes:
-        r[6 * nd.index + 5] = cfg.speed_ratio(nd.carrier)
+        r[6 * nd.index + 5] = cfg.speed_ratio(nd.rotor)
     rr = r[free]
     Mrr = Mr @ rr
     I_eq = float(rr @ Mrr)
@@ -154,7 +154,7 @@ def run_up(config, start_rpm, stop_rpm, duration, *, steps_per_period=32, record
 
         controller_frequency = 0.1 * float(modes(a).omega[0])
     kc, cc = controller_frequency**2, 2 * controller_frequency  # per unit inertia
-    s_in = cfg.sense(cfg.input_carrier)
+    s_in = cfg.sense(cfg.input_rotor)
     k_in = pos[a.input_dof]
     Mf = Minv @ np.asarray(a.f)[free]
     V = np.array([mv.v[free] for mv in a.meshes])
@@ -167,7 +167,7 @@ def run_up(config, start_rpm, stop_rpm, duration, *, steps_per_period=32, record
     theta0 = float(Mrr @ q) / I_eq
     ref0 = [q[k] for k in phase_k]
     slopes = [derivative_harmonics(m.error, 1.0) for m in meshes]
-    ratio = [mv.teeth * abs(cfg.speed_ratio(cfg.carrier(m.driving)))
+    ratio = [mv.teeth * abs(cfg.speed_ratio(cfg.rotor(m.driving)))
              for mv, m in zip(a.meshes, meshes)]  # fmt: skip
 
     def forces(t, q, v):
@@ -320,7 +320,7 @@ def waterfall(run, window=None, *, overlap=0.5, quantities=None):
     if window is None:
         cfg = run.config
         m = cfg.meshes[0]
-        z = cfg.gear(m.driving).teeth * abs(cfg.speed_ratio(cfg.carrier(m.driving)))
+        z = cfg.gear(m.driving).teeth * abs(cfg.speed_ratio(cfg.rotor(m.driving)))
         period = 2 * math.pi / (z * np.mean(run.speed))
         window = 2 ** int(round(math.log2(64 * period / run.h)))
     window = int(window)

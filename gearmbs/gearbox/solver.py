@@ -335,14 +335,14 @@ def stage_tables(mesh, steps_per_period):
 
 @positional_for_now("preload")
 def initial_state(assembly, input_speed=None, *, preload=True):
-    """Full coordinates and velocities at the start: static preload, every carrier at its
+    """Full coordinates and velocities at the start: static preload, every rotor at its
     ratio of `input_speed` (rad/s; default the nominal one)."""
     if input_speed is None:
         input_speed = assembly.config.operation.input_speed
     q = assembly.static_state() if preload else np.zeros(assembly.n)
     v = np.zeros(assembly.n)
     for nd in assembly.nodes:
-        v[6 * nd.index + 5] = input_speed * assembly.config.speed_ratio(nd.carrier)
+        v[6 * nd.index + 5] = input_speed * assembly.config.speed_ratio(nd.rotor)
     return q, v
 
 
@@ -393,7 +393,7 @@ def max_frequency(assembly):
 
 def mesh_frequency_at(config, mesh, input_speed):
     """Mesh frequency (rad/s) of `mesh` at `input_speed`: ``z1 |ratio| input_speed``."""
-    return config.gear(mesh.driving).teeth * abs(config.speed_ratio(config.carrier(mesh.driving))) * input_speed
+    return config.gear(mesh.driving).teeth * abs(config.speed_ratio(config.rotor(mesh.driving))) * input_speed
 
 
 def check_rk4_step(assembly, steps_per_period, input_speed):
@@ -500,7 +500,7 @@ def simulate_lateral_batch(config, speeds=None, *, periods=100, transient=300,
     theta_ref = np.empty((B, nm))
     ctrl = np.zeros((B, 5))
     kc, cc, cdof = controller_gains(a)
-    s_in = cfg.sense(cfg.input_carrier)
+    s_in = cfg.sense(cfg.input_rotor)
     for k, s in enumerate(speeds):
         D[k] = a.reduced(Clin + a.gyroscopic(s))
         f[k] = a.reduced(a.f)

@@ -16,6 +16,7 @@ from .gearbox import (
     add_lateral_mesh,
     add_shaft,
     carrier_positions,
+    rotor_positions,
     lateral_mesh_force,
 )
 
@@ -28,6 +29,7 @@ __all__ = [
     "add_lateral_mesh",
     "add_shaft",
     "carrier_positions",
+    "rotor_positions",
     "lateral_mesh_force",
     "GearPairModel",
     "MBSResult",

@@ -442,12 +442,12 @@ class GearboxModel:
         if not spin:
             v0[:] = 0.0
         self._q0, self._v0 = q0, v0
-        pos = carrier_positions(cfg)
+        pos = rotor_positions(cfg)
         self.nodes = [None] * len(a.nodes)
         self.shaft_objects = {}
         self._shaft_G = {}
         for s in cfg.shafts:
-            idx = [nd.index for nd in a.nodes if nd.carrier == s.name]
+            idx = [nd.index for nd in a.nodes if nd.rotor == s.name]
             stations = [a.nodes[i].z for i in idx]
             w = v0[6 * idx[0] + 5]
             held = [6 * k + c for k, i in enumerate(idx) for c in range(6) if 6 * i + c in a.locked]
@@ -489,7 +489,7 @@ class GearboxModel:
             self.mesh_objects[mspec.name] = add_lateral_mesh(
                 mbs, self.nodes[i1], self.nodes[i2], cfg, mspec, user_function=mesh or self.mesh_kind, theta_ref=ref, held=held,
                 loaded=mv.loaded)
-        s_in, s_out = cfg.sense(cfg.input_carrier), cfg.sense(cfg.load_carrier)
+        s_in, s_out = cfg.sense(cfg.input_rotor), cfg.sense(cfg.load_rotor)
         mk_in = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.nodes[a.input_dof // 6], coordinate=5))
         mk_out = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.nodes[a.load_dof // 6], coordinate=5))
         self.input_load = mbs.AddLoad(LoadCoordinate(markerNumber=mk_in, load=s_in * cfg.input_torque))
@@ -651,20 +651,20 @@ class GearboxModel:
         return res
 
 
-def _node_of(a, carrier, z):
-    return min((nd for nd in a.nodes if nd.carrier == carrier), key=lambda nd: abs(nd.z - z)).index
+def _node_of(a, rotor, z):
+    return min((nd for nd in a.nodes if nd.rotor == rotor), key=lambda nd: abs(nd.z - z)).index
 
 
-def carrier_positions(config):
-    """Centre (x, y) of each carrier's axis (m): the input at the origin, each driven
-    carrier at the centre distance along its mesh's line of centres."""
+def rotor_positions(config):
+    """Centre (x, y) of each rotor's axis (m): the input at the origin, each driven
+    rotor at the centre distance along its mesh's line of centres."""
     cfg = GearboxConfig.from_dict(config)
-    pos = {cfg.input_carrier if cfg.meshes else cfg.carriers[0]: (0.0, 0.0)}
+    pos = {cfg.input_rotor if cfg.meshes else cfg.rotors[0]: (0.0, 0.0)}
     changed = True
     while changed:
         changed = False
         for m in cfg.meshes:
-            a, b = cfg.carrier(m.driving), cfg.carrier(m.driven)
+            a, b = cfg.rotor(m.driving), cfg.rotor(m.driven)
             d = cfg.gear(m.driving).pitch_radius + cfg.gear(m.driven).pitch_radius
             psi = math.radians(m.orientation)
             if a in pos and b not in pos:
@@ -673,6 +673,15 @@ def carrier_positions(config):
             elif b in pos and a not in pos:
                 pos[a] = (pos[b][0] - d * math.cos(psi), pos[b][1] - d * math.sin(psi))
                 changed = True
-    for c in cfg.carriers:
+    for c in cfg.rotors:
         pos.setdefault(c, (0.0, 0.0))
     return pos
+
+
+def carrier_positions(config):
+    """Deprecated name of :func:`rotor_positions`."""
+    import warnings
+
+    warnings.warn("carrier_positions is now rotor_positions; the old name goes in the next "
+                  "release", DeprecationWarning, stacklevel=2)  # fmt: skip
+    return rotor_positions(config)
