@@ -8,6 +8,7 @@ bearing-force spectra over mesh orders from the exudyn model), speed_sweep.png/.
     python examples/gearbox_two_shafts.py [OUT]
 """
 
+import os
 import sys
 from pathlib import Path
 
@@ -29,28 +30,32 @@ if __name__ == "__main__":
     model = gm.mbs.GearboxModel(cfg)
     md = model.modes()
     table = md.table()
-    (out / "modes.txt").write_text(table + "\n")
+    gm.io.save_text(out / "modes.txt", table + "\n")
     print("\n".join(table.splitlines()[:13]))
 
+    # GEARMBS_EXAMPLE_QUICK=1: the test suite's smoke run (same code, coarser grids)
+    quick = os.environ.get("GEARMBS_EXAMPLE_QUICK") == "1"
     z1 = cfg.gear("pinion").teeth
-    speeds = np.linspace(1.0, 800.0, 41)
+    speeds = np.linspace(1.0, 800.0, 9 if quick else 41)
     fig, _ = campbell(model.assembly, speeds).plot(
         orders=[("1x", 1.0), (f"mesh ({z1}x)", float(z1))])  # fmt: skip
     fig.savefig(out / "campbell.png", dpi=120)
 
-    res = model.simulate(periods=40, transient=40, steps_per_period=256)
-    ref = simulate_lateral(cfg, periods=40, transient=40, steps_per_period=256)
+    n = 10 if quick else 40
+    res = model.simulate(periods=n, transient=n, steps_per_period=256)
+    ref = simulate_lateral(cfg, periods=n, transient=n, steps_per_period=256)
     diff = np.max(np.abs(res.delta - ref.delta)) / np.ptp(ref.delta)
     print(f"exudyn vs standalone DTE: {diff:.2e} of its peak-to-peak; "
-          f"{40 * 256 * 2 / res.wall_time:.0f} exudyn steps/s")  # fmt: skip
+          f"{n * 256 * 2 / res.wall_time:.0f} exudyn steps/s")  # fmt: skip
     fig, _ = res.plot(title="two-shaft gearbox at 300 rad/s (exudyn)")
     fig.savefig(out / "response.png", dpi=120)
     res.to_npz(out / "response.npz")
 
     # the slowest speed has the longest step: 800 steps per mesh period keep RK4 stable
     # down to 100 rad/s (the shafts' axial modes near 72 kHz set the limit)
-    sweep_speeds = np.linspace(100.0, 700.0, 31)
-    b = simulate_lateral_batch(cfg, sweep_speeds, periods=20, transient=40, steps_per_period=800)
+    sweep_speeds = np.linspace(100.0, 700.0, 7 if quick else 31)
+    b = simulate_lateral_batch(cfg, sweep_speeds, periods=5 if quick else 20,
+                               transient=10 if quick else 40, steps_per_period=800)
     mesh_hz = sweep_speeds * z1 / (2 * np.pi)
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 4))

@@ -1,4 +1,4 @@
-"""The issue-19 reducer (examples/reducer_20_60.toml) from gear data to an engineer's answers.
+"""A 20/60 reducer (examples/reducer_20_60.toml) from gear data to an engineer's answers.
 
 Teeth, module, face width, bores, shafts and bearings only: masses, inertias, mesh
 stiffness and damping come from the geometry and documented defaults, listed first. Writes
@@ -12,9 +12,13 @@ to the folder given (default gearmbs-output/reducer):
   the linear and the nonlinear mesh::
 
     python examples/reducer_20_60.py [OUT]
+
+With ``GEARMBS_EXAMPLE_QUICK=1`` (the test suite's smoke run) the sweeps take 7 speeds and
+the run-ups 0.04 s: the same code path, coarse figures.
 """
 
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -31,6 +35,9 @@ from gearmbs.gearbox.runup import run_up
 
 HERE = Path(__file__).resolve().parent
 RPM = 2 * math.pi / 60
+QUICK = os.environ.get("GEARMBS_EXAMPLE_QUICK") == "1"
+POINTS = 7 if QUICK else 41
+RAMP = 0.04 if QUICK else 0.2  # s
 
 
 def dynamic_factor(cfg, name, out, rpm):
@@ -61,7 +68,7 @@ if __name__ == "__main__":
     out.mkdir(parents=True, exist_ok=True)
     cfg = GearboxConfig.from_toml(HERE / "reducer_20_60.toml")
     text = cfg.describe()
-    (out / "description.txt").write_text(text + "\n")
+    gm.io.save_text(out / "description.txt", text + "\n")
     print(text)
 
     a = assemble(cfg)
@@ -77,23 +84,23 @@ if __name__ == "__main__":
     print(f"first mesh-dominated critical speed of the mesh order: {first.rpm:.6g} rpm "
           f"({first.frequency_hz:.6g} Hz, {first.label})")
 
-    nE = dynamic_factor(cfg, "reducer", out, np.linspace(3000, 33000, 41))
+    nE = dynamic_factor(cfg, "reducer", out, np.linspace(3000, 33000, POINTS))
     seed = lumped_pair_config(gm.presets.seed_paper(), ({"kxx": 8e8, "kyy": 5e8},
                                                         {"kxx": 6e8, "kyy": 4e8}))  # fmt: skip
     seed_nE = iso_kv_for_mesh(seed, [1.0]).details["n_E1_input_rpm"]
-    dynamic_factor(seed, "seed_pair", out, np.linspace(0.4, 2.4, 41) * seed_nE)
+    dynamic_factor(seed, "seed_pair", out, np.linspace(0.4, 2.4, POINTS) * seed_nE)
 
     # the linear mesh meets the table's critical speed; the nonlinear one (backlash,
     # contact loss at resonance) softens and peaks lower on a run-up
     lo, hi = 0.8 * first.rpm, 1.2 * first.rpm
     for name, c in (("linear_mesh", linear_mesh_config(cfg)), ("nonlinear", cfg)):
-        wf = run_up(c, lo, hi, 0.2).waterfall()
-        title = f"run-up {lo:.0f} to {hi:.0f} rpm in 0.2 s, {name}: DTE"
+        wf = run_up(c, lo, hi, RAMP).waterfall()
+        title = f"run-up {lo:.0f} to {hi:.0f} rpm in {RAMP:g} s, {name}: DTE"
         fig, _ = wf.plot("dte", orders=orders, critical=[r.rpm for r in cs], title=title)
         save_figure(fig, out / f"waterfall_dte_{name}.png", close=True)
         trk = wf.order(first.factor, "mesh_force")
         k = int(np.argmax(trk))
-        print(f"run-up {lo:.0f} -> {hi:.0f} rpm in 0.2 s, {name}: mesh-order force peak "
+        print(f"run-up {lo:.0f} -> {hi:.0f} rpm in {RAMP:g} s, {name}: mesh-order force peak "
               f"{trk[k]:.5g} N at {wf.rpm[k]:.6g} rpm (table {first.rpm:.6g} rpm, window "
               f"{wf.resolution_rpm:.4g} rpm)")  # fmt: skip
     print(f"figures and tables in {out}/")

@@ -123,7 +123,8 @@ def test_example_runs(tmp_path, script):
         capture_output=True,
         text=True,
         timeout=300,
-        env={**os.environ, "MPLBACKEND": "Agg"},
+        # the examples' smoke run: the same code, coarser grids where an example has them
+        env={**os.environ, "MPLBACKEND": "Agg", "GEARMBS_EXAMPLE_QUICK": "1"},
     )
     assert proc.returncode == 0, proc.stderr
     assert list(tmp_path.glob("*.png"))

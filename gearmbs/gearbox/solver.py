@@ -439,8 +439,9 @@ def simulate_lateral_batch(config, speeds=None, *, periods=100, transient=300,
     """
     for accepts, solve in BATCH_EXTENSIONS:  # systems modelled by other families
         if accepts(config):
-            return solve(config, speeds, periods, transient, steps_per_period, record,
-                         lyapunov, preload, lanes)  # fmt: skip
+            return solve(config, speeds, periods=periods, transient=transient,
+                         steps_per_period=steps_per_period, record=record, lyapunov=lyapunov,
+                         preload=preload, lanes=lanes)  # fmt: skip
     a = config if hasattr(config, "meshes") and hasattr(config, "M") else assemble(config)
     cfg = a.config
     if not a.meshes:

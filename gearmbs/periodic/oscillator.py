@@ -634,7 +634,8 @@ def frequency_response_hb(p, name="Omega", start=0.7, stop=1.3, *, harmonics=15,
             raise GearParameterError("name", name, "'Omega' for a gearbox (the mesh frequency ratio)")
         for accepts, branch in HB_EXTENSIONS:  # systems of other families (planetary stages)
             if accepts(p):
-                return branch(p, start, stop, step, harmonics, samples, tol)
+                return branch(p, start, stop, step=step, harmonics=harmonics, samples=samples,
+                              tol=tol)
         from .gearbox import gearbox_frequency_response_hb
 
         return gearbox_frequency_response_hb(p, start, stop, harmonics=harmonics, samples=samples,
