@@ -1,7 +1,8 @@
 """The same work timed on two source trees side by side: is this revision any slower?
 
-Runs each case in a fresh interpreter per tree (numba caches warmed first, not timed),
-alternating trees, and prints the medians and the ratio new/old:
+Runs each case in a fresh interpreter per tree (numba caches warmed first, not timed; the
+median of three calls per interpreter), alternating trees, and prints the medians over the
+repeats and the ratio new/old:
 
 - ``sweep``: the 400-point Omega sweep of bench_sweep.py (batched SDOF RK4, 300 + 100
   mesh periods, 256 steps per period);
@@ -51,7 +52,10 @@ ROOT = sys.argv[1]
 sys.path.insert(0, ROOT)
 {setup}
 run()  # warm (numba cache load, first-call costs)
-t = time.perf_counter(); run(); print(time.perf_counter() - t)
+times = []
+for _ in range(3):
+    t = time.perf_counter(); run(); times.append(time.perf_counter() - t)
+print(sorted(times)[1])  # the median of three calls in this interpreter
 """
 
 
