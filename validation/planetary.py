@@ -47,7 +47,9 @@ def _table(N, teeth, **over):
                        bearing=dict(k=1e8)),
              carrier=dict(mass=6.0, polar_inertia=0.1, bearing=dict(k=1e8)),
              planet=dict(teeth=zp, mass=1.0, polar_inertia=1.5e-3, bearing=dict(k=1e8)),
-             sun_mesh=dict(stiffness=5e8), ring_mesh=dict(stiffness=5e8))  # fmt: skip
+             # undamped meshes unless a check says otherwise (the gearbox default is 0.05)
+             sun_mesh=dict(stiffness=5e8, damping_ratio=0.0),
+             ring_mesh=dict(stiffness=5e8, damping_ratio=0.0))  # fmt: skip
     for k, v in over.items():
         d[k] = {**d[k], **v} if isinstance(v, dict) and isinstance(d.get(k), dict) else v
     return d
