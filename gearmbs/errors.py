@@ -93,6 +93,17 @@ def check_count(name, value, minimum):
     return int(value)
 
 
+def check_whole(name, value, minimum, allowed=None):
+    """``value`` as an int if it is a whole number >= ``minimum`` (20 or 20.0, not 20.5 or
+    True: tooth counts read from TOML or JSON), else raise with `allowed` (default "an
+    integer >= minimum")."""
+    if (isinstance(value, bool) or not isinstance(value, numbers.Real)
+            or not math.isfinite(value) or not float(value).is_integer()
+            or value < minimum):  # fmt: skip
+        raise GearParameterError(name, value, allowed or f"an integer >= {minimum}")
+    return int(value)
+
+
 def check_number(key, value, minimum=None, strict=False):
     """``value`` as a finite float (>= ``minimum``, or > it if ``strict``), else raise."""
     if isinstance(value, (bool, str, bytes)):  # "0.3" is a slip in the file, not a number

@@ -26,6 +26,8 @@ __all__ = [
     "gearbox_energy_balance",
     "frequency_response",
     "is_closed_curve",
+    "period_residuals",
+    "settled",
     "largest_lyapunov",
     "signal_spectrum",
 ]

@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 
 from ..errors import GearParameterError, check_keys, warn_unusual
 from ..errors import check_number as _num
+from ..errors import check_whole
 from ..pair.excitation import as_harmonics, series_minimum
 from ..deprecation import positional_for_now
 
@@ -291,11 +292,7 @@ class GearSpec:
     def __post_init__(self):
         key = f"gears[{self.name}]"
         _helix_keys(self, key)
-        t = self.teeth
-        if (isinstance(t, bool) or not isinstance(t, numbers.Real) or not float(t).is_integer()
-                or t < 1):  # fmt: skip
-            raise GearParameterError(f"{key}.teeth", t, "a positive integer")
-        _set(self, "teeth", int(t))
+        _set(self, "teeth", check_whole(f"{key}.teeth", self.teeth, 1, "a positive integer"))
         if self.pitch_diameter is None and self.module is None and self.normal_module is None:
             raise GearParameterError(f"{key}.pitch_diameter", None,
                                      "a diameter in m (or give `module`)")  # fmt: skip

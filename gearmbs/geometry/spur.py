@@ -33,7 +33,6 @@ fillet-foundation flexibility; Yang and Sun (1985) for the Hertzian term.
 
 import dataclasses
 import math
-import numbers
 import warnings
 from dataclasses import dataclass, field
 
@@ -43,6 +42,7 @@ from ..errors import GearParameterError, GearUnitWarning, check_keys
 from ..pair.excitation import fourier_series
 from ..errors import check_count as _count
 from ..errors import check_number as _number
+from ..errors import check_whole
 from ..results import Result
 from ..deprecation import positional_for_now
 
@@ -210,12 +210,8 @@ class SpurGear:
     web_thickness: float = None
 
     def __post_init__(self):
-        t = self.teeth
-        if (isinstance(t, bool) or not isinstance(t, numbers.Real) or not float(t).is_integer()
-                or t < 5):  # fmt: skip
-            raise GearParameterError("teeth", t, "an integer tooth number >= 5")
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
-        set_("teeth", int(t))
+        set_("teeth", check_whole("teeth", self.teeth, 5, "an integer tooth number >= 5"))
         set_("module", _num("module", self.module, 0.0, strict=True))
         if self.module > 0.1:
             raise GearParameterError("module", self.module, "a module in m (<= 0.1 m; 4 mm is 4e-3)")

@@ -15,7 +15,7 @@ import re
 from dataclasses import dataclass, field
 
 from ..deprecation import positional_for_now
-from ..errors import GearParameterError, warn_unusual
+from ..errors import GearParameterError, check_whole, warn_unusual
 from .excitation import as_harmonics, series_minimum
 
 
@@ -79,12 +79,7 @@ class Gear:
     pressure_angle: float = math.radians(20.0)
 
     def __post_init__(self):
-        import numbers
-
-        if (isinstance(self.z, bool) or not isinstance(self.z, numbers.Real)
-                or not float(self.z).is_integer() or self.z < 1):  # fmt: skip
-            raise GearParameterError("z", self.z, "a positive integer tooth number")
-        object.__setattr__(self, "z", int(self.z))
+        object.__setattr__(self, "z", check_whole("z", self.z, 1, "a positive integer tooth number"))
         object.__setattr__(self, "module", _positive("module", self.module))
         object.__setattr__(self, "face_width", _positive("face_width", self.face_width))
         object.__setattr__(self, "inertia", _positive("inertia", self.inertia))

@@ -29,36 +29,16 @@ TOML layout (more keys may be added, none of these renamed)::
 
 import dataclasses
 import math
-import numbers
 import warnings
 from dataclasses import dataclass
 
 from ..errors import GearParameterError, GearUnitWarning, check_keys, warn_unusual
+from ..errors import check_number as _num
+from ..errors import check_whole as _int
 from ..gearbox.description import MeshSpec
 
 PHASINGS = ("geometry", "in-phase")
 CENTRAL = ("sun", "ring", "carrier")
-
-
-def _num(key, value, minimum=None, strict=False):
-    if isinstance(value, bool):
-        raise GearParameterError(key, value, "a number")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise GearParameterError(key, value, "a number") from None
-    if not math.isfinite(v):
-        raise GearParameterError(key, value, "a finite number")
-    if minimum is not None and (v <= minimum if strict else v < minimum):
-        raise GearParameterError(key, value, f"{'>' if strict else '>='} {minimum:g}")
-    return v
-
-
-def _int(key, value, minimum):
-    if (isinstance(value, bool) or not isinstance(value, numbers.Real)
-            or not float(value).is_integer() or value < minimum):  # fmt: skip
-        raise GearParameterError(key, value, f"an integer >= {minimum}")
-    return int(value)
 
 
 def _set(obj, name, value):
