@@ -633,18 +633,9 @@ class GearboxModel:
             exu.config.printToConsole = before
         wall = time.perf_counter() - t0
         a = self.assembly
-        first = self.mbs.GetSensorStoredData(self._sensors[0][0])
-        S = first.shape[0]
-        if not ok or S != steps + 1:
-            raise DivergenceError(self.config, float(first[-1, 0]) if S else 0.0,
-                                  hint=f"exudyn SolveDynamic returned {ok} after {S} of {steps + 1} samples")  # fmt: skip
+        t, Q, Qd = recorded_states(self.mbs, self._sensors, ok, steps, 6, a.n, self.config)
         sl = slice(int(transient) * N, None)
-        Q = np.zeros((S, a.n))
-        Qd = np.zeros((S, a.n))
-        for k, (sc, sv) in enumerate(self._sensors):
-            Q[:, 6 * k:6 * k + 6] = self.mbs.GetSensorStoredData(sc)[:, 1:]
-            Qd[:, 6 * k:6 * k + 6] = self.mbs.GetSensorStoredData(sv)[:, 1:]
-        res = GearboxResult(a, first[sl, 0], Q[sl], Qd[sl], N, np.array(self._theta_ref),
+        res = GearboxResult(a, t[sl], Q[sl], Qd[sl], N, np.array(self._theta_ref),
                             wall_time=wall)  # fmt: skip
         if not np.all(np.isfinite(res.coordinates)):
             raise DivergenceError(self.config, float(res.t[-1]), hint="non-finite coordinates")
@@ -685,3 +676,21 @@ def carrier_positions(config):
     warnings.warn("carrier_positions is now rotor_positions; the old name goes in the next "
                   "release", DeprecationWarning, stacklevel=2)  # fmt: skip
     return rotor_positions(config)
+
+
+def recorded_states(mbs, sensors, ok, total_steps, width, n, config):
+    """Time and the coordinate and velocity histories of a run from its node sensors (a
+    (coordinates, velocities) sensor pair per node, `width` coordinates each, into `n`
+    columns); a run that stopped early raises :class:`DivergenceError`."""
+    first = mbs.GetSensorStoredData(sensors[0][0])
+    S = first.shape[0]
+    if not ok or S != total_steps + 1:
+        raise DivergenceError(config, float(first[-1, 0]) if S else 0.0,
+                              hint=f"exudyn SolveDynamic returned {ok} after {S} of "
+                              f"{total_steps + 1} samples")  # fmt: skip
+    Q = np.zeros((S, n))
+    Qd = np.zeros((S, n))
+    for k, (sc, sv) in enumerate(sensors):
+        Q[:, width * k:width * k + width] = mbs.GetSensorStoredData(sc)[:, 1:]
+        Qd[:, width * k:width * k + width] = mbs.GetSensorStoredData(sv)[:, 1:]
+    return first[:, 0], Q, Qd

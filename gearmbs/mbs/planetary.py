@@ -26,6 +26,7 @@ from exudyn.itemInterface import (
     SensorNode,
 )
 
+from .gearbox import recorded_states
 from ..errors import DivergenceError, GearParameterError
 from ..gearbox.description import GearboxConfig
 from ..planetary.description import CENTRAL
@@ -263,18 +264,9 @@ class PlanetaryModel:
         finally:
             exu.config.printToConsole = before
         wall = time.perf_counter() - t0
-        first = self.mbs.GetSensorStoredData(self._sensors[0][0])
-        S = first.shape[0]
-        if not ok or S != steps + 1:
-            raise DivergenceError(self.config, float(first[-1, 0]) if S else 0.0,
-                                  hint=f"exudyn SolveDynamic returned {ok} after {S} of {steps + 1} samples")  # fmt: skip
+        t, Q, Qd = recorded_states(self.mbs, self._sensors, ok, steps, 3, sf.n, self.config)
         sl = slice(int(transient) * N, None)
-        Q = np.zeros((S, sf.n))
-        Qd = np.zeros((S, sf.n))
-        for k, (sc, sv) in enumerate(self._sensors):
-            Q[:, 3 * k:3 * k + 3] = self.mbs.GetSensorStoredData(sc)[:, 1:]
-            Qd[:, 3 * k:3 * k + 3] = self.mbs.GetSensorStoredData(sv)[:, 1:]
-        res = PlanetaryResult(sf, first[sl, 0], Q[sl], Qd[sl], N, wall_time=wall)
+        res = PlanetaryResult(sf, t[sl], Q[sl], Qd[sl], N, wall_time=wall)
         if not np.all(np.isfinite(res.coordinates)):
             raise DivergenceError(self.config, float(res.t[-1]), hint="non-finite coordinates")
         return res
