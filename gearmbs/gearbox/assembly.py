@@ -529,13 +529,34 @@ def _warn_axial_holds(config, meshes, nodes, locked):
 
 
 def assemble(config):
-    """Assemble the linear system of `config` (dict, TOML layout, or GearboxConfig)."""
+    """Assemble the linear system of `config` (dict, TOML layout, or GearboxConfig).
+
+    In named steps: the stations (:func:`_stations_of`), the shafts' and discs' matrices
+    (:func:`_structure`), the bearings (:func:`_bearings`), the loads (:func:`_loads`) and
+    the meshes on the flank that carries the load (:func:`_meshes`).
+    """
     config = GearboxConfig.from_dict(config)
     if getattr(config, "planetary", ()):
         raise GearParameterError("config.planetary", [st.name for st in config.planetary],
                                  "absent here: planetary stages are modelled by "
                                  "gm.mbs.GearboxModel, gm.lateral.simulate_lateral_batch, "
                                  "gm.frequency_response_hb and gearmbs.planetary")  # fmt: skip
+    nodes = _stations_of(config)
+    n = 6 * len(nodes)
+    M, K, C, G, gear_node, locked = _structure(config, nodes, n)
+    bearings = _bearings(config, nodes, gear_node, K, C, locked)
+    f, input_node, load_node = _loads(config, nodes, gear_node, n)
+    meshes = _meshes(config, gear_node, n, K, C, f, locked, input_node)
+    _warn_axial_holds(config, meshes, nodes, locked)
+    if np.any(np.diag(M)[np.setdiff1d(np.arange(n), locked)] <= 0):
+        raise GearParameterError("config", "a massless coordinate",
+                                 "every free coordinate with mass (check inertias)")  # fmt: skip
+    return Assembly(config, nodes, gear_node, M, K, C, G, np.array(sorted(set(locked)), int), f,
+                    meshes, bearings, 6 * input_node + 5, 6 * load_node + 5)  # fmt: skip
+
+
+def _stations_of(config):
+    """The nodes: each shaft's stations in order, then the gears carried by bearings."""
     nodes = []
     for s in config.shafts:
         for z in _stations(s, config):
@@ -543,7 +564,12 @@ def assemble(config):
     for g in config.gears:
         if g.shaft is None:
             nodes.append(Node(g.name, 0.0, len(nodes)))
-    n = 6 * len(nodes)
+    return nodes
+
+
+def _structure(config, nodes, n):
+    """M, K (shafts), C, the gyroscopic matrix per rotor, the gears' nodes and the
+    coordinates the discs on bearings leave locked."""
     M = np.zeros((n, n))
     K = np.zeros((n, n))
     C = np.zeros((n, n))
@@ -568,6 +594,11 @@ def assemble(config):
             own = [b for b in config.bearings if b.gear == g.name and not b.rigid]
             locked += [] if any(b.kzz > 0 for b in own) else [6 * i + 2]
             locked += [] if any(b.ktilt > 0 for b in own) else [6 * i + 3, 6 * i + 4]
+    return M, K, C, G, gear_node, locked
+
+
+def _bearings(config, nodes, gear_node, K, C, locked):
+    """Add the bearings to K and C (rigid ones lock their node); returns (bearing, node)."""
     bearings = []
     for b in config.bearings:
         i = gear_node[b.gear] if b.gear else _node_at(nodes, b.shaft, b.position)
@@ -585,16 +616,11 @@ def assemble(config):
         mine = [b for b in config.bearings if b.shaft == s.name]
         if not any(b.kzz > 0 for b in mine):
             locked.append(6 * _node_at(nodes, s.name, mine[0].position) + 2)
-    lines = []
-    for m in config.meshes:
-        i1, i2 = gear_node[m.driving], gear_node[m.driven]
-        v12, vc12, sense = config.mesh_lines(m)
-        at = np.r_[6 * i1:6 * i1 + 6, 6 * i2:6 * i2 + 6]
-        v = np.zeros(n)
-        vc = np.zeros(n)
-        np.add.at(v, at, v12)
-        np.add.at(vc, at, vc12)
-        lines.append((v, vc, sense, (i1, i2)))
+    return bearings
+
+
+def _loads(config, nodes, gear_node, n):
+    """The torque vector and the input and load nodes."""
     op = config.operation
     input_node = (gear_node[op.input] if op.input in gear_node else
                   _node_at(nodes, op.input, op.input_position) if op.input else
@@ -607,6 +633,22 @@ def assemble(config):
     s_out = config.sense(config.load_rotor)
     f[6 * input_node + 5] += s_in * config.input_torque
     f[6 * load_node + 5] -= s_out * config.load_torque
+    return f, input_node, load_node
+
+
+def _meshes(config, gear_node, n, K, C, f, locked, input_node):
+    """Each mesh's vectors on the global coordinates, on the flank that carries the load,
+    added to K and C (per slice for sliced meshes); returns the MeshVectors."""
+    lines = []
+    for m in config.meshes:
+        i1, i2 = gear_node[m.driving], gear_node[m.driven]
+        v12, vc12, sense = config.mesh_lines(m)
+        at = np.r_[6 * i1:6 * i1 + 6, 6 * i2:6 * i2 + 6]
+        v = np.zeros(n)
+        vc = np.zeros(n)
+        np.add.at(v, at, v12)
+        np.add.at(vc, at, vc12)
+        lines.append((v, vc, sense, (i1, i2)))
     loaded = _loaded_flanks(K, f, locked, 6 * input_node + 5, config.meshes, lines)
     meshes = []
     for m, (v, vc, sense, (i1, i2)), side in zip(config.meshes, lines, loaded):
@@ -627,12 +669,7 @@ def assemble(config):
             K += (mv.km / mv.slices) * (W.T @ W)
             C += (mv.c / mv.slices) * (W.T @ W)
         meshes.append(mv)
-    _warn_axial_holds(config, meshes, nodes, locked)
-    if np.any(np.diag(M)[np.setdiff1d(np.arange(n), locked)] <= 0):
-        raise GearParameterError("config", "a massless coordinate",
-                                 "every free coordinate with mass (check inertias)")  # fmt: skip
-    return Assembly(config, nodes, gear_node, M, K, C, G, np.array(sorted(set(locked)), int), f,
-                    meshes, bearings, 6 * input_node + 5, 6 * load_node + 5)  # fmt: skip
+    return meshes
 
 
 class SoftModeWarning(RuntimeWarning):
