@@ -48,7 +48,7 @@ def test_exudyn_torsional_connectors_honour_gap_damping(user_function):
     e = gm.mbs.GearPairModel(ph, user_function=user_function).simulate(
         10, 20, 128, initial_state=_start(ref))
     on = gm.mbs.GearPairModel(dataclasses.replace(ph, gap_damping=True),
-                              user_function=user_function).simulate(10, 20, 128,
+                              user_function=user_function).simulate(periods=10, transient=20, steps_per_period=128,
                                                                     initial_state=_start(ref))  # fmt: skip
     amp = np.ptp(ref.u)
     assert np.abs(e.u - ref.u).max() < 1e-8 * amp
@@ -77,7 +77,7 @@ def test_lateral_pure_torsion_without_gap_damping_is_the_sdof_model():
     one = simulate_lateral(lumped_pair_config(p, RIGID, phase="time"), 10, transient=20, steps_per_period=128)
     two = simulate_lateral(lumped_pair_config(p, RIGID, phase="time", flanks="two"), 10, transient=20, steps_per_period=128)
     assert np.abs(two.u - one.u).max() < 1e-9 * np.ptp(one.u)
-    t = gm.mbs.GearPairModel(p).simulate(10, 20, 128, initial_state=_start(one))
+    t = gm.mbs.GearPairModel(p).simulate(periods=10, transient=20, steps_per_period=128, initial_state=_start(one))
     assert np.abs(t.u - one.u).max() < 1e-9 * np.ptp(one.u)
 
 

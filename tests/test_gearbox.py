@@ -295,7 +295,7 @@ def test_standalone_pure_torsion_equals_the_torsional_models():
     start = _sdof_start(r)
     s = gm.simulate(p, periods=10, transient=20, steps_per_period=128, initial_state=start)
     assert np.max(np.abs(r.u - s.u)) < 2e-6 * np.ptp(s.u)
-    t = gm.mbs.GearPairModel(p).simulate(10, 20, 128, initial_state=start)
+    t = gm.mbs.GearPairModel(p).simulate(periods=10, transient=20, steps_per_period=128, initial_state=start)
     assert np.max(np.abs(r.u - t.u)) < 1e-9 * np.ptp(s.u)
     two = simulate_lateral(lumped_pair_config(p, RIGID, phase="time", flanks="two"), 10, transient=20, steps_per_period=128)
     assert np.max(np.abs(two.u - r.u)) < 1e-9 * np.ptp(r.u)
@@ -327,7 +327,7 @@ def test_exudyn_rigid_bearings_equal_the_torsional_model():
     p = gm.presets.seed_paper(Omega=1.3, T1=300.0)
     cfg = lumped_pair_config(p, RIGID, phase="time")
     e = gm.mbs.GearboxModel(cfg).simulate(periods=5, transient=5, steps_per_period=128)
-    s = gm.mbs.GearPairModel(p).simulate(5, 5, 128, initial_state=_sdof_start(e))
+    s = gm.mbs.GearPairModel(p).simulate(periods=5, transient=5, steps_per_period=128, initial_state=_sdof_start(e))
     assert np.max(np.abs(e.u - s.u)) < 1e-9 * np.ptp(s.u)
     # gear 2 turns clockwise about +z
     assert np.all(e.omega["gear2"] < 0) and np.all(e.omega["gear1"] > 0)
@@ -394,7 +394,7 @@ def test_flexible_two_shaft_gearbox_exudyn_matches_assembly_and_standalone():
     e = m.simulate(periods=3, transient=2, steps_per_period=128)
     s = simulate_lateral(cfg, periods=3, transient=2, steps_per_period=128)
     assert np.max(np.abs(e.delta - s.delta)) < 1e-6 * np.ptp(s.delta)
-    rb = gm.mbs.GearboxModel(cfg, gear_model="rigid-body").simulate(3, 2, 128)
+    rb = gm.mbs.GearboxModel(cfg, gear_model="rigid-body").simulate(periods=3, transient=2, steps_per_period=128)
     assert np.max(np.abs(rb.delta - s.delta)) < 1e-6 * np.ptp(s.delta)
 
 

@@ -379,7 +379,7 @@ def test_geometry_parameters_run_in_the_exudyn_pair_like_the_sdof_solver():
     g2 = G.SpurGear(teeth=40, module=4e-3, face_width=0.02, tip_relief=rel, bore_diameter=0.06)
     ph = gm.GearPairParams.from_geometry(G.GearPairGeometry(g1, g2), 150.0, 0.05, Omega=0.7, b=5e-6)
     assert len(ph.stiffness) == 10 and ph.error
-    m = GearPairModel(ph, user_function="symbolic").simulate(4, 10, 256)
+    m = GearPairModel(ph, user_function="symbolic").simulate(periods=4, transient=10, steps_per_period=256)
     s = gm.simulate(ph.dimensionless(), 4, 10, 256)
     assert np.max(np.abs(m.u - s.u)) < 1e-6 * np.ptp(s.u)
 

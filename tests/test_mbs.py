@@ -52,16 +52,16 @@ def test_contact_case_matches_closed_form_amplitude():
 
 def test_symbolic_and_python_connectors_agree_to_round_off():
     ph = S(Omega=1.3)
-    a = GearPairModel(ph, user_function="symbolic").simulate(4, 4, 128)
-    b = GearPairModel(ph, user_function="python").simulate(4, 4, 128)
+    a = GearPairModel(ph, user_function="symbolic").simulate(periods=4, transient=4, steps_per_period=128)
+    b = GearPairModel(ph, user_function="python").simulate(periods=4, transient=4, steps_per_period=128)
     np.testing.assert_allclose(a.theta1, b.theta1, rtol=1e-13, atol=0)
     np.testing.assert_allclose(a.u, b.u, rtol=0, atol=1e-8 * np.ptp(a.u))
 
 
 def test_rotor_kinds_agree():
     ph = S(Omega=1.3)
-    a = GearPairModel(ph, rotors="1d").simulate(4, 4, 128)
-    b = GearPairModel(ph, rotors="3d").simulate(4, 4, 128)
+    a = GearPairModel(ph, rotors="1d").simulate(periods=4, transient=4, steps_per_period=128)
+    b = GearPairModel(ph, rotors="3d").simulate(periods=4, transient=4, steps_per_period=128)
     np.testing.assert_allclose(a.u, b.u, rtol=0, atol=1e-8 * np.ptp(a.u))
 
 
@@ -100,16 +100,16 @@ def test_update_without_rebuilding_matches_a_fresh_model():
     ).with_frequency_ratio(1.1)
     for uf in ("symbolic", "python"):
         m = GearPairModel(ph, user_function=uf)
-        m.simulate(2, 0, 64)
+        m.simulate(periods=2, transient=0, steps_per_period=64)
         m.update(new)
-        a = m.simulate(4, 4, 128)
-        b = GearPairModel(new, user_function=uf).simulate(4, 4, 128)
+        a = m.simulate(periods=4, transient=4, steps_per_period=128)
+        b = GearPairModel(new, user_function=uf).simulate(periods=4, transient=4, steps_per_period=128)
         np.testing.assert_allclose(a.u, b.u, rtol=0, atol=1e-12 * np.ptp(b.u))
     # a different number of harmonics needs no rebuild either
     fewer = dataclasses.replace(new, error=new.error[:1], stiffness=())
     m.update(fewer)
-    a = m.simulate(4, 4, 128)
-    b = GearPairModel(fewer, user_function=uf).simulate(4, 4, 128)
+    a = m.simulate(periods=4, transient=4, steps_per_period=128)
+    b = GearPairModel(fewer, user_function=uf).simulate(periods=4, transient=4, steps_per_period=128)
     np.testing.assert_allclose(a.u, b.u, rtol=0, atol=1e-12 * np.ptp(b.u))
     with pytest.raises(gm.GearParameterError, match="base radii"):
         m.update(dataclasses.replace(ph, gear1=dataclasses.replace(ph.gear1, z=63)))
@@ -156,7 +156,7 @@ def test_add_mesh_into_a_user_system():
 
 def test_initial_state_and_outputs():
     ph = S(Omega=1.3, sigma=0.0, error=((0.3e-6, 0.0),))
-    m = GearPairModel(ph).simulate(2, 0, 64, initial_state=(3.0, 0.5))
+    m = GearPairModel(ph).simulate(periods=2, transient=0, steps_per_period=64, initial_state=(3.0, 0.5))
     assert m.u[0] == pytest.approx(3.0, abs=1e-7)
     assert m.du[0] == pytest.approx(0.5, abs=1e-7)
     np.testing.assert_allclose(m.q, m.x - m.e)
@@ -168,22 +168,22 @@ def test_initial_angles_and_speeds():
     ph = S(Omega=1.3)
     m = GearPairModel(ph)
     angles, speeds = m.initial_rotor_state(2.0, -1.0)
-    a = m.simulate(3, 0, 64, initial_state=(2.0, -1.0))
-    b = m.simulate(3, 0, 64, initial_angles=angles, initial_speeds=speeds)
+    a = m.simulate(periods=3, transient=0, steps_per_period=64, initial_state=(2.0, -1.0))
+    b = m.simulate(periods=3, transient=0, steps_per_period=64, initial_angles=angles, initial_speeds=speeds)
     np.testing.assert_array_equal(a.theta1, b.theta1)
-    c = m.simulate(1, 0, 64, initial_angles=(1e-4, 2e-4), initial_speeds=(10.0, 5.0))
+    c = m.simulate(periods=1, transient=0, steps_per_period=64, initial_angles=(1e-4, 2e-4), initial_speeds=(10.0, 5.0))
     assert (c.theta1[0], c.theta2[0], c.omega1[0], c.omega2[0]) == (1e-4, 2e-4, 10.0, 5.0)
     with pytest.raises(gm.GearParameterError, match="`initial_speeds`"):
-        m.simulate(1, 0, 64, initial_angles=(0.0, 0.0))
+        m.simulate(periods=1, transient=0, steps_per_period=64, initial_angles=(0.0, 0.0))
     with pytest.raises(gm.GearParameterError, match="`initial_state`"):
-        m.simulate(1, 0, 64, initial_state=(1.0, 0.0), initial_angles=(0, 0), initial_speeds=(0, 0))
+        m.simulate(periods=1, transient=0, steps_per_period=64, initial_state=(1.0, 0.0), initial_angles=(0, 0), initial_speeds=(0, 0))
 
 
 def test_generalized_alpha_is_available_and_close():
     ph = S(sigma=0.0, error=((0.3e-6, 0.0),))
     ga = GearPairModel(ph).simulate(periods=4, transient=20, steps_per_period=256,
                                     method="generalized-alpha")
-    rk = GearPairModel(ph).simulate(4, 20, 256)
+    rk = GearPairModel(ph).simulate(periods=4, transient=20, steps_per_period=256)
     # implicit, second order, numerically damped: only a loose agreement is expected
     assert np.max(np.abs(ga.u - rk.u)) / np.ptp(rk.u) < 0.05
 
@@ -205,30 +205,30 @@ def test_simulate_argument_errors():
     with pytest.raises(gm.GearParameterError, match="`method`"):
         m.simulate(periods=1, transient=0, steps_per_period=16, method="euler")
     with pytest.raises(gm.GearParameterError, match="`steps_per_period`"):
-        m.simulate(1, 0, 1)
+        m.simulate(periods=1, transient=0, steps_per_period=1)
     with pytest.raises(gm.GearParameterError, match="`params`"):
         GearPairModel(S().dimensionless())
 
 
 def test_no_files_written(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    GearPairModel(S()).simulate(1, 0, 16)
+    GearPairModel(S()).simulate(periods=1, transient=0, steps_per_period=16)
     assert list(tmp_path.iterdir()) == []
 
 
 def test_two_models_keep_their_own_symbolic_parameters():
     m1 = GearPairModel(S(Omega=1.3, b=1e-6))
-    first = m1.simulate(3, 0, 64)
+    first = m1.simulate(periods=3, transient=0, steps_per_period=64)
     m2 = GearPairModel(S(Omega=1.1, b=5e-6, zeta=0.1))
-    other = m2.simulate(3, 0, 64)
-    again = m1.simulate(3, 0, 64)
+    other = m2.simulate(periods=3, transient=0, steps_per_period=64)
+    again = m1.simulate(periods=3, transient=0, steps_per_period=64)
     np.testing.assert_array_equal(first.theta1, again.theta1)
-    ref = GearPairModel(S(Omega=1.1, b=5e-6, zeta=0.1), user_function="python").simulate(3, 0, 64)
+    ref = GearPairModel(S(Omega=1.1, b=5e-6, zeta=0.1), user_function="python").simulate(periods=3, transient=0, steps_per_period=64)
     np.testing.assert_allclose(other.u, ref.u, rtol=0, atol=1e-8 * np.ptp(ref.u))
 
 
 def test_result_plot_and_file(tmp_path):
-    res = GearPairModel(S(Omega=1.3)).simulate(4, 4, 64)
+    res = GearPairModel(S(Omega=1.3)).simulate(periods=4, transient=4, steps_per_period=64)
     fig = res.plot()
     assert len(fig.axes) == 3
     arrays, meta = gm.io.load_npz(res.to_npz(tmp_path / "run.npz"))
@@ -254,13 +254,13 @@ def test_3d_rotors_turn_gear_2_clockwise():
 
     ph = gm.presets.seed_paper()
     m = GearPairModel(ph, rotors="3d")
-    res = m.simulate(2, 2, 64)
+    res = m.simulate(periods=2, transient=2, steps_per_period=64)
     w2 = m.mbs.GetNodeOutput(m.rotor2.node, exu.OutputVariableType.AngularVelocity)[2]
     assert w2 < 0 and res.omega2.min() > 0  # physical about +z; reported in its running sense
-    ref = GearPairModel(ph, rotors="1d").simulate(2, 2, 64)
+    ref = GearPairModel(ph, rotors="1d").simulate(periods=2, transient=2, steps_per_period=64)
     assert np.max(np.abs(res.u - ref.u)) < 1e-9 * np.ptp(ref.u)
 
 
 def test_a_one_element_initial_state_is_named():
     with pytest.raises(gm.GearParameterError, match="initial_state"):
-        GearPairModel(gm.presets.seed_paper()).simulate(2, 2, 16, initial_state=(1.0,))
+        GearPairModel(gm.presets.seed_paper()).simulate(periods=2, transient=2, steps_per_period=16, initial_state=(1.0,))

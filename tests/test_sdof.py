@@ -298,7 +298,7 @@ def test_first_run_with_an_empty_cache_says_it_compiles_once(tmp_path):
     import sys
 
     code = ("import gearmbs as gm; p = gm.DimensionlessParams(zeta=0.05, Omega=1.0, F0=1.0); "
-            "gm.simulate(p, 2, 2, 16); gm.simulate(p, 2, 2, 16)")  # fmt: skip
+            "gm.simulate(p, periods=2, transient=2, steps_per_period=16); gm.simulate(p, periods=2, transient=2, steps_per_period=16)")  # fmt: skip
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
     runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
                            check=True) for _ in range(2)]  # fmt: skip

@@ -95,8 +95,8 @@ def rigid_limit(plots):
     cfg = lumped_pair_config(p, RIGID, phase="time")
     e = gm.mbs.GearboxModel(cfg).simulate(periods=100, transient=100, steps_per_period=256)
     start = gm.lateral.dimensionless_start(e.assembly)
-    t = gm.mbs.GearPairModel(p).simulate(100, 100, 256, initial_state=start)
-    s = gm.simulate(p, 100, 100, 256, initial_state=start)
+    t = gm.mbs.GearPairModel(p).simulate(periods=100, transient=100, steps_per_period=256, initial_state=start)
+    s = gm.simulate(p, periods=100, transient=100, steps_per_period=256, initial_state=start)
     out.append(Check("rigid bearings: exudyn gearbox = exudyn torsional model (Eq. 1)",
                      float(np.max(np.abs(e.u - t.u)) / np.ptp(t.u)), 1e-9,
                      "same variables, same RK4 steps; relative to the peak-to-peak of u"))  # fmt: skip
