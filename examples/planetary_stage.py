@@ -9,6 +9,7 @@ examples/planetary_stage.py docs/planetary``)::
     python examples/planetary_stage.py [OUT]
 """
 
+import os
 import sys
 from pathlib import Path
 
@@ -28,20 +29,23 @@ if __name__ == "__main__":
     cfg = GearboxConfig.from_toml(HERE / "planetary_stage.toml")
     m = gm.mbs.GearboxModel(cfg)
     md = m.modes()
-    (out / "modes.txt").write_text(md.table() + "\n")
+    gm.io.save_text(out / "modes.txt", md.table() + "\n")
     print(md.table())
     print("mesh phases (fractions of a mesh period):")
     for name, g in m.mesh_phases().items():
         print(f"  {name:22s} {g:.4f}")
 
     f = m.forces
-    speeds = np.linspace(0.0, 2.5 * f.speeds["carrier"], 26)
+    # GEARMBS_EXAMPLE_QUICK=1: the test suite's smoke run (same code, coarser grids)
+    quick = os.environ.get("GEARMBS_EXAMPLE_QUICK") == "1"
+    speeds = np.linspace(0.0, 2.5 * f.speeds["carrier"], 6 if quick else 26)
     cb = m.campbell(speeds)
     order = cfg.planetary[0].sun.teeth * abs((f.ratios["sun"] - f.ratios["carrier"]) / f.ratios["carrier"])
     fig, _ = plot_campbell(cb, order)
     save_figure(fig, out / "campbell.png", close=True)
 
-    res = m.simulate(periods=50, transient=150, steps_per_period=64)
+    res = m.simulate(periods=10 if quick else 50, transient=30 if quick else 150,
+                     steps_per_period=64)
     fig, _ = plot_mesh_forces(res)
     save_figure(fig, out / "mesh_forces.png", close=True)
     static = static_solution(f).sharing

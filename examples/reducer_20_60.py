@@ -13,8 +13,8 @@ to the folder given (default gearmbs-output/reducer):
 
     python examples/reducer_20_60.py [OUT]
 
-With ``GEARMBS_EXAMPLE_QUICK=1`` (the test suite's smoke run) the sweeps take 7 speeds and
-the run-ups 0.04 s: the same code path, coarse figures.
+With ``GEARMBS_EXAMPLE_QUICK=1`` (the test suite's smoke run) the sweeps take 5 speeds and
+the run-ups 0.02 s: the same code path, coarse figures.
 """
 
 import math
@@ -36,8 +36,8 @@ from gearmbs.gearbox.runup import run_up
 HERE = Path(__file__).resolve().parent
 RPM = 2 * math.pi / 60
 QUICK = os.environ.get("GEARMBS_EXAMPLE_QUICK") == "1"
-POINTS = 7 if QUICK else 41
-RAMP = 0.04 if QUICK else 0.2  # s
+POINTS = 5 if QUICK else 41
+RAMP = 0.02 if QUICK else 0.2  # s
 
 
 def dynamic_factor(cfg, name, out, rpm):
