@@ -5,7 +5,6 @@
 method and states its tolerance; the fast subset lives in ``tests/test_planetary.py``.
 """
 
-import argparse
 import json
 import math
 import sys
@@ -326,14 +325,9 @@ def run(out, quick=False):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m validation.planetary", description=__doc__)
-    ap.add_argument("--out", default="validation/planetary-report")
-    ap.add_argument("--quick", action="store_true", help="shorter time histories")
-    args = ap.parse_args(argv)
-    checks = run(args.out, args.quick)
-    for c in checks:
-        print(f"{'ok  ' if c.passed else 'FAIL'} {c.measured:.2e} <= {c.tolerance:.0e}  {c.name}")
-    return 0 if all(c.passed for c in checks) else 1
+    from validation.checks import report_main
+
+    return report_main("python -m validation.planetary", __doc__, "validation/planetary-report", run, argv)
 
 
 if __name__ == "__main__":
